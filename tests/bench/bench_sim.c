@@ -116,16 +116,31 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     gs_sim_free(sim);
 }
 
+/* --quick: shorter runs; --case NAME (elastic, quarter, full): one case only, for profiling. */
 int main(int argc, char **argv)
 {
-    int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
+    int quick = 0;
+    const char *only = NULL;
+    for (int a = 1; a < argc; a++) {
+        if (strcmp(argv[a], "--quick") == 0)
+            quick = 1;
+        else if (strcmp(argv[a], "--elastic") == 0)
+            only = "elastic";
+        else if (strcmp(argv[a], "--case") == 0 && a + 1 < argc)
+            only = argv[++a];
+        else {
+            fprintf(stderr, "usage: bench_sim [--quick] [--case elastic|quarter|full]\n");
+            return 2;
+        }
+    }
     printf("| case | work | speed | |\n|---|---|---|---|\n");
-    elastic(0.70, 10000, quick ? 1e6 : 1e7);
-    if (argc > 1 && strcmp(argv[1], "--elastic") == 0)
-        return 0;
+    if (!only || strcmp(only, "elastic") == 0)
+        elastic(0.70, 10000, quick ? 1e6 : 1e7);
     for (int integrator = 0; integrator < 2; integrator++) {
-        standard("quarter", 0.09, 0.045, 400, 2200, integrator, quick ? 0.2 : 1.0);
-        standard("full", 0.18, 0.09, 1600, 9600, integrator, quick ? 0.1 : 0.5);
+        if (!only || strcmp(only, "quarter") == 0)
+            standard("quarter", 0.09, 0.045, 400, 2200, integrator, quick ? 0.2 : 1.0);
+        if (!only || strcmp(only, "full") == 0)
+            standard("full", 0.18, 0.09, 1600, 9600, integrator, quick ? 0.1 : 0.5);
     }
     return 0;
 }
