@@ -96,12 +96,45 @@ static void histogram_is_normalised_and_written(void **state)
     gs_histogram_free(h);
 }
 
+/* A checkpoint holds the counts: a restored histogram continues exactly, and one of other bins
+   is refused without being touched. */
+static void saved_counts_restore_exactly_and_other_bins_are_refused(void **state)
+{
+    (void)state;
+    gs_histogram *a, *b, *c;
+    assert_int_equal(gs_histogram_create(10, 0.0, 1.0, &a), GS_OK);
+    assert_int_equal(gs_histogram_create(10, 0.0, 1.0, &b), GS_OK);
+    assert_int_equal(gs_histogram_create(20, 0.0, 1.0, &c), GS_OK);
+    const double v[] = {0.05, 0.31, 0.33, 0.99, 1.0, 1.5, -0.2};
+    assert_int_equal(gs_histogram_add(a, 7, v), GS_OK);
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(gs_histogram_save(a, f), GS_OK);
+    rewind(f);
+    assert_int_equal(gs_histogram_load(c, f), GS_ERR_PARSE);
+    assert_int_equal(gs_histogram_total(c), 0);
+    rewind(f);
+    assert_int_equal(gs_histogram_load(b, f), GS_OK);
+    fclose(f);
+    assert_int_equal(gs_histogram_total(b), 5);
+    assert_int_equal(gs_histogram_outside(b), 2);
+    const double more[] = {0.5, 0.55};
+    assert_int_equal(gs_histogram_add(a, 2, more), GS_OK);
+    assert_int_equal(gs_histogram_add(b, 2, more), GS_OK);
+    for (size_t k = 0; k < 10; k++)
+        assert_true(gs_histogram_density(a, k) == gs_histogram_density(b, k));
+    gs_histogram_free(a);
+    gs_histogram_free(b);
+    gs_histogram_free(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(one_gaussian_peak_and_its_width),
         cmocka_unit_test(two_peaks_and_a_shoulder_without_width),
         cmocka_unit_test(histogram_is_normalised_and_written),
+        cmocka_unit_test(saved_counts_restore_exactly_and_other_bins_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

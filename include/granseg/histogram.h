@@ -4,6 +4,7 @@
 #define GRANSEG_HISTOGRAM_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "granseg/status.h"
 
@@ -24,6 +25,14 @@ size_t gs_histogram_outside(const gs_histogram *h); ///< values out of range
 double gs_histogram_centre(const gs_histogram *h, size_t k);
 /// count / (total * bin width): integrates to 1 over the range (0 when empty).
 double gs_histogram_density(const gs_histogram *h, size_t k);
+
+/// Writes the counts (bins, range, in-range and outside totals) to `out` in this machine's
+/// binary layout, for a checkpoint.
+gs_status gs_histogram_save(const gs_histogram *h, FILE *out);
+
+/// Replaces the counts of `h` by those written by gs_histogram_save; a histogram of other bins or
+/// range is refused, and `h` is then left as it was.
+gs_status gs_histogram_load(gs_histogram *h, FILE *in);
 
 /// Writes "rho,density" (or `x_name`,density) rows, to path.tmp then renamed to path.
 gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, const char *path);

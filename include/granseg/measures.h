@@ -4,6 +4,7 @@
 #define GRANSEG_MEASURES_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "granseg/fields.h"
 #include "granseg/msw.h"
@@ -64,6 +65,14 @@ const gs_voronoi_cells *gs_measure_set_voronoi(const gs_measure_set *set);
 /// Writes the rho histogram accumulated over every voronoi evaluation: CSV with header
 /// "rho,density" (bin centre, normalised density), to path.tmp and then renamed to path.
 gs_status gs_measure_set_write_histogram(const gs_measure_set *set, const char *path);
+
+/// Writes what the set has accumulated (when each measure is next due, the rho histogram) for a
+/// checkpoint, so that a set restored by gs_measure_set_load continues as if never stopped.
+gs_status gs_measure_set_save(const gs_measure_set *set, FILE *out);
+
+/// Restores state written by gs_measure_set_save into a set created from the same definition;
+/// a state of other measures or bins is refused with a message naming the difference.
+gs_status gs_measure_set_load(gs_measure_set *set, FILE *in);
 
 void gs_measure_set_free(gs_measure_set *set);
 

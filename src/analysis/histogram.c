@@ -2,8 +2,10 @@
 
 #include <gsl/gsl_histogram.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 struct gs_histogram {
     gsl_histogram *h;
@@ -91,6 +93,49 @@ double gs_histogram_density(const gs_histogram *h, size_t k)
     if (!h->total)
         return 0.0;
     return h->h->bin[k] / ((double)h->total * (h->h->range[k + 1] - h->h->range[k]));
+}
+
+/* Raw doubles and counts, as the simulation's own checkpoint is written: a checkpoint resumes on
+   the machine (and build) that wrote it, and the doubles must come back bit for bit. */
+gs_status gs_histogram_save(const gs_histogram *h, FILE *out)
+{
+    if (!h || !out)
+        return gs_error(GS_ERR_INVALID, "histogram: no histogram or stream");
+    uint64_t head[3] = {h->h->n, h->total, h->outside};
+    double range[2] = {gsl_histogram_min(h->h), gsl_histogram_max(h->h)};
+    if (fwrite(head, sizeof head, 1, out) != 1 || fwrite(range, sizeof range, 1, out) != 1 ||
+        fwrite(h->h->bin, sizeof(double), h->h->n, out) != h->h->n)
+        return gs_error(GS_ERR_IO, "histogram: cannot write the counts");
+    return GS_OK;
+}
+
+gs_status gs_histogram_load(gs_histogram *h, FILE *in)
+{
+    if (!h || !in)
+        return gs_error(GS_ERR_INVALID, "histogram: no histogram or stream");
+    uint64_t head[3];
+    double range[2];
+    if (fread(head, sizeof head, 1, in) != 1 || fread(range, sizeof range, 1, in) != 1)
+        return gs_error(GS_ERR_PARSE, "histogram: the saved counts are truncated");
+    if (head[0] != h->h->n || range[0] != gsl_histogram_min(h->h) ||
+        range[1] != gsl_histogram_max(h->h))
+        return gs_error(GS_ERR_PARSE,
+                        "histogram: saved with %llu bins over [%g, %g], this one has %zu over "
+                        "[%g, %g]",
+                        (unsigned long long)head[0], range[0], range[1], h->h->n,
+                        gsl_histogram_min(h->h), gsl_histogram_max(h->h));
+    double *bin = malloc(h->h->n * sizeof *bin);
+    if (!bin)
+        return gs_error(GS_ERR_NOMEM, "histogram: cannot allocate");
+    if (fread(bin, sizeof *bin, h->h->n, in) != h->h->n) {
+        free(bin);
+        return gs_error(GS_ERR_PARSE, "histogram: the saved counts are truncated");
+    }
+    memcpy(h->h->bin, bin, h->h->n * sizeof *bin);
+    free(bin);
+    h->total = (size_t)head[1];
+    h->outside = (size_t)head[2];
+    return GS_OK;
 }
 
 gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, const char *path)

@@ -1,7 +1,9 @@
 #include "granseg/measures.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "granseg/available_area.h"
 #include "granseg/histogram.h"
@@ -215,6 +217,41 @@ const gs_scalar_field *gs_measure_set_msw_field(const gs_measure_set *set)
 const gs_voronoi_cells *gs_measure_set_voronoi(const gs_measure_set *set)
 {
     return set ? set->cells : NULL;
+}
+
+/* "GSMSET1": a block of its own after the simulation's state, so that a reader can tell a
+   checkpoint without it from a damaged one. */
+#define MEASURE_STATE_MAGIC 0x315445534d5347ull
+
+gs_status gs_measure_set_save(const gs_measure_set *set, FILE *out)
+{
+    if (!set || !out)
+        return gs_error(GS_ERR_INVALID, "measures: no set or stream");
+    uint64_t head[3] = {MEASURE_STATE_MAGIC, set->measures, set->hist != NULL};
+    if (fwrite(head, sizeof head, 1, out) != 1 ||
+        fwrite(set->next_due, sizeof set->next_due, 1, out) != 1)
+        return gs_error(GS_ERR_IO, "measures: cannot write the state");
+    return set->hist ? gs_histogram_save(set->hist, out) : GS_OK;
+}
+
+gs_status gs_measure_set_load(gs_measure_set *set, FILE *in)
+{
+    if (!set || !in)
+        return gs_error(GS_ERR_INVALID, "measures: no set or stream");
+    uint64_t head[3];
+    double next_due[M_COUNT];
+    if (fread(head, sizeof head, 1, in) != 1 || head[0] != MEASURE_STATE_MAGIC ||
+        fread(next_due, sizeof next_due, 1, in) != 1)
+        return gs_error(GS_ERR_PARSE, "measures: no saved measure state (truncated or damaged)");
+    if (head[1] != set->measures || head[2] != (set->hist != NULL))
+        return gs_error(GS_ERR_PARSE,
+                        "measures: saved for measures 0x%llx, this run has 0x%x (the preset's "
+                        "[sample] measures changed since the checkpoint)",
+                        (unsigned long long)head[1], set->measures);
+    gs_status s = set->hist ? gs_histogram_load(set->hist, in) : GS_OK;
+    if (!s)
+        memcpy(set->next_due, next_due, sizeof next_due);
+    return s;
 }
 
 gs_status gs_measure_set_write_histogram(const gs_measure_set *set, const char *path)

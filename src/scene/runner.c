@@ -41,7 +41,10 @@ typedef struct run_marks {
     double last_sample_time;
     double last_sample_virial;
 } run_marks;
-#define RUN_MARKS_MAGIC 0x4753525531ull
+/* Version 2 adds the measure set's state (schedule, rho histogram) after the simulation's; a
+   version 1 checkpoint still resumes a run that has no measures, which lost nothing. */
+#define RUN_MARKS_MAGIC_V1 0x4753525531ull
+#define RUN_MARKS_MAGIC 0x4753525532ull
 
 typedef struct runner {
     const gs_scene *scene;
@@ -152,6 +155,8 @@ static gs_status save_checkpoint(runner *r)
         s = gs_error(GS_ERR_IO, "cannot write the checkpoint");
     if (!s)
         s = gs_sim_save(r->sim, out);
+    if (!s && r->measures)
+        s = gs_measure_set_save(r->measures, out);
     if (s) {
         gs_atomic_abort(f);
         return s;
@@ -165,10 +170,26 @@ static gs_status load_checkpoint(runner *r)
     if (!in)
         return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", r->path, strerror(errno));
     gs_status s = GS_OK;
-    if (fread(&r->marks, sizeof r->marks, 1, in) != 1 || r->marks.magic != RUN_MARKS_MAGIC)
+    int v1 = 0;
+    if (fread(&r->marks, sizeof r->marks, 1, in) != 1 ||
+        (r->marks.magic != RUN_MARKS_MAGIC && !(v1 = r->marks.magic == RUN_MARKS_MAGIC_V1)))
         s = gs_error(GS_ERR_PARSE, "%s is not a granseg checkpoint", r->path);
+    if (!s && v1 && r->measures)
+        s = gs_error(GS_ERR_PARSE,
+                     "%s was written by an older granseg that did not save the measures' state "
+                     "(Voronoi histogram, measure times): its products would be wrong; run it "
+                     "again from the start",
+                     r->path);
     if (!s)
         s = gs_sim_load(&r->scene->sim, in, &r->sim);
+    if (!s && r->measures) {
+        s = gs_measure_set_load(r->measures, in);
+        if (s) {
+            char why[512];
+            snprintf(why, sizeof why, "%s", gs_last_error());
+            s = gs_error(s, "%s: %s", path_in(r, "checkpoint.bin"), why);
+        }
+    }
     fclose(in);
     return s;
 }
@@ -225,16 +246,21 @@ static gs_status start_sim(runner *r)
     return s;
 }
 
+/* Before the checkpoint is read: the set's accumulated state is restored from it. */
+static gs_status create_measures(runner *r)
+{
+    if (!r->plan.measures)
+        return GS_OK;
+    gs_sample_def sample = r->scene->sample;
+    sample.measures = r->plan.measures;
+    return gs_measure_set_create(&sample, &r->scene->msw, &r->measures);
+}
+
 static gs_status open_outputs(runner *r)
 {
     const gs_scene *sc = r->scene;
     gs_status s = GS_OK;
-    if (r->plan.measures) {
-        gs_sample_def sample = sc->sample;
-        sample.measures = r->plan.measures;
-        s = gs_measure_set_create(&sample, &sc->msw, &r->measures);
-    }
-    if (!s && (r->plan.overlays & GS_NEED_DOMAINS))
+    if (r->plan.overlays & GS_NEED_DOMAINS)
         s = gs_msw_workspace_create(&r->ov_msw);
     if (!s && (r->plan.overlays & GS_NEED_VORONOI))
         s = gs_voronoi_create(&r->ov_vor);
@@ -374,6 +400,8 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
     gs_status s = gs_fs_mkdir_p(opt->out_dir);
     if (!s && !opt->resume)
         s = gs_scene_write_params(scene, path_in(&r, "params.ini"));
+    if (!s)
+        s = create_measures(&r);
     if (!s)
         s = opt->resume ? load_checkpoint(&r) : start_sim(&r);
     if (!s)

@@ -1,6 +1,7 @@
 #!/bin/sh
 # granseg run: same seed, same bytes; a run killed at a random moment and resumed ends with
-# the bytes of the uninterrupted run; series.csv has its contract columns.
+# the bytes of the uninterrupted run; series.csv has its contract columns; a run with the
+# voronoi measure interrupted inside its window resumes to the same voronoi_hist.csv.
 set -eu
 G=${GRANSEG:-build/granseg}
 tmp=$(mktemp -d)
@@ -38,4 +39,26 @@ elif [ ! -f "$tmp/d/series.csv" ] || ! cmp -s "$tmp/d/series.csv" "$tmp/e/series
 fi
 cmp "$tmp/d/series.csv" "$tmp/e/series.csv"
 cmp "$tmp/d/traj.xyz" "$tmp/e/traj.xyz"
-echo "ok (interrupted after ${delay}s)"
+# The rho histogram accumulates over the run, so it must travel in the checkpoint. Intervals
+# that are not multiples of the sample interval also check that each measure's schedule does.
+V="--set sample.measures=voronoi,msw --set sample.voronoi_interval=0.05 --set sample.msw_interval=0.07 --set run.duration=4"
+"$G" run tests/data/small.ini --out "$tmp/f" --quiet $V
+"$G" run tests/data/small.ini --out "$tmp/g" --quiet $V 2>"$tmp/g.log" &
+pid=$!
+n=0
+while [ ! -f "$tmp/g/checkpoint.bin" ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done
+sleep 0.3
+kill -TERM "$pid" 2>/dev/null || true
+wait "$pid" || true
+[ -f "$tmp/g/checkpoint.bin" ] || { echo "the voronoi run ended before it was interrupted"; exit 1; }
+# a checkpoint of the first format has no measure state: refused, with the reason
+mkdir "$tmp/old" && cp "$tmp/g/params.ini" "$tmp/g/checkpoint.bin" "$tmp/g/series.csv" "$tmp/old/"
+printf '1URSG\000\000\000' | dd of="$tmp/old/checkpoint.bin" conv=notrunc 2>/dev/null
+if "$G" run --resume "$tmp/old" --quiet 2>"$tmp/old.err"; then
+  echo "an old checkpoint of a run with measures was accepted"; exit 1
+fi
+grep -q "older granseg that did not save the measures' state" "$tmp/old.err"
+"$G" run --resume "$tmp/g" --quiet
+cmp "$tmp/g/series.csv" "$tmp/f/series.csv"
+cmp "$tmp/g/voronoi_hist.csv" "$tmp/f/voronoi_hist.csv"
+echo "ok (interrupted after ${delay}s; the voronoi run at $(sed -n 's/.*interrupted at t = \([^ ]*\) s.*/\1/p' "$tmp/g.log") s)"
