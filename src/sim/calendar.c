@@ -1,18 +1,19 @@
-/* The event calendar: one entry per particle, an indexed binary min-heap on event time.
-   Only particles whose event falls inside the current epoch are in the heap, which keeps it
-   small: with the update sweep every t_minupdate/2 most particles have no event before the
-   sweep re-predicts them all. Each heap slot carries its key, so sifting reads contiguous
-   memory instead of chasing particle indices. The arity is a build constant: a 4-ary heap
-   with its families of children on cache lines measured slower here (0.86 against 1.0 M
-   collisions per CPU-second on the elastic benchmark), so the default is binary. Ties go to
-   the lower index so that runs repeat exactly. */
+/* The event calendar: one entry per particle, in a bucketed queue over the epoch (after
+   Smallenburg, "Efficient event-driven simulations of hard spheres", 2022).
+   Every event lies in [0, horizon), the epoch, so the epoch is cut into equal buckets: an
+   event in a later bucket is pushed on that bucket's list in O(1), and only the current
+   bucket's few events live in a small binary heap. A binary heap over all events spent a
+   quarter of the run sifting through a dozen levels of cache misses per event.
+   The order of events is exactly the heap's (time, then the lower index): the bucket index
+   floor(t / width) never decreases with t, so equal times share a bucket and earlier buckets
+   hold only earlier times. Runs therefore repeat exactly, whatever the bucket count. */
+#include <math.h>
 #include <stdlib.h>
 
 #include "sim/engine.h"
 
-#ifndef GS_HEAP_ARITY
-#define GS_HEAP_ARITY 2
-#endif
+#define IN_HEAP (-2)
+#define ABSENT (-1)
 
 static inline int earlier(gs_calendar_slot a, gs_calendar_slot b)
 {
@@ -29,7 +30,7 @@ static void sift_up(gs_calendar *cal, uint32_t slot)
 {
     gs_calendar_slot e = cal->heap[slot];
     while (slot > 0) {
-        uint32_t parent = (slot - 1) / GS_HEAP_ARITY;
+        uint32_t parent = (slot - 1) / 2;
         if (!earlier(e, cal->heap[parent]))
             break;
         place(cal, slot, cal->heap[parent]);
@@ -41,15 +42,13 @@ static void sift_up(gs_calendar *cal, uint32_t slot)
 static void sift_down(gs_calendar *cal, uint32_t slot)
 {
     gs_calendar_slot e = cal->heap[slot];
-    uint32_t size = cal->size;
+    uint32_t size = cal->heap_size;
     for (;;) {
-        uint32_t first = GS_HEAP_ARITY * slot + 1;
-        if (first >= size)
+        uint32_t child = 2 * slot + 1;
+        if (child >= size)
             break;
-        uint32_t child = first, last = first + GS_HEAP_ARITY < size ? first + GS_HEAP_ARITY : size;
-        for (uint32_t c = first + 1; c < last; c++)
-            if (earlier(cal->heap[c], cal->heap[child]))
-                child = c;
+        if (child + 1 < size && earlier(cal->heap[child + 1], cal->heap[child]))
+            child++;
         if (!earlier(cal->heap[child], e))
             break;
         place(cal, slot, cal->heap[child]);
@@ -58,81 +57,202 @@ static void sift_down(gs_calendar *cal, uint32_t slot)
     place(cal, slot, e);
 }
 
-gs_status gs_calendar_init(gs_calendar *cal, size_t n)
+static void heap_reposition(gs_calendar *cal, uint32_t slot)
 {
-    /* three slots of offset put every family of four children (4s+1 .. 4s+4) on a line */
-    size_t bytes = sizeof *cal->heap * ((n ? n : 1) + 3);
-    cal->memory = aligned_alloc(64, (bytes + 63) / 64 * 64);
-    cal->heap = cal->memory ? (gs_calendar_slot *)cal->memory + 3 : NULL;
-    cal->pos = malloc(sizeof *cal->pos * (n ? n : 1));
-    if (!cal->heap || !cal->pos)
-        return gs_error(GS_ERR_NOMEM, "cannot allocate the event calendar");
-    for (size_t i = 0; i < n; i++)
-        cal->pos[i] = -1;
-    cal->size = 0;
-    return GS_OK;
-}
-
-void gs_calendar_free(gs_calendar *cal)
-{
-    free(cal->memory);
-    free(cal->pos);
-    cal->memory = NULL;
-    cal->heap = NULL;
-    cal->pos = NULL;
-}
-
-static void reposition(gs_calendar *cal, uint32_t slot)
-{
-    if (slot > 0 && earlier(cal->heap[slot], cal->heap[(slot - 1) / GS_HEAP_ARITY]))
+    if (slot > 0 && earlier(cal->heap[slot], cal->heap[(slot - 1) / 2]))
         sift_up(cal, slot);
     else
         sift_down(cal, slot);
 }
 
+static void heap_push(gs_calendar *cal, double time, uint32_t i)
+{
+    cal->bucket[i] = IN_HEAP;
+    uint32_t slot = cal->heap_size++;
+    place(cal, slot, (gs_calendar_slot){time, i});
+    sift_up(cal, slot);
+}
+
+static void heap_remove(gs_calendar *cal, uint32_t i)
+{
+    uint32_t slot = (uint32_t)cal->pos[i];
+    gs_calendar_slot last = cal->heap[--cal->heap_size];
+    if (slot == cal->heap_size)
+        return;
+    place(cal, slot, last);
+    heap_reposition(cal, slot);
+}
+
+static void list_push(gs_calendar *cal, uint32_t k, uint32_t i)
+{
+    cal->bucket[i] = (int32_t)k;
+    cal->prev[i] = -1;
+    cal->next[i] = cal->head[k];
+    if (cal->head[k] >= 0)
+        cal->prev[cal->head[k]] = (int32_t)i;
+    cal->head[k] = (int32_t)i;
+}
+
+static void list_remove(gs_calendar *cal, uint32_t i)
+{
+    uint32_t k = (uint32_t)cal->bucket[i];
+    if (cal->prev[i] >= 0)
+        cal->next[cal->prev[i]] = cal->next[i];
+    else
+        cal->head[k] = cal->next[i];
+    if (cal->next[i] >= 0)
+        cal->prev[cal->next[i]] = cal->prev[i];
+}
+
+/* The bucket of time t; never one already passed, so a late rounding cannot lose an event
+   (it joins the current heap, which orders it correctly among the earliest). */
+static inline uint32_t bucket_of(const gs_calendar *cal, double t)
+{
+    double k = t * cal->inv_width;
+    if (!(k < (double)cal->buckets))
+        return cal->buckets - 1;
+    uint32_t b = k > 0 ? (uint32_t)k : 0;
+    return b < cal->current ? cal->current : b;
+}
+
+static void insert(gs_calendar *cal, double time, uint32_t i)
+{
+    uint32_t k = bucket_of(cal, time);
+    if (k == cal->current)
+        heap_push(cal, time, i);
+    else
+        list_push(cal, k, i);
+    cal->size++;
+}
+
+gs_status gs_calendar_init(gs_calendar *cal, size_t n)
+{
+    size_t m = n ? n : 1;
+    /* about two particles per bucket: most epochs hold events for a fraction of them */
+    uint32_t buckets = 16;
+    while (buckets < m / 2 && buckets < (1u << 24))
+        buckets *= 2;
+    cal->buckets = buckets;
+    cal->heap = malloc(sizeof *cal->heap * m);
+    cal->pos = malloc(sizeof *cal->pos * m);
+    cal->bucket = malloc(sizeof *cal->bucket * m);
+    cal->next = malloc(sizeof *cal->next * m);
+    cal->prev = malloc(sizeof *cal->prev * m);
+    cal->head = malloc(sizeof *cal->head * buckets);
+    if (!cal->heap || !cal->pos || !cal->bucket || !cal->next || !cal->prev || !cal->head)
+        return gs_error(GS_ERR_NOMEM, "cannot allocate the event calendar");
+    for (size_t i = 0; i < m; i++)
+        cal->bucket[i] = ABSENT;
+    for (uint32_t k = 0; k < buckets; k++)
+        cal->head[k] = -1;
+    cal->n = n;
+    cal->size = cal->heap_size = cal->current = 0;
+    cal->inv_width = 0;
+    return GS_OK;
+}
+
+void gs_calendar_free(gs_calendar *cal)
+{
+    free(cal->heap);
+    free(cal->pos);
+    free(cal->bucket);
+    free(cal->next);
+    free(cal->prev);
+    free(cal->head);
+    cal->heap = NULL;
+    cal->pos = cal->bucket = cal->next = cal->prev = cal->head = NULL;
+}
+
 void gs_calendar_remove(gs_calendar *cal, const gs_event *ev, uint32_t i)
 {
     (void)ev;
-    int32_t slot = cal->pos[i];
-    if (slot < 0)
+    int32_t b = cal->bucket[i];
+    if (b == ABSENT)
         return;
-    cal->pos[i] = -1;
-    gs_calendar_slot last = cal->heap[--cal->size];
-    if ((uint32_t)slot == cal->size)
-        return;
-    place(cal, (uint32_t)slot, last);
-    reposition(cal, (uint32_t)slot);
+    if (b == IN_HEAP)
+        heap_remove(cal, i);
+    else
+        list_remove(cal, i);
+    cal->bucket[i] = ABSENT;
+    cal->size--;
 }
 
-/* Call after changing ev[i]: inserts, moves or removes i (GS_EVENT_NONE leaves the heap). */
+/* Call after changing ev[i]: inserts, moves or removes i (GS_EVENT_NONE leaves the calendar). */
 void gs_calendar_set(gs_calendar *cal, const gs_event *ev, uint32_t i)
 {
     if (ev[i].kind == GS_EVENT_NONE) {
         gs_calendar_remove(cal, ev, i);
         return;
     }
-    gs_calendar_slot e = {ev[i].time, i};
-    int32_t slot = cal->pos[i];
-    if (slot < 0) {
-        slot = (int32_t)cal->size++;
-        place(cal, (uint32_t)slot, e);
-        sift_up(cal, (uint32_t)slot);
+    double t = ev[i].time;
+    if (cal->bucket[i] == IN_HEAP && bucket_of(cal, t) == cal->current) {
+        cal->heap[cal->pos[i]].time = t;
+        heap_reposition(cal, (uint32_t)cal->pos[i]);
         return;
     }
-    cal->heap[slot] = e;
-    reposition(cal, (uint32_t)slot);
+    gs_calendar_remove(cal, ev, i);
+    insert(cal, t, i);
+}
+
+/* The particle with the earliest event, or UINT32_MAX when none is left in the epoch. */
+uint32_t gs_calendar_first(gs_calendar *cal, const gs_event *ev)
+{
+    while (cal->heap_size == 0) {
+        if (cal->size == 0 || cal->current + 1 >= cal->buckets)
+            return UINT32_MAX;
+        cal->current++;
+        int32_t i = cal->head[cal->current];
+        cal->head[cal->current] = -1;
+        /* a bucket's events become the heap; pushed one by one they are still few */
+        while (i >= 0) {
+            int32_t next = cal->next[i];
+            heap_push(cal, ev[i].time, (uint32_t)i);
+            i = next;
+        }
+    }
+    return cal->heap[0].particle;
+}
+
+/* Empties the calendar and spreads the epoch [0, horizon) over the buckets afresh. */
+static void reset(gs_calendar *cal, double horizon)
+{
+    for (uint32_t k = 0; k < cal->buckets; k++)
+        cal->head[k] = -1;
+    for (size_t i = 0; i < cal->n; i++)
+        cal->bucket[i] = ABSENT;
+    cal->size = cal->heap_size = cal->current = 0;
+    cal->inv_width = horizon > 0 && isfinite(horizon) ? (double)cal->buckets / horizon : 0;
 }
 
 void gs_calendar_rebuild(gs_calendar *cal, const gs_event *ev, size_t n, double horizon)
 {
-    cal->size = 0;
-    for (size_t i = 0; i < n; i++) {
+    reset(cal, horizon);
+    /* in descending index order, so each bucket's list comes out ascending */
+    for (size_t i = n; i-- > 0;)
         if (ev[i].kind != GS_EVENT_NONE && ev[i].time < horizon)
-            place(cal, cal->size++, (gs_calendar_slot){ev[i].time, (uint32_t)i});
-        else
-            cal->pos[i] = -1;
+            insert(cal, ev[i].time, (uint32_t)i);
+}
+
+size_t gs_calendar_entries(const gs_calendar *cal, gs_calendar_slot *out)
+{
+    size_t count = 0;
+    for (size_t i = 0; i < cal->n; i++)
+        if (cal->bucket[i] != ABSENT)
+            out[count++] = (gs_calendar_slot){0, (uint32_t)i};
+    return count;
+}
+
+int gs_calendar_restore(gs_calendar *cal, const gs_event *ev, const gs_calendar_slot *entries,
+                        size_t count, double horizon, double now)
+{
+    reset(cal, horizon);
+    /* the current bucket is the one of `now`, as when the checkpoint was written */
+    cal->current = bucket_of(cal, now);
+    for (size_t k = 0; k < count; k++) {
+        uint32_t i = entries[k].particle;
+        if (i >= cal->n || cal->bucket[i] != ABSENT || ev[i].kind == GS_EVENT_NONE)
+            return 0;
+        insert(cal, ev[i].time, i);
     }
-    for (uint32_t s = cal->size / GS_HEAP_ARITY + 1; s-- > 0;)
-        if (s < cal->size)
-            sift_down(cal, s);
+    return 1;
 }

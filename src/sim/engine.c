@@ -207,9 +207,8 @@ static gs_status collide_wall(gs_sim *sim, uint32_t i, int kind, double now)
     return after_change(sim, i, now);
 }
 
-static gs_status process_next(gs_sim *sim)
+static gs_status process_next(gs_sim *sim, uint32_t i)
 {
-    uint32_t i = sim->cal.heap[0].particle;
     gs_event ev = sim->events[i];
     double now = ev.time;
     sim->now = now;
@@ -297,8 +296,11 @@ gs_status gs_sim_advance(gs_sim *sim, double t_end)
     for (;;) {
         double local_end = t_end - (double)sim->epoch_index * sim->epoch_length;
         double target = fmin(local_end, sim->epoch_length);
-        while (sim->cal.size && sim->events[sim->cal.heap[0].particle].time <= target) {
-            gs_status s = process_next(sim);
+        for (;;) {
+            uint32_t first = gs_calendar_first(&sim->cal, sim->events);
+            if (first == UINT32_MAX || sim->events[first].time > target)
+                break;
+            gs_status s = process_next(sim, first);
             if (s)
                 return s;
             if ((double)sim->epoch_collisions > stall)

@@ -27,17 +27,24 @@ typedef struct gs_event {
     uint8_t kind; ///< gs_event_kind
 } gs_event;
 
-/* 4-ary min-heap of particle indices keyed by their event time; pos[i] = -1 when absent. */
+/* Bucketed queue of particle indices keyed by their event time (calendar.c). */
 typedef struct gs_calendar_slot {
     double time;
     uint32_t particle;
 } gs_calendar_slot;
 
 typedef struct gs_calendar {
-    void *memory; ///< cache-line aligned block holding the heap
-    gs_calendar_slot *heap;
-    int32_t *pos;
-    uint32_t size;
+    size_t n;               ///< particles
+    uint32_t buckets;       ///< buckets over the epoch
+    uint32_t current;       ///< the bucket whose events are in the heap
+    double inv_width;       ///< buckets per second of epoch
+    int32_t *head;          ///< first particle of each bucket's list, -1 when empty
+    int32_t *next, *prev;   ///< list links per particle
+    int32_t *bucket;        ///< per particle: its bucket, -2 in the heap, -1 absent
+    gs_calendar_slot *heap; ///< binary min-heap of the current bucket
+    int32_t *pos;           ///< heap slot per particle while in the heap
+    uint32_t heap_size;
+    uint32_t size; ///< events in the calendar
 } gs_calendar;
 
 /* Verlet lists kept per particle. Each particle has a reference position; a pair is listed
@@ -121,6 +128,10 @@ void gs_calendar_free(gs_calendar *cal);
 void gs_calendar_set(gs_calendar *cal, const gs_event *events, uint32_t i);
 void gs_calendar_remove(gs_calendar *cal, const gs_event *events, uint32_t i);
 void gs_calendar_rebuild(gs_calendar *cal, const gs_event *events, size_t n, double horizon);
+uint32_t gs_calendar_first(gs_calendar *cal, const gs_event *events);
+size_t gs_calendar_entries(const gs_calendar *cal, gs_calendar_slot *out);
+int gs_calendar_restore(gs_calendar *cal, const gs_event *events, const gs_calendar_slot *entries,
+                        size_t count, double horizon, double now);
 
 /* neighbors.c */
 gs_status gs_neighbors_init(gs_neighbors *nb, const gs_sim *sim);

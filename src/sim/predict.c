@@ -7,8 +7,11 @@
 
 #include "sim/engine.h"
 
-/* Time from `now` until i and j touch, or INFINITY. */
-static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, double now)
+/* Time from `now` until i and j touch, or INFINITY; also INFINITY when the contact cannot
+   come before `limit` (a delay), found without the square root: the smaller root
+   c / (-b + sqrt(disc)) is at least c / (-2 b), so pairs whose gap closes too slowly to beat
+   the particle's best event so far cost a few multiplications. */
+static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, double now, double limit)
 {
     double dx = (sim->p[i].x + sim->p[i].vx * (now - sim->p[i].t)) -
                 (sim->p[j].x + sim->p[j].vx * (now - sim->p[j].t));
@@ -22,6 +25,8 @@ static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, doubl
     double c = dx * dx + dy * dy - sigma * sigma;
     if (c <= 0)
         return 0; /* approaching while touching: collide now */
+    if (c >= -2 * b * limit)
+        return INFINITY;
     double v2 = dvx * dvx + dvy * dvy;
     double disc = b * b - v2 * c;
     if (disc <= 0)
@@ -32,7 +37,7 @@ static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, doubl
 
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now)
 {
-    return now + pair_delay(sim, i, j, now);
+    return now + pair_delay(sim, i, j, now, INFINITY);
 }
 
 /* Time to reach the wall ahead, or INFINITY when it cannot be reached within `horizon`. */
@@ -89,20 +94,22 @@ static void predict_relist(const gs_sim *sim, uint32_t i, double now, gs_event *
    hands it to j as well (each particle keeps only its earliest event). */
 void gs_predict_particle(gs_sim *sim, uint32_t i, double now)
 {
+    /* The re-list and wall times first: they bound the pair search, which then rejects most
+       neighbours early. */
     gs_event best = {.time = sim->epoch_length, .kind = GS_EVENT_NONE};
+    predict_relist(sim, i, now, &best);
+    predict_walls(sim, i, now, &best);
     uint32_t count;
     const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
     for (uint32_t k = 0; k < count; k++) {
         uint32_t j = nbr[k];
-        double t = now + pair_delay(sim, i, j, now);
+        double t = now + pair_delay(sim, i, j, now, best.time - now);
         if (t < best.time) {
             best.time = t;
             best.kind = GS_EVENT_PAIR;
             best.partner = j;
         }
     }
-    predict_walls(sim, i, now, &best);
-    predict_relist(sim, i, now, &best);
     if (best.kind == GS_EVENT_PAIR) {
         uint32_t j = best.partner;
         best.partner_counter = sim->counter[j];
@@ -136,7 +143,8 @@ void gs_predict_all(gs_sim *sim, double now)
             uint32_t j = nbr[k];
             if (j < i)
                 continue;
-            double t = now + pair_delay(sim, i, j, now);
+            gs_event *ej = &sim->events[j];
+            double t = now + pair_delay(sim, i, j, now, fmax(ei->time, ej->time) - now);
             if (t >= horizon)
                 continue;
             if (t < ei->time) {
@@ -145,7 +153,6 @@ void gs_predict_all(gs_sim *sim, double now)
                 ei->partner = j;
                 ei->partner_counter = sim->counter[j];
             }
-            gs_event *ej = &sim->events[j];
             if (t < ej->time) {
                 ej->time = t;
                 ej->kind = GS_EVENT_PAIR;

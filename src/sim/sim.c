@@ -134,7 +134,16 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     for (size_t k = 0; ok && k < count; k++)
         ok = put(out, arrays[k].data, arrays[k].size * sim->n);
     ok = ok && gs_neighbors_save(&sim->nb, sim->n, out);
-    ok = ok && put(out, sim->cal.heap, sizeof(gs_calendar_slot) * sim->cal.size);
+    if (ok) {
+        /* the calendar as the set of particles in it: their events order it uniquely */
+        gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
+        ok = entries != NULL;
+        if (ok) {
+            size_t count = gs_calendar_entries(&sim->cal, entries);
+            ok = put(out, entries, sizeof *entries * count);
+        }
+        free(entries);
+    }
     ok = ok && gsl_rng_fwrite(out, sim->rng) == 0;
     return ok ? GS_OK : gs_error(GS_ERR_IO, "cannot write the simulation state");
 }
@@ -171,17 +180,12 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
         sim->phase0 = sc.phase0;
         sim->epoch_collisions = sc.epoch_collisions;
         sim->stats = sc.stats;
-        sim->cal.size = sc.heap_size;
-        ok = sc.heap_size <= sim->n &&
-             get(in, sim->cal.heap, sizeof(gs_calendar_slot) * sc.heap_size) &&
-             gsl_rng_fread(in, sim->rng) == 0;
-        for (size_t i = 0; ok && i < sim->n; i++)
-            sim->cal.pos[i] = -1;
-        for (uint32_t k = 0; ok && k < sim->cal.size; k++) {
-            ok = sim->cal.heap[k].particle < sim->n;
-            if (ok)
-                sim->cal.pos[sim->cal.heap[k].particle] = (int32_t)k;
-        }
+        gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
+        ok = entries != NULL && sc.heap_size <= sim->n &&
+             get(in, entries, sizeof *entries * sc.heap_size) && gsl_rng_fread(in, sim->rng) == 0 &&
+             gs_calendar_restore(&sim->cal, sim->events, entries, sc.heap_size, sim->epoch_length,
+                                 sim->now);
+        free(entries);
     }
     if (!ok || s) {
         gs_sim_free(sim);

@@ -107,12 +107,14 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     if (st)
         fprintf(stderr, "%s\n", gs_last_error());
     printf("| %s C=%.4f, %s | %.2f sim-s/wall-s | %.2f sim-s/CPU-s | %.3g collisions/sim-s | "
-           "%.3g updates/sim-s |\n",
+           "%.3g updates/sim-s | %.3g events/sim-s, %.3g re-lists/sim-s |\n",
            name, d.compacity, integrator ? "exact" : "paper", duration / wall, duration / cpu,
            (double)(s1.pair_collisions + s1.wall_collisions - s0.pair_collisions -
                     s0.wall_collisions) /
                duration,
-           (double)(s1.velocity_updates - s0.velocity_updates) / duration);
+           (double)(s1.velocity_updates - s0.velocity_updates) / duration,
+           (double)(s1.events - s0.events) / duration,
+           (double)(s1.list_rebuilds - s0.list_rebuilds) / duration);
     gs_sim_free(sim);
 }
 
