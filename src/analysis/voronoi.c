@@ -2,6 +2,7 @@
 
 #include <libqhull_r/libqhull_r.h>
 #include <math.h>
+#include <setjmp.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,13 +16,19 @@ gs_status gs_voronoi_create(gs_voronoi **out)
     if (!out)
         return gs_error(GS_ERR_INVALID, "voronoi: no output pointer");
     *out = calloc(1, sizeof **out);
-    return *out ? GS_OK : gs_error(GS_ERR_NOMEM, "voronoi: cannot allocate a workspace");
+    if (!*out)
+        return gs_error(GS_ERR_NOMEM, "voronoi: cannot allocate a workspace");
+    /* Once per workspace: qhull's short memory lives from one diagram to the next. */
+    qh_zero(&(*out)->qh, stderr);
+    return GS_OK;
 }
 
 void gs_voronoi_free(gs_voronoi *v)
 {
     if (!v)
         return;
+    int curlong, totlong;
+    qh_memfreeshort(&v->qh, &curlong, &totlong);
     void *arrays[] = {v->sx,        v->sy,       v->sw,
                       v->particle,  v->lifted,   v->cx,
                       v->cy,        v->tri,      v->tangle,
@@ -131,6 +138,29 @@ static gs_status check_sites(size_t n, const double *x, const double *y, const d
     return GS_OK;
 }
 
+/* The steps of qh_new_qhull (user_r.c) without two: qh_memcheck, which walks qhull's free lists
+ * (every facet of the previous diagram, kept for reuse: ~4 % of the whole measure), and
+ * qh_prepare_output, which only marks the "good" facets of qhull's own output. qhull reports
+ * errors by longjmp to qh->errexit, hence the setjmp here. */
+static int build_hull(qhT *qh, int n, coordT *points)
+{
+    /* QJ (joggled input) instead of Qt (merged, then triangulated facets): no facet merging, a
+     * third faster here. The joggle only chooses among equivalent triangulations of cocircular
+     * sites; cell vertices are computed from the unjoggled sites, so lattices stay exact. */
+    char flags[] = "qhull QJ";
+    qh_initqhull_start(qh, NULL, NULL, stderr);
+    int code = setjmp(qh->errexit);
+    if (!code) {
+        qh->NOerrexit = False;
+        qh_initflags(qh, flags);
+        qh_init_B(qh, points, n, 3, False);
+        qh_qhull(qh);
+        qh_check_output(qh);
+    }
+    qh->NOerrexit = True;
+    return code;
+}
+
 /*
  * The diagram comes from the lower convex hull of the sites lifted to z = x^2 + y^2 - w (the
  * regular triangulation; with equal weights, Delaunay). Coordinates are centred on the box and
@@ -185,13 +215,10 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
     }
 
     qhT *qh = &v->qh;
-    qh_zero(qh, stderr);
-    /* QJ (joggled input) instead of Qt (merged, then triangulated facets): no facet merging, a
-     * third faster here. The joggle only chooses among equivalent triangulations of cocircular
-     * sites; cell vertices are computed from the unjoggled sites, so lattices stay exact. */
-    char flags[] = "qhull QJ";
-    int exitcode = qh_new_qhull(qh, 3, (int)total, v->lifted, False, flags, NULL, stderr);
+    int exitcode = build_hull(qh, (int)total, v->lifted);
     if (exitcode) {
+        /* After an error the short memory may be inconsistent: give it all back, so that the
+         * next call sets qhull's allocator up afresh. */
         qh_freeqhull(qh, !qh_ALL);
         int curlong, totlong;
         qh_memfreeshort(qh, &curlong, &totlong);
@@ -247,9 +274,10 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
         }
         f++;
     }
-    qh_freeqhull(qh, !qh_ALL);
-    int curlong, totlong;
-    qh_memfreeshort(qh, &curlong, &totlong);
+    /* qh_ALL returns every facet and set to qhull's free lists and keeps its buffers for the
+     * next call (qh_init_B sets the allocator up only once); freeing the buffers instead made
+     * each call fault in ~150 fresh pages, a third of qhull's time on this VM. */
+    qh_freeqhull(qh, qh_ALL);
     if (s) {
         free(px);
         return s;
