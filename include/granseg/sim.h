@@ -55,6 +55,8 @@ typedef struct gs_sim_def {
     double update_fraction;              ///< t_minupdate / min(tau)
     double tc;                           ///< tc-model time t_tcolmin [s]; 0 disables the tc model
     double skin;     ///< neighbour-list skin as a fraction of the smallest radius
+    long threads;    ///< threads for the end of each update interval (0: all cores); results
+                     ///< do not depend on it
     int init_method; ///< gs_init_method
     char init_file[GS_PARAM_STRING_MAX];
     double velocity_rms;     ///< initial rms per component [m/s]; < 0: each species' bath

@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "sim/engine.h"
 
@@ -18,17 +19,35 @@ static void *alloc_array(size_t n, size_t size, int *failed)
     return p;
 }
 
+/* Below this many particles an epoch's end is over before a second thread would wake. */
+#define THREADED_MIN_PARTICLES 1024
+
+static gs_status start_workers(gs_sim *sim)
+{
+    long members = sim->def.threads;
+    if (members <= 0)
+        members = sysconf(_SC_NPROCESSORS_ONLN);
+    if (members > GS_SWEEP_BLOCKS)
+        members = GS_SWEEP_BLOCKS;
+    if (members <= 1 || sim->n < THREADED_MIN_PARTICLES)
+        return GS_OK;
+    return gs_workers_create((int)members, &sim->workers);
+}
+
 gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n)
 {
     sim->def = *def;
     sim->n = n;
-    sim->trig_phase = NAN; /* no cached sin/cos yet */
     int failed = 0;
     sim->p = alloc_array(n, sizeof(gs_particle), &failed);
     double **doubles[] = {&sim->t_update, &sim->t_collide, &sim->drive_last, &sim->drive_path,
                           &sim->mass};
     for (size_t k = 0; k < sizeof doubles / sizeof doubles[0]; k++)
         *doubles[k] = alloc_array(n, sizeof(double), &failed);
+    sim->shift_x = alloc_array(n, sizeof(double), &failed);
+    sim->shift_y = alloc_array(n, sizeof(double), &failed);
+    sim->shift_wanted = alloc_array(n, 1, &failed);
+    sim->shift_clear = alloc_array(n, 1, &failed);
     sim->species = alloc_array(n, 1, &failed);
     sim->counter = alloc_array(n, sizeof(uint32_t), &failed);
     sim->events = alloc_array(n, sizeof(gs_event), &failed);
@@ -37,7 +56,16 @@ gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n)
     sim->rng = gsl_rng_alloc(gsl_rng_mt19937);
     if (!sim->rng)
         return gs_error(GS_ERR_NOMEM, "cannot allocate the random number generator");
-    return gs_calendar_init(&sim->cal, n);
+    sim->events_ctx.rng = sim->rng;
+    gs_langevin_ctx_reset(&sim->events_ctx);
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
+        sim->block_ctx[b].rng = gsl_rng_alloc(gsl_rng_mt19937);
+        if (!sim->block_ctx[b].rng)
+            return gs_error(GS_ERR_NOMEM, "cannot allocate the random number generators");
+        gs_langevin_ctx_reset(&sim->block_ctx[b]);
+    }
+    gs_status s = start_workers(sim);
+    return s ? s : gs_calendar_init(&sim->cal, n);
 }
 
 double gs_engine_phase(const gs_sim *sim, double local_time)
@@ -53,7 +81,8 @@ static void set_epoch_phase(gs_sim *sim)
         (long double)sim->epoch_index * (long double)sim->epoch_length * sim->def.tray_frequency;
     long double frac = cycles - floorl(cycles);
     sim->phase0 = (double)(2.0L * (long double)M_PI * frac);
-    sim->trig_phase = NAN;
+    sim->epoch_sin = sin(sim->phase0);
+    sim->epoch_cos = cos(sim->phase0);
 }
 
 static double speed_rms(const gs_sim *sim)
@@ -125,6 +154,7 @@ gs_status gs_engine_start(gs_sim *sim)
     gs_status s = gs_engine_prepare(sim);
     if (s)
         return s;
+    set_epoch_phase(sim); /* the drive below is taken at the phase of t = 0 */
     for (size_t i = 0; i < sim->n; i++) {
         sim->t_collide[i] = -INFINITY;
         sim->drive_last[i] = sim->def.integrator == GS_INTEGRATOR_EXACT
@@ -132,7 +162,9 @@ gs_status gs_engine_start(gs_sim *sim)
                                  : 0;
         sim->drive_path[i] = gs_drive_path(sim, sim->species[i], 0);
     }
-    set_epoch_phase(sim);
+    /* the sweep's generators are seeded from the main one, so one seed fixes them all */
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+        gsl_rng_set(sim->block_ctx[b].rng, gsl_rng_get(sim->rng));
     return rebuild_and_predict(sim, 0);
 }
 
@@ -233,52 +265,106 @@ static gs_status process_next(gs_sim *sim, uint32_t i)
     return collide_wall(sim, i, ev.kind, now);
 }
 
-/* Whether moving i by (dx, dy) keeps it clear of walls and neighbours (all at time 0). */
-static int shift_is_clear(const gs_sim *sim, uint32_t i, double dx, double dy)
+static int clear_of(double x, double y, double sigma, double ox, double oy)
 {
-    double x = sim->p[i].x + dx, y = sim->p[i].y + dy, r = sim->p[i].radius;
+    double ex = x - ox, ey = y - oy;
+    return ex * ex + ey * ey > sigma * sigma;
+}
+
+/* Whether i's mean-path shift keeps it clear of the walls and of every neighbour, where the
+   neighbour is now and where its own shift would take it: whichever shifts are kept, no pair
+   is brought into contact, and no shift depends on another's fate, so blocks can decide on
+   different cores. */
+static int shift_is_clear(const gs_sim *sim, uint32_t i)
+{
+    double x = sim->p[i].x + sim->shift_x[i], y = sim->p[i].y + sim->shift_y[i];
+    double r = sim->p[i].radius;
     if (x < r || y < r || x > sim->def.lx - r || y > sim->def.ly - r)
         return 0;
     uint32_t count;
     const uint32_t *row = gs_neighbors_of(&sim->nb, i, &count);
     for (uint32_t k = 0; k < count; k++) {
         uint32_t j = row[k];
-        double ex = x - sim->p[j].x, ey = y - sim->p[j].y, sigma = r + sim->p[j].radius;
-        if (ex * ex + ey * ey <= sigma * sigma)
+        double sigma = r + sim->p[j].radius;
+        if (!clear_of(x, y, sigma, sim->p[j].x, sim->p[j].y))
+            return 0;
+        if (sim->shift_wanted[j] &&
+            !clear_of(x, y, sigma, sim->p[j].x + sim->shift_x[j], sim->p[j].y + sim->shift_y[j]))
             return 0;
     }
     return 1;
 }
 
-static void sweep_update(gs_sim *sim, uint32_t i)
+static void block_range(const gs_sim *sim, int b, uint32_t *lo, uint32_t *hi)
 {
-    double dx, dy;
-    if (gs_langevin_sweep(sim, i, 0, &dx, &dy) && shift_is_clear(sim, i, dx, dy)) {
-        sim->p[i].x += dx;
-        sim->p[i].y += dy;
+    *lo = (uint32_t)(sim->n * (size_t)b / GS_SWEEP_BLOCKS);
+    *hi = (uint32_t)(sim->n * (size_t)(b + 1) / GS_SWEEP_BLOCKS);
+}
+
+/* The end of an epoch, run by every member of the team over its share of the blocks, in
+   stages that each see the previous one complete: bring to the epoch end and sweep; decide
+   the shifts; apply them; predict. The calendar is refilled afterwards by the caller. */
+static void end_epoch_job(void *arg, int member, int members)
+{
+    gs_sim *sim = arg;
+    double h = sim->epoch_length;
+    for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
+        uint32_t lo, hi;
+        block_range(sim, b, &lo, &hi);
+        for (uint32_t i = lo; i < hi; i++) {
+            gs_particle *p = &sim->p[i];
+            p->x += p->vx * (h - p->t);
+            p->y += p->vy * (h - p->t);
+            p->t = 0;
+            sim->t_update[i] -= h;
+            sim->t_collide[i] -= h;
+            sim->shift_wanted[i] = 0;
+            if (sim->needs_update && sim->t_update[i] <= -h)
+                sim->shift_wanted[i] = (uint8_t)gs_langevin_sweep(
+                    sim, &sim->block_ctx[b], i, 0, &sim->shift_x[i], &sim->shift_y[i]);
+        }
+    }
+    if (sim->needs_update) {
+        gs_workers_sync(sim->workers);
+        for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
+            uint32_t lo, hi;
+            block_range(sim, b, &lo, &hi);
+            for (uint32_t i = lo; i < hi; i++)
+                sim->shift_clear[i] = sim->shift_wanted[i] && shift_is_clear(sim, i);
+        }
+        gs_workers_sync(sim->workers);
+        for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
+            uint32_t lo, hi;
+            block_range(sim, b, &lo, &hi);
+            for (uint32_t i = lo; i < hi; i++)
+                if (sim->shift_clear[i]) {
+                    sim->p[i].x += sim->shift_x[i];
+                    sim->p[i].y += sim->shift_y[i];
+                }
+        }
+    }
+    gs_workers_sync(sim->workers);
+    for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
+        uint32_t lo, hi;
+        block_range(sim, b, &lo, &hi);
+        gs_predict_range(sim, lo, hi, 0);
     }
 }
 
 /* The paper's sweep: every particle not updated in the last epoch gets its damping, drive and
-   noise; then the neighbour list is checked and all events predicted for the new epoch. */
+   noise; then all events are predicted for the new epoch. */
 static gs_status end_epoch(gs_sim *sim)
 {
-    double h = sim->epoch_length;
-    bring_all_to(sim, h);
-    for (size_t i = 0; i < sim->n; i++) {
-        sim->p[i].t = 0;
-        sim->t_update[i] -= h;
-        sim->t_collide[i] -= h;
-    }
     sim->epoch_index++;
     sim->now = 0;
     sim->epoch_collisions = 0;
     set_epoch_phase(sim);
-    if (sim->needs_update)
-        for (uint32_t i = 0; i < sim->n; i++)
-            if (sim->t_update[i] <= -h)
-                sweep_update(sim, i);
-    gs_predict_all(sim, 0);
+    gs_workers_run(sim->workers, end_epoch_job, sim);
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
+        sim->stats.velocity_updates += sim->block_ctx[b].updates;
+        sim->block_ctx[b].updates = 0;
+    }
+    gs_calendar_rebuild(&sim->cal, sim->events, sim->n, sim->epoch_length);
     return GS_OK;
 }
 
@@ -409,13 +495,21 @@ void gs_sim_free(gs_sim *sim)
                          sim->mass};
     for (size_t k = 0; k < sizeof doubles / sizeof doubles[0]; k++)
         free(doubles[k]);
+    free(sim->shift_x);
+    free(sim->shift_y);
+    free(sim->shift_wanted);
+    free(sim->shift_clear);
     free(sim->species);
     free(sim->counter);
     free(sim->events);
     gs_calendar_free(&sim->cal);
     gs_neighbors_free(&sim->nb);
+    gs_workers_free(sim->workers);
     if (sim->rng)
         gsl_rng_free(sim->rng);
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+        if (sim->block_ctx[b].rng)
+            gsl_rng_free(sim->block_ctx[b].rng);
     gs_frame_free(&sim->view);
     free(sim);
 }

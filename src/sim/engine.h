@@ -72,6 +72,28 @@ typedef struct gs_particle {
     double radius; ///< [m]
 } gs_particle;
 
+/* Factors of an exact velocity step over an interval d, kept for the last d per species. */
+typedef struct gs_step_factors {
+    double d;                ///< interval [s] (NAN: none yet)
+    double decay;            ///< e^{-d/tau}
+    double noise_x, noise_y; ///< standard deviations of the noise added over d
+    double relax;            ///< tau (1 - e^{-d/tau}): mean path of a velocity offset
+} gs_step_factors;
+
+/* What velocity updates draw from and count into. Collisions use one context; the sweep uses
+   one per block of particles, so that the blocks may run on any core in any order and still
+   draw the same numbers. */
+typedef struct gs_langevin_ctx {
+    gsl_rng *rng;
+    uint64_t updates;
+    gs_step_factors factors[GS_SPECIES_COUNT];
+} gs_langevin_ctx;
+
+/* The sweep's particles are cut into this many fixed blocks, whatever the thread count. */
+#define GS_SWEEP_BLOCKS 8
+
+typedef struct gs_workers gs_workers;
+
 /* Per-species constants derived once from the definition. */
 typedef struct gs_species_consts {
     double tau, inv_tau; ///< m/gamma (INFINITY, 0 without damping)
@@ -110,12 +132,17 @@ struct gs_sim {
     int64_t epoch_index;
     double epoch_length;
     double now;
-    double phase0;                         ///< w * (epoch start time), reduced to [0, 2 pi)
-    double trig_phase, trig_sin, trig_cos; ///< last sin/cos of the tray phase (sweeps share it)
-    int needs_update; ///< damping, noise or drive present: sweep velocities each epoch
+    double phase0;               ///< w * (epoch start time), reduced to [0, 2 pi)
+    double epoch_sin, epoch_cos; ///< sin and cos of phase0
+    int needs_update;            ///< damping, noise or drive present: sweep velocities each epoch
     uint64_t epoch_collisions;
 
     gsl_rng *rng;
+    gs_langevin_ctx events_ctx;                 ///< collisions' velocity updates (rng)
+    gs_langevin_ctx block_ctx[GS_SWEEP_BLOCKS]; ///< the sweep's, one per block
+    double *shift_x, *shift_y;                  ///< a sweep's mean-path corrections
+    uint8_t *shift_wanted, *shift_clear;
+    gs_workers *workers; ///< threads for the end of an epoch (NULL: this thread alone)
     gs_sim_stats stats;
 
     /* snapshot buffers */
@@ -151,13 +178,24 @@ static inline const uint32_t *gs_neighbors_of(const gs_neighbors *nb, uint32_t i
 void gs_langevin_consts(gs_sim *sim);
 double gs_drive_velocity(const gs_sim *sim, int species, double local_time);
 void gs_langevin_update(gs_sim *sim, uint32_t i, double local_time);
-int gs_langevin_sweep(gs_sim *sim, uint32_t i, double local_time, double *dx, double *dy);
+int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double local_time, double *dx,
+                      double *dy);
+void gs_langevin_ctx_reset(gs_langevin_ctx *ctx);
 double gs_drive_path(const gs_sim *sim, int species, double local_time);
 
 /* predict.c */
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now);
 void gs_predict_particle(gs_sim *sim, uint32_t i, double now);
+void gs_predict_range(gs_sim *sim, uint32_t lo, uint32_t hi, double now);
 void gs_predict_all(gs_sim *sim, double now);
+
+/* workers.c: a fixed team of threads; the calling thread is member 0. */
+typedef void (*gs_work_fn)(void *arg, int member, int members);
+gs_status gs_workers_create(int members, gs_workers **out);
+void gs_workers_free(gs_workers *w);
+int gs_workers_members(const gs_workers *w);
+void gs_workers_run(gs_workers *w, gs_work_fn fn, void *arg);
+void gs_workers_sync(gs_workers *w);
 
 /* init.c */
 gs_status gs_init_positions(gs_sim *sim, uint64_t seed);

@@ -33,19 +33,24 @@ void gs_langevin_consts(gs_sim *sim)
     }
 }
 
-/* sin and cos of the tray phase at epoch-local time t; a sweep updates every particle at
-   one time, so the last pair is kept. */
-static void tray_trig(const gs_sim *csim, double t, double *sn, double *cs)
+/* sin and cos of the tray phase at epoch-local time t, by the angle sum from the epoch start:
+   within an epoch w t is small, and short series of sin and cos are exact to the last bit
+   there (the first term dropped is below 1e-20 for w t < 0.05), while libm's sin and cos cost
+   far more. Pure, so that both cores may call it during a sweep. */
+static void tray_trig(const gs_sim *sim, double t, double *sn, double *cs)
 {
-    gs_sim *sim = (gs_sim *)csim; /* the cache is not part of the state */
-    double phase = sim->phase0 + sim->omega * t;
-    if (phase != sim->trig_phase) {
-        sim->trig_phase = phase;
-        sim->trig_sin = sin(phase);
-        sim->trig_cos = cos(phase);
+    double a = sim->omega * t;
+    if (!(fabs(a) < 0.05)) {
+        double phase = sim->phase0 + a;
+        *sn = sin(phase);
+        *cs = cos(phase);
+        return;
     }
-    *sn = sim->trig_sin;
-    *cs = sim->trig_cos;
+    double a2 = a * a;
+    double sin_a = a * (1 - a2 / 6 * (1 - a2 / 20 * (1 - a2 / 42 * (1 - a2 / 72))));
+    double cos_a = 1 - a2 / 2 * (1 - a2 / 12 * (1 - a2 / 30 * (1 - a2 / 56 * (1 - a2 / 90))));
+    *sn = sim->epoch_sin * cos_a + sim->epoch_cos * sin_a;
+    *cs = sim->epoch_cos * cos_a - sim->epoch_sin * sin_a;
 }
 
 /* The velocity a noiseless particle settles to on the driven tray, at epoch-local time t:
@@ -80,48 +85,77 @@ static double tray_velocity(const gs_sim *sim, int species, double t)
     return sim->tray_speed * sn;
 }
 
+/* e^{-x} - 1 for the small x = d / tau of one update (d at most two sweep intervals, so x is
+   about update_fraction at most): the series to x^9 is exact to rounding for x < 0.05. */
+static double expm1_neg(double x)
+{
+    if (!(x < 0.05))
+        return expm1(-x);
+    double e = -x / 9;
+    for (int k = 8; k >= 1; k--)
+        e = -x / k * (1 + e);
+    return e;
+}
+
+/* The factors of an exact step over d; a sweep steps most particles of a species over the
+   same d (one sweep interval), so the last ones are kept per species in the context. */
+static const gs_step_factors *step_factors(gs_langevin_ctx *ctx, const gs_species_consts *c,
+                                           int species, double d)
+{
+    gs_step_factors *f = &ctx->factors[species];
+    if (f->d == d)
+        return f;
+    f->d = d;
+    if (c->damped) {
+        double em1 = expm1_neg(d * c->inv_tau);
+        f->decay = 1 + em1;
+        /* 1 - e^{-2x} = -(e^{-x} - 1)(e^{-x} + 1) */
+        double spread = -em1 * (2 + em1);
+        f->noise_x = sqrt(c->bath_var_x * spread);
+        f->noise_y = sqrt(c->bath_var_y * spread);
+        f->relax = c->tau * -em1;
+    } else {
+        f->decay = 1;
+        f->noise_x = sqrt(c->euler_noise_x * d);
+        f->noise_y = sqrt(c->euler_noise_y * d);
+        f->relax = d;
+    }
+    return f;
+}
+
 /* The exact step: v - v_p relaxes as an Ornstein-Uhlenbeck process, so over any interval d
    its mean decays by e^{-d/tau} and it gains Gaussian noise of variance
    sigma^2/(m gamma) (1 - e^{-2d/tau}). Exact for every d, so a coarse sweep loses accuracy only
    through the straight-line flights, never through the velocity statistics. */
-static void exact_step(gs_sim *sim, uint32_t i, double d, double t)
+static void exact_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t)
 {
-    const gs_species_consts *c = &sim->sc[sim->species[i]];
-    double decay, var_x, var_y;
-    if (c->damped) {
-        decay = exp(-d * c->inv_tau);
-        double spread = -expm1(-2 * d * c->inv_tau);
-        var_x = c->bath_var_x * spread;
-        var_y = c->bath_var_y * spread;
-    } else {
-        decay = 1;
-        var_x = c->euler_noise_x * d;
-        var_y = c->euler_noise_y * d;
-    }
-    double vp = gs_drive_velocity(sim, sim->species[i], t);
-    double vx = vp + (sim->p[i].vx - sim->drive_last[i]) * decay;
-    double vy = sim->p[i].vy * decay;
+    int species = sim->species[i];
+    const gs_species_consts *c = &sim->sc[species];
+    const gs_step_factors *f = step_factors(ctx, c, species, d);
+    double vp = gs_drive_velocity(sim, species, t);
+    double vx = vp + (sim->p[i].vx - sim->drive_last[i]) * f->decay;
+    double vy = sim->p[i].vy * f->decay;
     if (c->noisy) {
-        vx += sqrt(var_x) * gsl_ran_gaussian_ziggurat(sim->rng, 1.0);
-        vy += sqrt(var_y) * gsl_ran_gaussian_ziggurat(sim->rng, 1.0);
+        vx += f->noise_x * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
+        vy += f->noise_y * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
     }
     sim->p[i].vx = vx;
     sim->p[i].vy = vy;
     sim->drive_last[i] = vp;
-    sim->drive_path[i] = gs_drive_path(sim, sim->species[i], t);
+    sim->drive_path[i] = gs_drive_path(sim, species, t);
 }
 
 /* The paper's step: the Euler-Maruyama increment over the time since the last update, with
    the tray velocity taken at the start of the interval. drive_last holds u(t_last) here. */
-static void paper_step(gs_sim *sim, uint32_t i, double d, double t)
+static void paper_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t)
 {
     const gs_species_consts *c = &sim->sc[sim->species[i]];
     double vx = sim->p[i].vx, vy = sim->p[i].vy;
     vx -= (vx - sim->drive_last[i]) * d * c->inv_tau;
     vy -= vy * d * c->inv_tau;
     if (c->noisy) {
-        vx += sqrt(c->euler_noise_x * d) * gsl_ran_gaussian_ziggurat(sim->rng, 1.0);
-        vy += sqrt(c->euler_noise_y * d) * gsl_ran_gaussian_ziggurat(sim->rng, 1.0);
+        vx += sqrt(c->euler_noise_x * d) * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
+        vy += sqrt(c->euler_noise_y * d) * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
     }
     sim->p[i].vx = vx;
     sim->p[i].vy = vy;
@@ -129,8 +163,8 @@ static void paper_step(gs_sim *sim, uint32_t i, double d, double t)
 }
 
 /* Brings particle i to epoch-local time t and applies damping, drive and noise accumulated
-   since its last update. */
-void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
+   since its last update, drawing from ctx's generator. */
+static void update(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t)
 {
     sim->p[i].x += sim->p[i].vx * (t - sim->p[i].t);
     sim->p[i].y += sim->p[i].vy * (t - sim->p[i].t);
@@ -142,12 +176,26 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
     if (d <= 0 || (!c->damped && !c->noisy))
         return;
     if (sim->def.integrator == GS_INTEGRATOR_EXACT)
-        exact_step(sim, i, d, t);
+        exact_step(sim, ctx, i, d, t);
     else
-        paper_step(sim, i, d, t);
+        paper_step(sim, ctx, i, d, t);
     sim->t_update[i] = t;
     sim->counter[i]++;
-    sim->stats.velocity_updates++;
+    ctx->updates++;
+}
+
+void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
+{
+    update(sim, &sim->events_ctx, i, t);
+    sim->stats.velocity_updates += sim->events_ctx.updates;
+    sim->events_ctx.updates = 0;
+}
+
+void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
+{
+    ctx->updates = 0;
+    for (int s = 0; s < GS_SPECIES_COUNT; s++)
+        ctx->factors[s].d = NAN;
 }
 
 /* A sweep update that also returns, for the exact integrator, how far the straight flight
@@ -155,21 +203,21 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
    displacement over d is X_p(t) - X_p(t0) + (v0 - v_p(t0)) tau (1 - e^{-d/tau}), not v0 d.
    Adding it makes mean paths (stopping distances, drive amplitudes, diffusion) exact
    whatever the update interval. Returns 0 when there is nothing to add. */
-int gs_langevin_sweep(gs_sim *sim, uint32_t i, double t, double *dx, double *dy)
+int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
+                      double *dy)
 {
-    const gs_species_consts *c = &sim->sc[sim->species[i]];
+    int species = sim->species[i];
+    const gs_species_consts *c = &sim->sc[species];
     double d = t - sim->t_update[i];
     *dx = *dy = 0;
     int exact = sim->def.integrator == GS_INTEGRATOR_EXACT && c->damped && d > 0;
     if (exact) {
-        double relax = c->tau * -expm1(-d * c->inv_tau);
-        double path = gs_drive_path(sim, sim->species[i], t) - sim->drive_path[i];
+        double relax = step_factors(ctx, c, species, d)->relax;
+        double path = gs_drive_path(sim, species, t) - sim->drive_path[i];
         double v0x = sim->p[i].vx, v0y = sim->p[i].vy;
         *dx = path + (v0x - sim->drive_last[i]) * relax - v0x * d;
         *dy = v0y * relax - v0y * d;
     }
-    gs_langevin_update(sim, i, t);
-    if (exact)
-        sim->drive_path[i] = gs_drive_path(sim, sim->species[i], t);
+    update(sim, ctx, i, t);
     return exact;
 }

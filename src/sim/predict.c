@@ -90,12 +90,11 @@ static void predict_relist(const gs_sim *sim, uint32_t i, double now, gs_event *
     }
 }
 
-/* Re-predicts particle i from `now` and, where i's new event with j comes before j's own,
-   hands it to j as well (each particle keeps only its earliest event). */
-void gs_predict_particle(gs_sim *sim, uint32_t i, double now)
+/* The earliest event of i from `now` within the epoch, whatever its partners hold. The re-list
+   and wall times come first: they bound the pair search, which then rejects most neighbours
+   early. */
+static gs_event earliest_event(const gs_sim *sim, uint32_t i, double now)
 {
-    /* The re-list and wall times first: they bound the pair search, which then rejects most
-       neighbours early. */
     gs_event best = {.time = sim->epoch_length, .kind = GS_EVENT_NONE};
     predict_relist(sim, i, now, &best);
     predict_walls(sim, i, now, &best);
@@ -110,9 +109,18 @@ void gs_predict_particle(gs_sim *sim, uint32_t i, double now)
             best.partner = j;
         }
     }
+    if (best.kind == GS_EVENT_PAIR)
+        best.partner_counter = sim->counter[best.partner];
+    return best;
+}
+
+/* Re-predicts particle i from `now` and, where i's new event with j comes before j's own,
+   hands it to j as well (each particle keeps only its earliest event). */
+void gs_predict_particle(gs_sim *sim, uint32_t i, double now)
+{
+    gs_event best = earliest_event(sim, i, now);
     if (best.kind == GS_EVENT_PAIR) {
         uint32_t j = best.partner;
-        best.partner_counter = sim->counter[j];
         gs_event *ej = &sim->events[j];
         if (best.time < ej->time || ej->kind == GS_EVENT_NONE) {
             ej->time = best.time;
@@ -126,44 +134,19 @@ void gs_predict_particle(gs_sim *sim, uint32_t i, double now)
     gs_calendar_set(&sim->cal, sim->events, i);
 }
 
-/* Predicts every particle from `now` (all at that time), each pair once. */
+/* Predicts particles lo..hi-1 from `now` (all at that time), each from its whole list, so
+   that ranges may be predicted on different cores: each writes only its own events. A pair
+   is then timed from both sides, with bitwise the same result (the operands only change
+   sign), so both particles agree on it. */
+void gs_predict_range(gs_sim *sim, uint32_t lo, uint32_t hi, double now)
+{
+    for (uint32_t i = lo; i < hi; i++)
+        sim->events[i] = earliest_event(sim, i, now);
+}
+
+/* Predicts every particle from `now` and refills the calendar. */
 void gs_predict_all(gs_sim *sim, double now)
 {
-    size_t n = sim->n;
-    double horizon = sim->epoch_length;
-    for (size_t i = 0; i < n; i++) {
-        sim->events[i].time = horizon;
-        sim->events[i].kind = GS_EVENT_NONE;
-    }
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t count;
-        const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
-        gs_event *ei = &sim->events[i];
-        for (uint32_t k = 0; k < count; k++) {
-            uint32_t j = nbr[k];
-            if (j < i)
-                continue;
-            gs_event *ej = &sim->events[j];
-            double t = now + pair_delay(sim, i, j, now, fmax(ei->time, ej->time) - now);
-            if (t >= horizon)
-                continue;
-            if (t < ei->time) {
-                ei->time = t;
-                ei->kind = GS_EVENT_PAIR;
-                ei->partner = j;
-                ei->partner_counter = sim->counter[j];
-            }
-            if (t < ej->time) {
-                ej->time = t;
-                ej->kind = GS_EVENT_PAIR;
-                ej->partner = i;
-                ej->partner_counter = sim->counter[i];
-            }
-        }
-        predict_walls(sim, i, now, ei);
-    }
-    /* after all pairs, so that a pair event handed to a later particle is not lost */
-    for (uint32_t i = 0; i < n; i++)
-        predict_relist(sim, i, now, &sim->events[i]);
-    gs_calendar_rebuild(&sim->cal, sim->events, n, horizon);
+    gs_predict_range(sim, 0, (uint32_t)sim->n, now);
+    gs_calendar_rebuild(&sim->cal, sim->events, sim->n, sim->epoch_length);
 }

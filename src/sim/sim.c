@@ -82,7 +82,8 @@ gs_status gs_sim_create_from(const gs_sim_def *def, uint64_t seed, const gs_snap
 /* Checkpoint layout: magic, version, particle count, scalars, the arrays, the calendar,
    the neighbour-list build positions (the list is rebuilt from them identically), then the
    generator state. Native byte order: checkpoints resume on the machine that wrote them. */
-#define CHECKPOINT_MAGIC 0x4753534d43484b31ull /* "GSSMCHK1" */
+#define CHECKPOINT_MAGIC 0x4753534d43484b32ull /* "GSSMCHK2" */
+#define CHECKPOINT_MAGIC_V1 0x4753534d43484b31ull
 
 typedef struct scalars {
     int64_t epoch_index;
@@ -145,14 +146,29 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
         free(entries);
     }
     ok = ok && gsl_rng_fwrite(out, sim->rng) == 0;
+    for (int b = 0; ok && b < GS_SWEEP_BLOCKS; b++)
+        ok = gsl_rng_fwrite(out, sim->block_ctx[b].rng) == 0;
     return ok ? GS_OK : gs_error(GS_ERR_IO, "cannot write the simulation state");
+}
+
+static int load_sweep_streams(gs_sim *sim, FILE *in)
+{
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+        if (gsl_rng_fread(in, sim->block_ctx[b].rng) != 0)
+            return 0;
+    return 1;
 }
 
 gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
 {
     *out = NULL;
     uint64_t head[2];
-    if (!get(in, head, sizeof head) || head[0] != CHECKPOINT_MAGIC)
+    if (!get(in, head, sizeof head))
+        return gs_error(GS_ERR_PARSE, "not a granseg simulation checkpoint");
+    if (head[0] == CHECKPOINT_MAGIC_V1)
+        return gs_error(GS_ERR_PARSE, "the checkpoint was written by an older granseg (one random "
+                                      "stream, no sweep streams): rerun without --resume");
+    if (head[0] != CHECKPOINT_MAGIC)
         return gs_error(GS_ERR_PARSE, "not a granseg simulation checkpoint");
     if (head[1] != (uint64_t)(def->n_c + def->n_p))
         return gs_error(GS_ERR_INVALID, "checkpoint holds %llu particles but the preset has %ld",
@@ -178,11 +194,14 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
         sim->epoch_length = sc.epoch_length;
         sim->now = sc.now;
         sim->phase0 = sc.phase0;
+        sim->epoch_sin = sin(sc.phase0);
+        sim->epoch_cos = cos(sc.phase0);
         sim->epoch_collisions = sc.epoch_collisions;
         sim->stats = sc.stats;
         gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
         ok = entries != NULL && sc.heap_size <= sim->n &&
              get(in, entries, sizeof *entries * sc.heap_size) && gsl_rng_fread(in, sim->rng) == 0 &&
+             load_sweep_streams(sim, in) &&
              gs_calendar_restore(&sim->cal, sim->events, entries, sc.heap_size, sim->epoch_length,
                                  sim->now);
         free(entries);

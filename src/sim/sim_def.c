@@ -97,6 +97,8 @@ const gs_param gs_sim_params[] = {
     {"method", "tc", GS_PARAM_DOUBLE, F(tc), 0, 1, NULL, "tc-model time [s] (0: off)"},
     {"method", "skin", GS_PARAM_DOUBLE, F(skin), 1e-3, 10, NULL,
      "neighbour-list skin / smallest radius"},
+    {"method", "threads", GS_PARAM_INT, F(threads), 0, 64, NULL,
+     "threads for the update sweep and predictions (0: all cores; same results for any)"},
     {"method", "stall_collisions", GS_PARAM_DOUBLE, F(stall_collisions), 1, 1e12, NULL,
      "collisions per particle per sweep that count as inelastic collapse"},
     {"init", "method", GS_PARAM_CHOICE, F(init_method), 1, 0, init_methods, "initial condition"},
