@@ -92,8 +92,15 @@ static void default_ladders_cover_the_issue_knobs(void **state)
     assert_int_equal(def.knobs[4].reference, 2);
     scene.output.products |= GS_PRODUCT_MOVIE;
     gs_tradeoff_default_knobs(&scene, &def);
-    assert_int_equal(def.knob_count, 6);
+    assert_int_equal(def.knob_count, 8);
     assert_string_equal(def.knobs[5].key, "render.supersample");
+    assert_string_equal(def.knobs[6].key, "video.crf");
+    assert_string_equal(def.knobs[6].values[0], "0");
+    assert_string_equal(def.knobs[7].key, "video.preset");
+    /* ffv1 is lossless: no video ladder */
+    scene.video.codec = GS_CODEC_FFV1;
+    gs_tradeoff_default_knobs(&scene, &def);
+    assert_int_equal(def.knob_count, 6);
 }
 
 static const gs_tradeoff_row *row_of(const gs_tradeoff_result *r, const char *value)
@@ -231,6 +238,73 @@ static void failing_setting_is_reported_and_others_go_on(void **state)
     assert_int_equal(gs_tradeoff_run(preset, NULL, 0, &def, &res), GS_ERR_INVALID);
 }
 
+static double psnr(double rms)
+{
+    return -20 * log10(rms);
+}
+
+/* Video knobs encode the same drawn frames with each setting and decode them back: a lossless
+   ffv1 round trip gives the drawn bytes exactly; with x264, PSNR falls and the files shrink as
+   the CRF rises, CRF 0 is the reference; the dynamics are shared, so their errors are 0; the
+   slowest x264 preset is the reference and an unknown one fails in its row. */
+static void video_knobs_decode_and_rank_crf_and_presets(void **state)
+{
+    (void)state;
+    gs_tradeoff_def def = gs_tradeoff_def_default();
+    def.seeds = 1;
+    def.duration = 0.2; /* 40 frames */
+    def.progress = 0;
+    assert_int_equal(gs_tradeoff_knob_parse("video.crf=35,23,0,12", &def.knobs[0]), GS_OK);
+    assert_int_equal(gs_tradeoff_knob_parse("video.codec=h264,ffv1*", &def.knobs[1]), GS_OK);
+    assert_int_equal(gs_tradeoff_knob_parse("video.preset=ultrafast,medium,bogus", &def.knobs[2]),
+                     GS_OK);
+    def.knob_count = 3;
+    char *ov[] = {"output.products=movie", "render.width=160"};
+    gs_tradeoff_result res;
+    assert_int_equal(gs_tradeoff_run(preset, ov, 2, &def, &res), GS_OK);
+    assert_int_equal(res.count, 9);
+    const gs_tradeoff_row *crf[4];
+    const char *crfs[4] = {"0", "12", "23", "35"};
+    for (int i = 0; i < 4; i++) {
+        crf[i] = &res.rows[i == 0 ? 2 : i == 1 ? 3 : i == 2 ? 1 : 0];
+        assert_string_equal(crf[i]->value_text, crfs[i]);
+        assert_false(crf[i]->failed);
+        printf("crf %s: %.0f bytes/frame, PSNR %.2f dB against crf 0, %.2f dB against the "
+               "drawn frames, encoder %.3f CPU s\n",
+               crfs[i], crf[i]->bytes_per_frame, psnr(crf[i]->value[GS_TM_IMAGE]),
+               psnr(crf[i]->analytic[GS_TM_IMAGE]), crf[i]->measure_cpu);
+        assert_true(crf[i]->error[GS_TM_TEMP_C] == 0 && crf[i]->error[GS_TM_MSW_LATE] == 0);
+        assert_true(crf[i]->measure_cpu > 0);
+    }
+    assert_true(crf[0]->is_reference);
+    assert_true(crf[0]->value[GS_TM_IMAGE] == 0 && crf[0]->worst == 0);
+    /* x264's CRF 0 is lossless in yuv420p: what is left is the 4:2:0 chroma and rounding */
+    assert_true(psnr(crf[0]->analytic[GS_TM_IMAGE]) > 35);
+    for (int i = 1; i < 4; i++) {
+        assert_true(crf[i]->bytes_per_frame < crf[i - 1]->bytes_per_frame);
+        assert_true(crf[i]->analytic[GS_TM_IMAGE] > crf[i - 1]->analytic[GS_TM_IMAGE]);
+        assert_true(crf[i]->value[GS_TM_IMAGE] > crf[i - 1]->value[GS_TM_IMAGE]);
+        assert_true(crf[i]->worst == crf[i]->value[GS_TM_IMAGE]);
+    }
+    assert_true(psnr(crf[3]->value[GS_TM_IMAGE]) > 10 && psnr(crf[3]->value[GS_TM_IMAGE]) < 30);
+    const gs_tradeoff_row *ffv1 = &res.rows[5], *h264 = &res.rows[4];
+    assert_string_equal(ffv1->value_text, "ffv1");
+    assert_true(ffv1->is_reference);
+    assert_true(ffv1->analytic[GS_TM_IMAGE] == 0);
+    assert_true(fabs(h264->value[GS_TM_IMAGE] - h264->analytic[GS_TM_IMAGE]) < 1e-12);
+    assert_true(ffv1->bytes_per_frame > h264->bytes_per_frame);
+    const gs_tradeoff_row *fast = &res.rows[6], *medium = &res.rows[7], *bogus = &res.rows[8];
+    assert_true(medium->is_reference);
+    assert_false(fast->failed || medium->failed);
+    assert_true(fast->value[GS_TM_IMAGE] > 0);
+    assert_true(bogus->failed);
+    printf("%s\n", bogus->message);
+    assert_string_equal(bogus->value_text, "bogus");
+    assert_non_null(strstr(bogus->message, "libx264"));
+    assert_non_null(strstr(bogus->message, "cannot open the encoder"));
+    gs_tradeoff_result_free(&res);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -239,6 +313,7 @@ int main(void)
         cmocka_unit_test(analysis_knob_shares_the_simulation),
         cmocka_unit_test(dynamic_knob_measures_errors_and_writes_products),
         cmocka_unit_test(failing_setting_is_reported_and_others_go_on),
+        cmocka_unit_test(video_knobs_decode_and_rank_crf_and_presets),
     };
     return cmocka_run_group_tests(tests, make_preset, remove_preset);
 }

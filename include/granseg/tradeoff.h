@@ -42,8 +42,8 @@ gs_tradeoff_def gs_tradeoff_def_default(void);
 gs_status gs_tradeoff_knob_parse(const char *text, gs_tradeoff_knob *out);
 
 /// The default ladders for a scene: method.update_fraction 0.0025 .. 0.2, method.integrator
-/// exact/paper, method.tc 1e-6 .. 1e-3, msw.pixel, msw.blur, and render.supersample when the
-/// scene makes images.
+/// exact/paper, method.tc 1e-6 .. 1e-3, msw.pixel, msw.blur, render.supersample when the
+/// scene makes images, and video.crf and video.preset when it makes a movie with a lossy codec.
 void gs_tradeoff_default_knobs(const gs_scene *scene, gs_tradeoff_def *def);
 
 /// What is measured of each setting, in the order of the CSV columns.
@@ -57,7 +57,10 @@ typedef enum gs_tradeoff_metric {
     GS_TM_AREA_RMS,   ///< same for the available area
     GS_TM_AMP_C,      ///< lone c oscillation amplitude [m] (noiseless, no collisions)
     GS_TM_AMP_P,      ///< lone p oscillation amplitude [m]
-    GS_TM_IMAGE,      ///< final-frame RMS pixel difference / 255 (render knobs; PSNR in text)
+    GS_TM_IMAGE,      ///< RMS pixel difference / 255 over every sampled frame against the
+                      ///< reference's frame of the same instant: drawn (render knobs) or
+                      ///< decoded (video knobs); PSNR in the text. Video knobs: `analytic` is
+                      ///< the same against the drawn frames (what the encoding lost)
     GS_TM_COUNT
 } gs_tradeoff_metric;
 
@@ -79,6 +82,7 @@ typedef struct gs_tradeoff_row {
     double measure_cpu;            ///< the part of cpu spent in the measures (and rendering) [s]
     double events;                 ///< mean calendar events per seed
     double events_per_s;           ///< events per wall second
+    double bytes_per_frame;        ///< video knobs: encoded file size / frames (NaN: others)
     double value[GS_TM_COUNT];     ///< mean over seeds (NaN: not measured)
     double error[GS_TM_COUNT];     ///< relative difference from the reference (paired by seed);
                                    ///< for the RMS metrics the excess over the noise
@@ -100,8 +104,9 @@ typedef struct gs_tradeoff_result {
 
 /// Loads `preset` (with `overrides`, "section.key=value") once per setting, runs every seed of
 /// it and fills `out` (free it with gs_tradeoff_result_free). Settings of one knob that share
-/// the same dynamics (msw, render keys) share one simulation per seed, and their cost is that
-/// simulation's plus their own measures'. A failing run marks its row failed and goes on.
+/// the same dynamics (msw, render, video keys) share one simulation per seed, and their cost is
+/// that simulation's plus their own measures' (or encoding). A failing run marks its row failed
+/// and goes on.
 gs_status gs_tradeoff_run(const char *preset, char *const *overrides, size_t n_overrides,
                           const gs_tradeoff_def *def, gs_tradeoff_result *out);
 

@@ -3,13 +3,15 @@
    Every run is done in-process through the library (gs_sim_* and the measure set) rather than
    through gs_scene_run into temporary directories: the cost is then the simulation's and the
    measures' own time, not the runner's file output, and settings that only change the analysis
-   (msw.*, render.*) can be evaluated on the very same snapshots, so that their errors are the
-   measure's alone and the simulation is paid once. */
+   or the images (msw.*, render.*, video.*) can be evaluated on the very same snapshots, so that
+   their errors are the measure's alone and the simulation is paid once. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <gsl/gsl_multifit.h>
 
@@ -18,6 +20,8 @@
 #include "granseg/render.h"
 #include "granseg/sim.h"
 #include "granseg/tradeoff.h"
+#include "granseg/video.h"
+#include "granseg/video_reader.h"
 
 const char *const gs_tradeoff_metric_names[GS_TM_COUNT] = {
     "temp_c",  "temp_p",   "collision_rate", "msw_late",    "area_late",
@@ -110,6 +114,39 @@ void gs_tradeoff_default_knobs(const gs_scene *scene, gs_tradeoff_def *def)
     add_knob(def, "msw.blur=0,3.75e-4,7.5e-4*,1.5e-3");
     if (scene->output.products & GS_PRODUCTS_IMAGE)
         add_knob(def, "render.supersample=1,2,4");
+    if (!(scene->output.products & GS_PRODUCT_MOVIE))
+        return;
+    /* ffv1 is lossless: nothing to trade. CRF 0 is x264's lossless mode (of the yuv420p
+       frames); vp9 and svt-av1 have no lossless CRF, so their lowest CRF is the reference. */
+    switch (scene->video.codec) {
+    case GS_CODEC_H264:
+        add_knob(def, "video.crf=0,12,18,23,28,35");
+        add_knob(def, "video.preset=ultrafast,veryfast,medium");
+        break;
+    case GS_CODEC_VP9:
+        add_knob(def, "video.crf=10,20,31,40,50");
+        add_knob(def, "video.preset=8,5,2");
+        break;
+    case GS_CODEC_AV1:
+        add_knob(def, "video.crf=10,20,35,50");
+        add_knob(def, "video.preset=12,10,6");
+        break;
+    default:
+        break;
+    }
+}
+
+/* x264's presets from fastest to slowest; at one CRF the slower ones spend more search on the
+   same quality target, so the slowest is the reference. */
+static int x264_preset_rank(const char *name)
+{
+    static const char *const order[] = {"ultrafast", "superfast", "veryfast", "faster",
+                                        "fast",      "medium",    "slow",     "slower",
+                                        "veryslow",  "placebo"};
+    for (int i = 0; i < (int)(sizeof order / sizeof order[0]); i++)
+        if (strcmp(name, order[i]) == 0)
+            return i;
+    return -1;
 }
 
 /* The most accurate value of a ladder when the user marked none: the finest interval, the
@@ -123,6 +160,15 @@ static int reference_of(const gs_tradeoff_knob *k)
                        strcmp(k->key, "video.crf") == 0;
     int finest_large = strcmp(k->key, "render.supersample") == 0;
     int best = 0;
+    if (strcmp(k->key, "video.preset") == 0) {
+        /* x264 names: the slowest; numbers (libvpx cpu-used, svt-av1 preset): the smallest */
+        for (size_t i = 1; i < k->count; i++) {
+            int a = x264_preset_rank(k->values[i]), b = x264_preset_rank(k->values[best]);
+            if (a >= 0 ? a > b : (b < 0 && atof(k->values[i]) < atof(k->values[best])))
+                best = (int)i;
+        }
+        return best;
+    }
     for (size_t i = 0; i < k->count; i++) {
         if (strcmp(k->key, "method.integrator") == 0 && strcmp(k->values[i], "exact") == 0)
             return (int)i;
@@ -266,6 +312,11 @@ typedef struct setting {
     double *wall, *cpu, *mcpu, *events;
     gs_renderer *renderer;
     gs_image image; /* final frame of the current seed */
+    int video;      /* a video.* knob: frames are drawn once, by the setting holding a renderer */
+    gs_video_encoder *enc;
+    char video_path[600];
+    double *bytes;    /* [seed] encoded bytes per frame */
+    double source_ms; /* mean square difference from the drawn frames / 255^2, over all frames */
     int failed;
     char message[160];
 } setting;
@@ -300,10 +351,172 @@ static double image_difference(const gs_image *a, const gs_image *b)
     return sqrt(sum / (3.0 * (double)n)) / 255.0;
 }
 
+/* Video knobs. The frames are drawn once per sample (by the setting that holds the renderer;
+   not counted: every setting would pay the same), each setting encodes them with its own
+   [video] keys, and a lossless ffv1 copy keeps what was drawn. After the seed every file is
+   decoded in step: each setting's frames against the reference setting's decoded frames (the
+   error, as for the other knobs) and against the drawn ones (what the encoding lost). */
+static void video_fail(setting *x, const char *what)
+{
+    if (x->failed)
+        return;
+    x->failed = 1;
+    /* the row names the value; the message says what failed and libav's reason */
+    snprintf(x->message, sizeof x->message, "video: %.40s: %.100s", what, gs_last_error());
+}
+
+static setting *video_drawer(setting *st, size_t n_set, size_t g)
+{
+    for (size_t m = 0; m < n_set; m++)
+        if (st[m].group == (int)g && st[m].video && st[m].renderer)
+            return &st[m];
+    return NULL;
+}
+
+typedef struct video_seed {
+    setting *drawer;
+    gs_video_encoder *source;
+    char source_path[600];
+} video_seed;
+
+static gs_status video_open(setting *st, size_t n_set, size_t g, const char *dir, video_seed *v)
+{
+    int w, h;
+    gs_renderer_size(v->drawer->renderer, &w, &h);
+    gs_video_def lossless = gs_video_def_default();
+    lossless.codec = GS_CODEC_FFV1;
+    snprintf(v->source_path, sizeof v->source_path, "%s/drawn.%s", dir,
+             gs_video_extension(GS_CODEC_FFV1));
+    gs_status s = gs_video_encoder_open(v->source_path, &lossless, w, h, &v->source);
+    for (size_t m = 0; m < n_set && !s; m++) {
+        setting *x = &st[m];
+        if (x->group != (int)g || !x->video || x->failed)
+            continue;
+        snprintf(x->video_path, sizeof x->video_path, "%s/setting%zu.%s", dir, m,
+                 gs_video_extension(x->scene.video.codec));
+        if (gs_video_encoder_open(x->video_path, &x->scene.video, w, h, &x->enc))
+            video_fail(x, "cannot open the encoder");
+    }
+    return s;
+}
+
+static gs_status video_frame(setting *st, size_t n_set, size_t g, long k, video_seed *v,
+                             const gs_snapshot *snap)
+{
+    gs_status s = gs_renderer_draw(v->drawer->renderer, snap, NULL, &v->drawer->image);
+    if (!s)
+        s = gs_video_encoder_write(v->source, &v->drawer->image);
+    for (size_t m = 0; m < n_set && !s; m++) {
+        setting *x = &st[m];
+        if (x->group != (int)g || !x->enc || x->failed)
+            continue;
+        double w0 = wall_now(), c0 = cpu_now();
+        gs_status es = gs_video_encoder_write(x->enc, &v->drawer->image);
+        double dw = wall_now() - w0, dc = cpu_now() - c0;
+        x->wall[k] += dw;
+        x->cpu[k] += dc;
+        x->mcpu[k] += dc;
+        if (es)
+            video_fail(x, "encoding");
+    }
+    return s;
+}
+
+/* Adds a / (samples * seeds) to a slot that starts as NaN (nothing measured). */
+static void add_mean(double *slot, double a, size_t count)
+{
+    *slot = (isnan(*slot) ? 0 : *slot) + a / (double)count;
+}
+
+static void video_compare(setting *st, size_t n_set, size_t g, size_t ref, size_t samples,
+                          long seeds, const char *source_path)
+{
+    gs_video_reader *src = NULL;
+    gs_video_reader **rd = calloc(n_set, sizeof *rd);
+    gs_image drawn = {0}, *dec = calloc(n_set, sizeof *dec);
+    gs_status s = rd && dec ? gs_video_reader_open(source_path, &src)
+                            : gs_error(GS_ERR_NOMEM, "cannot allocate the decoders");
+    for (size_t m = 0; m < n_set && !s; m++)
+        if (st[m].group == (int)g && st[m].video && !st[m].failed &&
+            gs_video_reader_open(st[m].video_path, &rd[m]))
+            video_fail(&st[m], "cannot read the encoded file back");
+    size_t count = samples * (size_t)seeds;
+    int ref_ok = st[ref].group == (int)g && rd && rd[ref];
+    for (size_t j = 0; j < samples && !s; j++) {
+        int got = 0;
+        s = gs_video_reader_next(src, &drawn, &got);
+        if (!s && !got)
+            s = gs_error(GS_ERR_IO, "the lossless copy has %zu of %zu frames", j, samples);
+        for (size_t m = 0; m < n_set && !s; m++) {
+            setting *x = &st[m];
+            if (!rd[m] || x->failed)
+                continue;
+            gs_status rs = gs_video_reader_next(rd[m], &dec[m], &got);
+            if (rs || !got) {
+                if (!rs)
+                    gs_error(GS_ERR_IO, "decoded %zu of %zu frames", j, samples);
+                video_fail(x, "decoding");
+                continue;
+            }
+            add_mean(&x->source_ms, gs_video_frame_mse(&dec[m], &drawn) / (255.0 * 255.0), count);
+        }
+        for (size_t m = 0; m < n_set && !s && ref_ok && !st[ref].failed; m++)
+            if (rd[m] && !st[m].failed)
+                add_mean(&st[m].scalar[(size_t)seeds * GS_TM_COUNT + GS_TM_IMAGE],
+                         gs_video_frame_mse(&dec[m], &dec[ref]) / (255.0 * 255.0), count);
+    }
+    for (size_t m = 0; m < n_set; m++) {
+        if (s && st[m].group == (int)g && st[m].video)
+            video_fail(&st[m], "comparing with the drawn frames");
+        if (rd)
+            gs_video_reader_close(rd[m]);
+        if (dec)
+            gs_image_free(&dec[m]);
+    }
+    gs_video_reader_close(src);
+    gs_image_free(&drawn);
+    free(rd);
+    free(dec);
+}
+
+/* Flushes every encoder (the flush is encoding work, so it is counted), measures the files and
+   compares them; the files are removed whatever happened. */
+static void video_finish(setting *st, size_t n_set, size_t g, size_t ref, long k, size_t samples,
+                         long seeds, video_seed *v, int ok)
+{
+    gs_status s = gs_video_encoder_close(v->source);
+    v->source = NULL;
+    for (size_t m = 0; m < n_set; m++) {
+        setting *x = &st[m];
+        if (x->group != (int)g || !x->video)
+            continue;
+        if (x->enc) {
+            double w0 = wall_now(), c0 = cpu_now();
+            gs_status es = gs_video_encoder_close(x->enc);
+            double dc = cpu_now() - c0;
+            x->enc = NULL;
+            x->wall[k] += wall_now() - w0;
+            x->cpu[k] += dc;
+            x->mcpu[k] += dc;
+            if (es)
+                video_fail(x, "finishing the file");
+        }
+        struct stat sb;
+        if (!x->failed && stat(x->video_path, &sb) == 0)
+            x->bytes[k] = (double)sb.st_size / (double)samples;
+    }
+    if (!s && ok)
+        video_compare(st, n_set, g, ref, samples, seeds, v->source_path);
+    remove(v->source_path);
+    for (size_t m = 0; m < n_set; m++)
+        if (st[m].group == (int)g && st[m].video && st[m].video_path[0])
+            remove(st[m].video_path);
+}
+
 /* Runs one seed of the simulation shared by the settings of group g, evaluating every
    member's measures at every sample. */
 static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long k, size_t samples,
-                           double dt, const gs_tradeoff_def *def)
+                           double dt, const gs_tradeoff_def *def, const char *video_dir)
 {
     setting *lead = &st[g];
     gs_sim *sim = NULL;
@@ -315,6 +528,9 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
     double *row = NULL;
     if (!tm || !tcs || !tps)
         s = gs_error(GS_ERR_NOMEM, "tradeoff: cannot allocate the series");
+    video_seed vs = {.drawer = video_drawer(st, n_set, g)};
+    if (!s && vs.drawer)
+        s = video_open(st, n_set, g, video_dir, &vs);
     for (size_t j = 0; j < samples && !s; j++) {
         tm[j] = dt * (double)(j + 1);
         double w0 = wall_now(), c0 = cpu_now();
@@ -336,7 +552,7 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
             row = r;
             double mw = wall_now(), mc = cpu_now();
             gs_status ms = gs_measure_set_evaluate(x->set, &snap, row);
-            if (!ms && x->renderer)
+            if (!ms && x->renderer && !x->video)
                 ms = gs_renderer_draw(x->renderer, &snap, NULL, &x->image);
             double dw = wall_now() - mw, dc = cpu_now() - mc;
             x->wall[k] += dw;
@@ -354,7 +570,9 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
         }
         /* render knobs: every frame against the reference setting's frame of the same instant;
            the mean square difference over frames and seeds is kept in the extra scalar row */
-        for (size_t m = 0; m < n_set && !s && st[ref].group == (int)g && st[ref].renderer; m++) {
+        for (size_t m = 0;
+             m < n_set && !s && st[ref].group == (int)g && st[ref].renderer && !st[ref].video;
+             m++) {
             setting *x = &st[m];
             if (x->group != (int)g || !x->renderer || x->failed)
                 continue;
@@ -363,7 +581,11 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
             double add = diff * diff / (double)(samples * (size_t)def->seeds);
             *slot = isnan(*slot) ? add : *slot + add;
         }
+        if (!s && vs.drawer)
+            s = video_frame(st, n_set, g, k, &vs, &snap);
     }
+    if (vs.drawer)
+        video_finish(st, n_set, g, ref, k, samples, def->seeds, &vs, !s);
     gs_sim_stats stats = sim ? gs_sim_stats_get(sim) : (gs_sim_stats){0};
     for (size_t m = 0; m < n_set; m++) {
         setting *x = &st[m];
@@ -433,6 +655,9 @@ static void fill_row(gs_tradeoff_row *r, const setting *x, const setting *ref, l
     mean_se((size_t)seeds, x->mcpu, 1, &r->measure_cpu, &tmp);
     mean_se((size_t)seeds, x->events, 1, &r->events, &tmp);
     r->events_per_s = r->wall > 0 ? r->events / r->wall : NAN;
+    r->bytes_per_frame = NAN;
+    if (x->video)
+        mean_se((size_t)seeds, x->bytes, 1, &r->bytes_per_frame, &tmp);
     if (x->failed || ref->failed)
         return;
     double *d = malloc(sizeof *d * (size_t)seeds);
@@ -489,6 +714,8 @@ static void fill_row(gs_tradeoff_row *r, const setting *x, const setting *ref, l
     }
     r->value[GS_TM_IMAGE] = sqrt(x->scalar[(size_t)seeds * GS_TM_COUNT + GS_TM_IMAGE]);
     r->error[GS_TM_IMAGE] = r->value[GS_TM_IMAGE];
+    if (x->video)
+        r->analytic[GS_TM_IMAGE] = sqrt(x->source_ms);
     r->worst = 0;
     r->noise_limited = 1;
     for (int m = 0; m < GS_TM_COUNT; m++) {
@@ -506,6 +733,8 @@ static void free_setting(setting *x)
     gs_measure_set_free(x->set);
     gs_renderer_free(x->renderer);
     gs_image_free(&x->image);
+    gs_video_encoder_close(x->enc);
+    free(x->bytes);
     free(x->msw);
     free(x->area);
     free(x->scalar);
@@ -578,6 +807,32 @@ static gs_status prepare(setting *x, const char *preset, char *const *overrides,
         if (s)
             return s;
     }
+    x->video = strncmp(knob->key, "video.", 6) == 0;
+    x->source_ms = NAN;
+    if (x->video) {
+        x->bytes = malloc(n * sizeof *x->bytes);
+        if (!x->bytes)
+            return gs_error(GS_ERR_NOMEM, "tradeoff: cannot allocate the series");
+        for (size_t i = 0; i < n; i++)
+            x->bytes[i] = NAN;
+    }
+    if (x->video && v == 0) {
+        /* the first setting draws for all; a video needs even sizes (4:2:0), as in the runner */
+        gs_render_def *rd = &x->scene.render;
+        s = gs_renderer_create(rd, x->scene.sim.lx, x->scene.sim.ly, &x->renderer);
+        int w = 0, h = 0;
+        if (!s)
+            gs_renderer_size(x->renderer, &w, &h);
+        if (!s && ((w | h) & 1)) {
+            gs_renderer_free(x->renderer);
+            x->renderer = NULL;
+            rd->width = w + (w & 1);
+            rd->height = h + (h & 1);
+            s = gs_renderer_create(rd, x->scene.sim.lx, x->scene.sim.ly, &x->renderer);
+        }
+        if (s)
+            return s;
+    }
     return GS_OK;
 }
 
@@ -618,6 +873,16 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
         return gs_error(GS_ERR_NOMEM, "tradeoff: cannot allocate settings");
     }
     gs_status s = GS_OK;
+    /* encoded files live only until they are decoded and compared, seed by seed */
+    char video_dir[512] = "";
+    if (strncmp(knob->key, "video.", 6) == 0) {
+        const char *t = getenv("TMPDIR");
+        snprintf(video_dir, sizeof video_dir, "%s/granseg-tradeoff-XXXXXX", t && *t ? t : "/tmp");
+        if (!mkdtemp(video_dir)) {
+            s = gs_error(GS_ERR_IO, "tradeoff: cannot create %s for the encoded files", video_dir);
+            video_dir[0] = '\0';
+        }
+    }
     for (size_t v = 0; v < n && !s; v++) {
         s = prepare(&st[v], preset, overrides, n_ov, knob, v, def, samples);
         if (s)
@@ -639,7 +904,7 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
                 fprintf(stderr, "tradeoff: %s = %s%s, seed %ld of %ld\n", knob->key,
                         knob->values[g], st[g].group == (int)g ? "" : " (shared)", k + 1,
                         def->seeds);
-            run_group_seed(st, n, g, (size_t)ref, k, samples, dt, def);
+            run_group_seed(st, n, g, (size_t)ref, k, samples, dt, def, video_dir);
         }
         double amp[2] = {lone_amplitude(&st[g].scene.sim, 0), lone_amplitude(&st[g].scene.sim, 1)};
         for (size_t m = 0; m < n; m++)
@@ -671,6 +936,8 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
     }
     free(st);
     free(sig);
+    if (video_dir[0])
+        rmdir(video_dir);
     return s;
 }
 

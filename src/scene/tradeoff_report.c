@@ -26,6 +26,13 @@ static void format_error(char *buf, size_t size, double e, double bar)
         snprintf(buf, size, "%+.1e", e);
 }
 
+/* PSNR of an RMS difference given as a fraction of full scale; identical frames read as
+   infinite. */
+static double psnr_db(double rms)
+{
+    return isnan(rms) ? NAN : rms > 0 ? -20 * log10(rms) : INFINITY;
+}
+
 void gs_tradeoff_print(const gs_tradeoff_result *res, FILE *out)
 {
     static const int shown[] = {GS_TM_TEMP_C,   GS_TM_TEMP_P,    GS_TM_COLLISIONS,
@@ -63,7 +70,18 @@ void gs_tradeoff_print(const gs_tradeoff_result *res, FILE *out)
                 r->analytic[GS_TM_AMP_P], r->is_reference ? "R" : "", r->pareto ? " pareto" : "",
                 r->within_tol ? " tol" : "", r->noise_limited && !r->is_reference ? " noise" : "",
                 r->failed ? " FAILED: " : "", r->failed ? r->message : "");
-        if (isfinite(r->value[GS_TM_IMAGE]) && r->is_reference)
+        if (isfinite(r->bytes_per_frame) && !r->failed) {
+            /* video: decoded frames against the reference's decoded ones, and against what
+               was drawn */
+            char vs_ref[48];
+            if (r->is_reference)
+                snprintf(vs_ref, sizeof vs_ref, "the reference");
+            else
+                snprintf(vs_ref, sizeof vs_ref, "PSNR %.1f dB against the reference",
+                         psnr_db(r->value[GS_TM_IMAGE]));
+            fprintf(out, "%-14s video: %s, %.1f dB against the drawn frames, %.0f bytes/frame\n",
+                    "", vs_ref, psnr_db(r->analytic[GS_TM_IMAGE]), r->bytes_per_frame);
+        } else if (isfinite(r->value[GS_TM_IMAGE]) && r->is_reference)
             fprintf(out, "%-14s frames: the reference\n", "");
         else if (isfinite(r->value[GS_TM_IMAGE]))
             fprintf(out, "%-14s frames: rms difference %.2e of full scale (PSNR %.1f dB)\n", "",
@@ -143,7 +161,8 @@ gs_status gs_tradeoff_write_csv(const gs_tradeoff_result *res, const char *path)
         fprintf(f, ",%s,%s_error,%s_error_bar,%s_analytic", gs_tradeoff_metric_names[m],
                 gs_tradeoff_metric_names[m], gs_tradeoff_metric_names[m],
                 gs_tradeoff_metric_names[m]);
-    fprintf(f, ",worst_error,noise_limited,pareto,within_tol\n");
+    fprintf(f, ",worst_error,noise_limited,pareto,within_tol,bytes_per_frame,psnr_db,"
+               "psnr_drawn_db\n");
     for (size_t i = 0; i < res->count; i++) {
         const gs_tradeoff_row *r = &res->rows[i];
         fprintf(f, "%s,%s,%d,%d,%ld,%.17g,%.6g,%.6g,%.6g,%.17g,%.6g", r->key, r->value_text,
@@ -152,7 +171,9 @@ gs_status gs_tradeoff_write_csv(const gs_tradeoff_result *res, const char *path)
         for (int m = 0; m < GS_TM_COUNT; m++)
             fprintf(f, ",%.9g,%.6g,%.6g,%.6g", r->value[m], r->error[m], r->error_bar[m],
                     r->analytic[m]);
-        fprintf(f, ",%.6g,%d,%d,%d\n", r->worst, r->noise_limited, r->pareto, r->within_tol);
+        fprintf(f, ",%.6g,%d,%d,%d,%.6g,%.4g,%.4g\n", r->worst, r->noise_limited, r->pareto,
+                r->within_tol, r->bytes_per_frame, psnr_db(r->value[GS_TM_IMAGE]),
+                psnr_db(r->analytic[GS_TM_IMAGE]));
     }
     return gs_atomic_commit(af);
 }

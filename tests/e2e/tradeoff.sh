@@ -1,7 +1,7 @@
 #!/bin/sh
 # granseg tradeoff end to end: a small scene, a compound knob and an analysis knob, two seeds;
 # the table, tradeoff.csv and tradeoff.png come out, --tol is read as a percentage, and bad
-# knobs stop with exit code 2 and a message.
+# knobs stop with exit code 2 and a message; a video knob reports PSNR and bytes per frame.
 set -u
 G=${GRANSEG:-build/granseg}
 tmp=$(mktemp -d)
@@ -41,4 +41,16 @@ rc=$?
 "$G" tradeoff "$tmp/small.ini" --knob "method.nonsense=1,2" --quiet > /dev/null 2> "$tmp/bad.txt"
 rc=$?
 [ "$rc" -eq 2 ] && grep -q "nonsense" "$tmp/bad.txt" || { echo "FAIL: unknown key: exit $rc"; fail=1; }
+# video knobs: the table says the PSNR and the bytes per frame, the CSV has their columns
+"$G" tradeoff "$tmp/small.ini" --seeds 1 --duration 0.1 --quiet --out "$tmp/video" \
+  --set output.products=movie --set render.width=160 --knob video.crf=0,30 \
+  > "$tmp/video.txt" 2> "$tmp/err.txt"
+rc=$?
+[ "$rc" -eq 0 ] || { cat "$tmp/err.txt"; echo "FAIL: video knob: exit $rc"; fail=1; }
+grep -q "video: PSNR [0-9.]* dB against the reference" "$tmp/video.txt" ||
+  { cat "$tmp/video.txt"; echo "FAIL: no PSNR line"; fail=1; }
+head -n 1 "$tmp/video/tradeoff.csv" | grep -q ",bytes_per_frame,psnr_db,psnr_drawn_db$" ||
+  { echo "FAIL: csv video columns"; fail=1; }
+grep -q "^video.crf,0,1,0,1,.*,inf,[0-9.]*$" "$tmp/video/tradeoff.csv" ||
+  { cat "$tmp/video/tradeoff.csv"; echo "FAIL: csv reference row"; fail=1; }
 exit $fail
