@@ -218,6 +218,54 @@ static void checkpoint_resumes_bit_for_bit(void **state)
     gs_sim_free(c);
 }
 
+/* The end of each epoch runs on several threads in fixed blocks: any thread count, and a
+   checkpoint taken under one count and resumed under another, gives the same bits. */
+static void thread_count_does_not_change_results(void **state)
+{
+    (void)state;
+    gs_sim_def d = gs_sim_def_default();
+    d.lx = 0.09;
+    d.ly = 0.045;
+    d.n_c = 400;
+    d.n_p = 1400; /* above the size at which the end of an epoch is threaded */
+    gs_sim *sims[3];
+    long threads[3] = {1, 2, 5};
+    for (int k = 0; k < 3; k++) {
+        d.threads = threads[k];
+        assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+        assert_int_equal(gs_sim_create(&d, 21, &sims[k]), GS_OK);
+        assert_int_equal(gs_sim_advance(sims[k], 0.05), GS_OK);
+    }
+    FILE *f = tmpfile();
+    assert_int_equal(gs_sim_save(sims[2], f), GS_OK);
+    rewind(f);
+    d.threads = 1;
+    gs_sim *resumed;
+    assert_int_equal(gs_sim_load(&d, f, &resumed), GS_OK);
+    fclose(f);
+    gs_snapshot s0, sk;
+    assert_int_equal(gs_sim_advance(resumed, 0.1), GS_OK);
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(gs_sim_advance(sims[k], 0.1), GS_OK);
+    gs_sim_snapshot(sims[0], &s0);
+    assert_true(s0.collisions > 10000);
+    gs_sim *others[3] = {sims[1], sims[2], resumed};
+    for (int k = 0; k < 3; k++) {
+        gs_sim_snapshot(others[k], &sk);
+        assert_int_equal(sk.collisions, s0.collisions);
+        assert_memory_equal(s0.x, sk.x, sizeof(double) * s0.n);
+        assert_memory_equal(s0.y, sk.y, sizeof(double) * s0.n);
+        assert_memory_equal(s0.vx, sk.vx, sizeof(double) * s0.n);
+        assert_memory_equal(s0.vy, sk.vy, sizeof(double) * s0.n);
+        assert_int_equal(gs_sim_stats_get(others[k]).velocity_updates,
+                         gs_sim_stats_get(sims[0]).velocity_updates);
+    }
+    assert_int_equal(gs_sim_check(sims[0], 1e-9), GS_OK);
+    for (int k = 0; k < 3; k++)
+        gs_sim_free(sims[k]);
+    gs_sim_free(resumed);
+}
+
 static void impossible_definitions_are_refused(void **state)
 {
     (void)state;
@@ -249,6 +297,7 @@ int main(void)
         cmocka_unit_test(tc_model_keeps_dense_inelastic_systems_moving),
         cmocka_unit_test(without_tc_inelastic_collapse_is_reported),
         cmocka_unit_test(checkpoint_resumes_bit_for_bit),
+        cmocka_unit_test(thread_count_does_not_change_results),
         cmocka_unit_test(impossible_definitions_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -301,16 +301,19 @@ static void block_range(const gs_sim *sim, int b, uint32_t *lo, uint32_t *hi)
     *hi = (uint32_t)(sim->n * (size_t)(b + 1) / GS_SWEEP_BLOCKS);
 }
 
-/* The end of an epoch, run by every member of the team over its share of the blocks, in
-   stages that each see the previous one complete: bring to the epoch end and sweep; decide
-   the shifts; apply them; predict. The calendar is refilled afterwards by the caller. */
-static void end_epoch_job(void *arg, int member, int members)
+enum { STAGE_SWEEP, STAGE_DECIDE_SHIFTS, STAGE_SHIFT, STAGE_PREDICT, STAGES };
+
+/* One block of one stage of the end of an epoch. The stages, each seeing the previous one
+   complete on every block: bring to the epoch end and sweep; decide the shifts; apply them;
+   predict. The calendar is refilled afterwards by the caller. */
+static void end_epoch_block(void *arg, int stage, int b)
 {
     gs_sim *sim = arg;
     double h = sim->epoch_length;
-    for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
-        uint32_t lo, hi;
-        block_range(sim, b, &lo, &hi);
+    uint32_t lo, hi;
+    block_range(sim, b, &lo, &hi);
+    switch (stage) {
+    case STAGE_SWEEP:
         for (uint32_t i = lo; i < hi; i++) {
             gs_particle *p = &sim->p[i];
             p->x += p->vx * (h - p->t);
@@ -323,30 +326,19 @@ static void end_epoch_job(void *arg, int member, int members)
                 sim->shift_wanted[i] = (uint8_t)gs_langevin_sweep(
                     sim, &sim->block_ctx[b], i, 0, &sim->shift_x[i], &sim->shift_y[i]);
         }
-    }
-    if (sim->needs_update) {
-        gs_workers_sync(sim->workers);
-        for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
-            uint32_t lo, hi;
-            block_range(sim, b, &lo, &hi);
-            for (uint32_t i = lo; i < hi; i++)
-                sim->shift_clear[i] = sim->shift_wanted[i] && shift_is_clear(sim, i);
-        }
-        gs_workers_sync(sim->workers);
-        for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
-            uint32_t lo, hi;
-            block_range(sim, b, &lo, &hi);
-            for (uint32_t i = lo; i < hi; i++)
-                if (sim->shift_clear[i]) {
-                    sim->p[i].x += sim->shift_x[i];
-                    sim->p[i].y += sim->shift_y[i];
-                }
-        }
-    }
-    gs_workers_sync(sim->workers);
-    for (int b = member; b < GS_SWEEP_BLOCKS; b += members) {
-        uint32_t lo, hi;
-        block_range(sim, b, &lo, &hi);
+        break;
+    case STAGE_DECIDE_SHIFTS:
+        for (uint32_t i = lo; i < hi; i++)
+            sim->shift_clear[i] = sim->shift_wanted[i] && shift_is_clear(sim, i);
+        break;
+    case STAGE_SHIFT:
+        for (uint32_t i = lo; i < hi; i++)
+            if (sim->shift_clear[i]) {
+                sim->p[i].x += sim->shift_x[i];
+                sim->p[i].y += sim->shift_y[i];
+            }
+        break;
+    default:
         gs_predict_range(sim, lo, hi, 0);
     }
 }
@@ -359,7 +351,7 @@ static gs_status end_epoch(gs_sim *sim)
     sim->now = 0;
     sim->epoch_collisions = 0;
     set_epoch_phase(sim);
-    gs_workers_run(sim->workers, end_epoch_job, sim);
+    gs_workers_run(sim->workers, STAGES, GS_SWEEP_BLOCKS, end_epoch_block, sim);
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
         sim->stats.velocity_updates += sim->block_ctx[b].updates;
         sim->block_ctx[b].updates = 0;

@@ -189,13 +189,11 @@ void gs_predict_particle(gs_sim *sim, uint32_t i, double now);
 void gs_predict_range(gs_sim *sim, uint32_t lo, uint32_t hi, double now);
 void gs_predict_all(gs_sim *sim, double now);
 
-/* workers.c: a fixed team of threads; the calling thread is member 0. */
-typedef void (*gs_work_fn)(void *arg, int member, int members);
-gs_status gs_workers_create(int members, gs_workers **out);
+/* workers.c: helper threads that share a job's blocks with the caller. */
+typedef void (*gs_block_fn)(void *arg, int stage, int block);
+gs_status gs_workers_create(int threads, gs_workers **out);
 void gs_workers_free(gs_workers *w);
-int gs_workers_members(const gs_workers *w);
-void gs_workers_run(gs_workers *w, gs_work_fn fn, void *arg);
-void gs_workers_sync(gs_workers *w);
+void gs_workers_run(gs_workers *w, int stages, int blocks, gs_block_fn fn, void *arg);
 
 /* init.c */
 gs_status gs_init_positions(gs_sim *sim, uint64_t seed);

@@ -132,7 +132,13 @@ static void exact_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     int species = sim->species[i];
     const gs_species_consts *c = &sim->sc[species];
     const gs_step_factors *f = step_factors(ctx, c, species, d);
-    double vp = gs_drive_velocity(sim, species, t);
+    double vp = 0, xp = 0;
+    if (c->driven) {
+        double sn, cs;
+        tray_trig(sim, t, &sn, &cs);
+        vp = c->drive_gain * (sn - c->drive_lag * cs);
+        xp = c->drive_gain / sim->omega * (-cs - c->drive_lag * sn);
+    }
     double vx = vp + (sim->p[i].vx - sim->drive_last[i]) * f->decay;
     double vy = sim->p[i].vy * f->decay;
     if (c->noisy) {
@@ -142,7 +148,7 @@ static void exact_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     sim->p[i].vx = vx;
     sim->p[i].vy = vy;
     sim->drive_last[i] = vp;
-    sim->drive_path[i] = gs_drive_path(sim, species, t);
+    sim->drive_path[i] = xp;
 }
 
 /* The paper's step: the Euler-Maruyama increment over the time since the last update, with
@@ -211,13 +217,14 @@ int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, d
     double d = t - sim->t_update[i];
     *dx = *dy = 0;
     int exact = sim->def.integrator == GS_INTEGRATOR_EXACT && c->damped && d > 0;
+    double v0x = sim->p[i].vx, v0y = sim->p[i].vy;
+    double vp0 = sim->drive_last[i], xp0 = sim->drive_path[i];
+    update(sim, ctx, i, t);
     if (exact) {
+        /* the update has set drive_path to X_p(t) */
         double relax = step_factors(ctx, c, species, d)->relax;
-        double path = gs_drive_path(sim, species, t) - sim->drive_path[i];
-        double v0x = sim->p[i].vx, v0y = sim->p[i].vy;
-        *dx = path + (v0x - sim->drive_last[i]) * relax - v0x * d;
+        *dx = sim->drive_path[i] - xp0 + (v0x - vp0) * relax - v0x * d;
         *dy = v0y * relax - v0y * d;
     }
-    update(sim, ctx, i, t);
     return exact;
 }

@@ -1,113 +1,98 @@
-/* A fixed team of threads for the end of an epoch: the caller is member 0 and the others wait
-   on a barrier between jobs. Barriers rather than a task queue: a job is a few stages that
-   every member runs over its share of fixed blocks, and each stage must see the previous one
-   finished everywhere. Waiting members sleep in the barrier (futex), so the serial event loop
-   between epochs keeps its core. */
+/* Helper threads for the end of an epoch. A job is a few stages of fixed blocks; every
+   (stage, block) pair is a ticket, claimed by whichever thread comes first, the caller
+   included, and a stage's tickets start only once the previous stage is done everywhere.
+   Nobody waits for a thread that is not running: if the helper is descheduled (a busy machine,
+   a batch on every core), the caller claims and runs the remaining tickets itself. Barriers
+   made every epoch wait for the slowest thread to be scheduled, which on a loaded machine cost
+   more than the second core gave.
+   Which thread runs a block changes nothing in the results: each block draws from its own
+   generator and writes only its own particles. */
 #include <pthread.h>
+#include <sched.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 
 #include "sim/engine.h"
 
-/* A barrier whose size can shrink, so that a team can run with the threads it managed to
-   start (pthread barriers have a fixed count). */
-typedef struct barrier {
-    pthread_mutex_t lock;
-    pthread_cond_t wake;
-    int size, arrived;
-    unsigned generation;
-} barrier;
-
-static void barrier_init(barrier *b, int size)
-{
-    pthread_mutex_init(&b->lock, NULL);
-    pthread_cond_init(&b->wake, NULL);
-    b->size = size;
-    b->arrived = 0;
-    b->generation = 0;
-}
-
-static void barrier_destroy(barrier *b)
-{
-    pthread_mutex_destroy(&b->lock);
-    pthread_cond_destroy(&b->wake);
-}
-
-static void barrier_wait(barrier *b)
-{
-    pthread_mutex_lock(&b->lock);
-    unsigned gen = b->generation;
-    if (++b->arrived >= b->size) {
-        b->arrived = 0;
-        b->generation++;
-        pthread_cond_broadcast(&b->wake);
-    } else {
-        while (gen == b->generation)
-            pthread_cond_wait(&b->wake, &b->lock);
-    }
-    pthread_mutex_unlock(&b->lock);
-}
+typedef struct job {
+    gs_block_fn fn;
+    void *arg;
+    int blocks;
+    uint64_t base, end; ///< the job's tickets
+} job;
 
 struct gs_workers {
-    int members;
+    int helpers;
     pthread_t *threads;
-    barrier start, stage, done;
-    gs_work_fn fn;
-    void *arg;
-    int quit;
+    pthread_mutex_t lock;
+    pthread_cond_t wake;
+    uint64_t posted;             ///< jobs posted (under lock)
+    int quit;                    ///< under lock
+    job current;                 ///< the latest job (under lock)
+    _Atomic uint64_t next, done; ///< next unclaimed ticket, tickets finished
 };
 
-typedef struct member_arg {
-    gs_workers *w;
-    int member;
-} member_arg;
-
-static void *member_main(void *p)
+static void wait_for(_Atomic uint64_t *counter, uint64_t value)
 {
-    member_arg a = *(member_arg *)p;
-    free(p);
+    for (unsigned spins = 0; atomic_load_explicit(counter, memory_order_acquire) < value; spins++)
+        if (spins > 64)
+            sched_yield();
+}
+
+/* Claims and runs tickets of job j until none is left. */
+static void run_tickets(gs_workers *w, job j)
+{
     for (;;) {
-        barrier_wait(&a.w->start);
-        if (a.w->quit)
-            return NULL;
-        a.w->fn(a.w->arg, a.member, a.w->members);
-        barrier_wait(&a.w->done);
+        uint64_t n = atomic_load_explicit(&w->next, memory_order_relaxed);
+        if (n < j.base || n >= j.end)
+            return;
+        if (!atomic_compare_exchange_weak_explicit(&w->next, &n, n + 1, memory_order_acq_rel,
+                                                   memory_order_relaxed))
+            continue;
+        uint64_t k = n - j.base;
+        int stage = (int)(k / (uint64_t)j.blocks), block = (int)(k % (uint64_t)j.blocks);
+        wait_for(&w->done, j.base + (uint64_t)stage * (uint64_t)j.blocks);
+        j.fn(j.arg, stage, block);
+        atomic_fetch_add_explicit(&w->done, 1, memory_order_release);
     }
 }
 
-gs_status gs_workers_create(int members, gs_workers **out)
+static void *helper_main(void *p)
+{
+    gs_workers *w = p;
+    uint64_t seen = 0;
+    for (;;) {
+        pthread_mutex_lock(&w->lock);
+        while (!w->quit && w->posted == seen)
+            pthread_cond_wait(&w->wake, &w->lock);
+        int quit = w->quit;
+        seen = w->posted;
+        job j = w->current;
+        pthread_mutex_unlock(&w->lock);
+        if (quit)
+            return NULL;
+        run_tickets(w, j);
+    }
+}
+
+gs_status gs_workers_create(int threads, gs_workers **out)
 {
     *out = NULL;
     gs_workers *w = calloc(1, sizeof *w);
-    int wanted = members < 1 ? 1 : members;
+    int helpers = threads > 1 ? threads - 1 : 0;
     if (w)
-        w->threads = calloc((size_t)wanted, sizeof *w->threads);
+        w->threads = calloc((size_t)(helpers ? helpers : 1), sizeof *w->threads);
     if (!w || !w->threads) {
         free(w);
         return gs_error(GS_ERR_NOMEM, "cannot allocate the worker threads");
     }
-    barrier_init(&w->start, wanted);
-    barrier_init(&w->stage, wanted);
-    barrier_init(&w->done, wanted);
-    w->members = 1;
-    for (int m = 1; m < wanted; m++) {
-        member_arg *a = malloc(sizeof *a);
-        if (!a)
+    pthread_mutex_init(&w->lock, NULL);
+    pthread_cond_init(&w->wake, NULL);
+    /* fewer helpers than asked is fine: the caller runs what nobody claims */
+    for (int k = 0; k < helpers; k++) {
+        if (pthread_create(&w->threads[k], NULL, helper_main, w))
             break;
-        a->w = w;
-        a->member = m;
-        if (pthread_create(&w->threads[m], NULL, member_main, a)) {
-            free(a);
-            break;
-        }
-        w->members++;
-    }
-    /* fewer threads than asked: the blocks are shared among those there are (the results do
-       not depend on it); no thread has reached a barrier before the first job */
-    barrier *all[] = {&w->start, &w->stage, &w->done};
-    for (int k = 0; k < 3; k++) {
-        pthread_mutex_lock(&all[k]->lock);
-        all[k]->size = w->members;
-        pthread_mutex_unlock(&all[k]->lock);
+        w->helpers++;
     }
     *out = w;
     return GS_OK;
@@ -117,39 +102,36 @@ void gs_workers_free(gs_workers *w)
 {
     if (!w)
         return;
+    pthread_mutex_lock(&w->lock);
     w->quit = 1;
-    barrier_wait(&w->start);
-    for (int m = 1; m < w->members; m++)
-        pthread_join(w->threads[m], NULL);
-    barrier_destroy(&w->start);
-    barrier_destroy(&w->stage);
-    barrier_destroy(&w->done);
+    pthread_cond_broadcast(&w->wake);
+    pthread_mutex_unlock(&w->lock);
+    for (int k = 0; k < w->helpers; k++)
+        pthread_join(w->threads[k], NULL);
+    pthread_mutex_destroy(&w->lock);
+    pthread_cond_destroy(&w->wake);
     free(w->threads);
     free(w);
 }
 
-int gs_workers_members(const gs_workers *w)
+/* Runs fn(arg, stage, block) for every stage < stages and block < blocks, stage by stage;
+   returns when all have run. Without a team, in order on this thread. */
+void gs_workers_run(gs_workers *w, int stages, int blocks, gs_block_fn fn, void *arg)
 {
-    return w ? w->members : 1;
-}
-
-/* Every member runs fn(arg, member, members); returns when all have finished. */
-void gs_workers_run(gs_workers *w, gs_work_fn fn, void *arg)
-{
-    if (!w) {
-        fn(arg, 0, 1);
+    if (!w || w->helpers == 0) {
+        for (int s = 0; s < stages; s++)
+            for (int b = 0; b < blocks; b++)
+                fn(arg, s, b);
         return;
     }
-    w->fn = fn;
-    w->arg = arg;
-    barrier_wait(&w->start);
-    fn(arg, 0, w->members);
-    barrier_wait(&w->done);
-}
-
-/* Inside a job: waits until every member has reached this point. */
-void gs_workers_sync(gs_workers *w)
-{
-    if (w)
-        barrier_wait(&w->stage);
+    /* every earlier ticket is claimed and done, so `next` is where this job starts */
+    uint64_t base = atomic_load_explicit(&w->next, memory_order_relaxed);
+    job j = {fn, arg, blocks, base, base + (uint64_t)stages * (uint64_t)blocks};
+    pthread_mutex_lock(&w->lock);
+    w->current = j;
+    w->posted++;
+    pthread_cond_broadcast(&w->wake);
+    pthread_mutex_unlock(&w->lock);
+    run_tickets(w, j);
+    wait_for(&w->done, j.end);
 }
