@@ -2,6 +2,8 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
 
 #include <cmocka.h>
 
@@ -127,6 +129,69 @@ static void power_diagram_shifts_the_bisector_by_the_weights(void **state)
     gs_voronoi_free(v);
 }
 
+/* The diagram of sites (x, y, w) built in halves on two threads has the cells of the diagram
+ * built in one piece; returns the pieces the halves run used. */
+static int halves_match_one_piece(size_t n, const double *x, const double *y, const double *w,
+                                  double lx, double ly)
+{
+    gs_voronoi *one, *two;
+    assert_int_equal(gs_voronoi_create(&one), GS_OK);
+    assert_int_equal(gs_voronoi_create(&two), GS_OK);
+    gs_voronoi_set_threads(one, 1);
+    assert_int_equal(gs_voronoi_power(one, n, x, y, w, lx, ly), GS_OK);
+    assert_int_equal(gs_voronoi_part_count(one), 1);
+    /* Twice: the second call finds the helper thread started. Setting the threads each time
+     * keeps a busy machine (the helper late for the first) from turning the halves off. */
+    for (int k = 0; k < 2; k++) {
+        gs_voronoi_set_threads(two, 2);
+        assert_int_equal(gs_voronoi_power(two, n, x, y, w, lx, ly), GS_OK);
+    }
+    double total = 0;
+    for (size_t i = 0; i < n; i++) {
+        double a = gs_voronoi_cell_area(one, i), b = gs_voronoi_cell_area(two, i);
+        assert_true(fabs(a - b) <= 1e-12 * fmax(a, 1e-12 * lx * ly));
+        total += b;
+    }
+    assert_true(fabs(total - lx * ly) < 1e-12 * lx * ly);
+    int parts = gs_voronoi_part_count(two);
+    gs_voronoi_free(one);
+    gs_voronoi_free(two);
+    return parts;
+}
+
+static void halves_give_the_whole_diagram(void **state)
+{
+    (void)state;
+    /* The benchmark's mixture (1600 c's in the full tray), plain and with random weights. */
+    gs_frame f = {0};
+    fx_random_mix(&f, 0.18, 0.09, 1600, 0, 3);
+    size_t n = f.snap.n;
+    double *w = malloc(n * sizeof *w);
+    uint64_t seed = 7;
+    for (size_t i = 0; i < n; i++) {
+        double a = FX_RC * (1 + 0.3 * fx_uniform(&seed));
+        w[i] = a * a;
+    }
+    assert_int_equal(halves_match_one_piece(n, f.x, f.y, NULL, 0.18, 0.09), 2);
+    assert_int_equal(halves_match_one_piece(n, f.x, f.y, w, 0.18, 0.09), 2);
+    /* A hexagonal crystal filling a tall box: the split runs across y, through lattice rows. */
+    gs_frame g = {0};
+    fx_hex_box(&g, 30, 60);
+    assert_int_equal(halves_match_one_piece(g.snap.n, g.x, g.y, NULL, g.snap.lx, g.snap.ly), 2);
+    /* A hole 24 mm wide at the middle: cells at its rim reach sites across it, beyond the
+     * halo, so the check fails and the diagram is built again in one piece. */
+    gs_frame h = {0};
+    fx_begin(&h, 0.18, 0.09);
+    for (size_t i = 0; i < n; i++)
+        if (hypot(f.x[i] - 0.094, f.y[i] - 0.045) > 0.012)
+            fx_add(&h, f.x[i], f.y[i], GS_SPECIES_C);
+    assert_int_equal(halves_match_one_piece(h.snap.n, h.x, h.y, NULL, 0.18, 0.09), 1);
+    free(w);
+    gs_frame_free(&f);
+    gs_frame_free(&g);
+    gs_frame_free(&h);
+}
+
 static void bad_input_is_rejected(void **state)
 {
     (void)state;
@@ -169,6 +234,7 @@ int main(void)
         cmocka_unit_test(cells_tile_the_box),
         cmocka_unit_test(cell_of_a_wall_c_is_clipped_at_the_wall),
         cmocka_unit_test(power_diagram_shifts_the_bisector_by_the_weights),
+        cmocka_unit_test(halves_give_the_whole_diagram),
         cmocka_unit_test(bad_input_is_rejected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -116,16 +116,41 @@ size_t gs_geom_clip_rect(size_t n, const double *x, const double *y, double x0, 
     return m < 3 ? 0 : m;
 }
 
-static const double *sort_x, *sort_y;
+typedef struct hull_point {
+    double x, y;
+    size_t id;
+} hull_point;
 
-static int by_xy(const void *pa, const void *pb)
+static int before(const hull_point *a, const hull_point *b)
 {
-    size_t a = *(const size_t *)pa, b = *(const size_t *)pb;
-    if (sort_x[a] != sort_x[b])
-        return sort_x[a] < sort_x[b] ? -1 : 1;
-    if (sort_y[a] != sort_y[b])
-        return sort_y[a] < sort_y[b] ? -1 : 1;
-    return a < b ? -1 : a > b;
+    if (a->x != b->x)
+        return a->x < b->x;
+    if (a->y != b->y)
+        return a->y < b->y;
+    return a->id < b->id;
+}
+
+/* Bottom-up merge sort by (x, y, index), a total order, so the result is qsort's; the points
+ * are sorted by value with the comparison inline, ~4x faster than qsort on indices with a
+ * comparator reading through them (the sort was most of the hull's time). */
+static hull_point *sort_points(hull_point *a, hull_point *tmp, size_t n)
+{
+    for (size_t w = 1; w < n; w *= 2) {
+        for (size_t lo = 0; lo < n; lo += 2 * w) {
+            size_t mid = lo + w < n ? lo + w : n, hi = lo + 2 * w < n ? lo + 2 * w : n;
+            size_t i = lo, j = mid, k = lo;
+            while (i < mid && j < hi)
+                tmp[k++] = before(&a[j], &a[i]) ? a[j++] : a[i++];
+            while (i < mid)
+                tmp[k++] = a[i++];
+            while (j < hi)
+                tmp[k++] = a[j++];
+        }
+        hull_point *t = a;
+        a = tmp;
+        tmp = t;
+    }
+    return a;
 }
 
 static double cross3(const double *x, const double *y, size_t o, size_t a, size_t b)
@@ -146,20 +171,27 @@ void gs_geom_hull_flags(size_t n, const double *x, const double *y, size_t *orde
             on_hull[k] = 1;
         return;
     }
-    sort_x = x;
-    sort_y = y;
-    qsort(order, n, sizeof *order, by_xy);
-    double span = fmax(x[order[n - 1]] - x[order[0]], 0);
-    for (size_t k = 0; k < n; k++)
-        span = fmax(span, fabs(y[k] - y[order[0]]));
-    double tol = 1e-12 * span * span;
-    /* Lower then upper chain; `order` is reused as the stack after reading ahead. */
+    /* The points sorted, twice n of them for the merge, then the chain's stack. */
+    hull_point *pts = malloc(2 * n * sizeof *pts);
     size_t *stack = malloc(2 * n * sizeof *stack);
-    if (!stack) {
+    if (!pts || !stack) {
+        free(pts);
+        free(stack);
         for (size_t k = 0; k < n; k++)
             on_hull[k] = 1; /* conservative: discard rather than mis-measure */
         return;
     }
+    for (size_t k = 0; k < n; k++)
+        pts[k] = (hull_point){x[k], y[k], k};
+    hull_point *sorted = sort_points(pts, pts + n, n);
+    for (size_t k = 0; k < n; k++)
+        order[k] = sorted[k].id;
+    free(pts);
+    double span = fmax(x[order[n - 1]] - x[order[0]], 0);
+    for (size_t k = 0; k < n; k++)
+        span = fmax(span, fabs(y[k] - y[order[0]]));
+    double tol = 1e-12 * span * span;
+    /* Lower then upper chain. */
     for (int pass = 0; pass < 2; pass++) {
         size_t top = 0;
         for (size_t q = 0; q < n; q++) {
