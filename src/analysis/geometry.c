@@ -11,14 +11,57 @@ double gs_geom_polygon_area(size_t n, const double *x, const double *y)
     return 0.5 * a;
 }
 
-/* Signed area of (disk of radius r at the origin) inside the triangle (origin, p, q). The edge
- * is cut where it crosses the circle; a piece inside the circle adds its triangle, a piece
- * outside adds the circular sector it subtends. Summed over the edges of a polygon this is the
- * exact disk/polygon overlap (the triangles and sectors telescope). */
-static double disk_triangle(double px, double py, double qx, double qy, double r)
+/* The circular sectors of a polygon's pieces outside the disk, summed with few atan2 calls:
+ * consecutive pieces turning counter-clockwise by less than pi each are chained as complex
+ * rotations (dot, cross) and one atan2 gives their total while it stays below pi. atan2 was
+ * the largest part of the available area's time. */
+typedef struct sector_sum {
+    double re, im; /* the chained rotation; im == 0: none */
+    double angle;  /* closed chains */
+} sector_sum;
+
+static void sector_close(sector_sum *s)
 {
+    if (s->im != 0)
+        s->angle += atan2(s->im, s->re);
+    s->re = 1;
+    s->im = 0;
+}
+
+static void sector_add(sector_sum *s, double dot, double cross)
+{
+    if (!(cross > 0)) {
+        /* Clockwise or straight (a polygon around a point outside it): on its own. */
+        s->angle += atan2(cross, dot);
+        return;
+    }
+    if (s->im != 0) {
+        double re = s->re * dot - s->im * cross, im = s->re * cross + s->im * dot;
+        double size = re * re + im * im;
+        if (im > 0 && size < 1e200 && size > 1e-200) {
+            s->re = re;
+            s->im = im;
+            return;
+        }
+        sector_close(s);
+    }
+    s->re = dot;
+    s->im = cross;
+}
+
+/* Area of (disk of radius r at the origin) inside the triangle (origin, p, q), signed: the
+ * triangle parts of the pieces of pq inside the circle; the pieces outside go to `sectors`.
+ * The edge is cut where it crosses the circle. Summed over the edges of a polygon this is the
+ * exact disk/polygon overlap (the triangles and sectors telescope). */
+static double disk_triangle(double px, double py, double qx, double qy, double r,
+                            sector_sum *sectors)
+{
+    double rr = r * r, pp = px * px + py * py, qq = qx * qx + qy * qy;
+    /* Both ends inside: so is the whole edge (the disk is convex). */
+    if (pp <= rr && qq <= rr)
+        return 0.5 * (px * qy - py * qx);
     double dx = qx - px, dy = qy - py;
-    double a = dx * dx + dy * dy, b = px * dx + py * dy, c = px * px + py * py - r * r;
+    double a = dx * dx + dy * dy, b = px * dx + py * dy, c = pp - rr;
     double t[4] = {0, 0, 0, 1};
     size_t nt = 1;
     double disc = b * b - a * c;
@@ -38,10 +81,10 @@ static double disk_triangle(double px, double py, double qx, double qy, double r
         double tm = 0.5 * (t[k] + t[k + 1]);
         double mx = px + tm * dx, my = py + tm * dy;
         double cross = ux * vy - uy * vx;
-        if (mx * mx + my * my <= r * r)
+        if (mx * mx + my * my <= rr)
             area += 0.5 * cross;
         else
-            area += 0.5 * r * r * atan2(cross, ux * vx + uy * vy);
+            sector_add(sectors, ux * vx + uy * vy, cross);
     }
     return area;
 }
@@ -50,9 +93,11 @@ double gs_geom_disk_polygon_area(double cx, double cy, double r, size_t n, const
                                  const double *y)
 {
     double a = 0;
+    sector_sum sectors = {1, 0, 0};
     for (size_t i = 0, j = n - 1; i < n; j = i++)
-        a += disk_triangle(x[j] - cx, y[j] - cy, x[i] - cx, y[i] - cy, r);
-    return a;
+        a += disk_triangle(x[j] - cx, y[j] - cy, x[i] - cx, y[i] - cy, r, &sectors);
+    sector_close(&sectors);
+    return a + 0.5 * r * r * sectors.angle;
 }
 
 /* One Sutherland-Hodgman pass against the half-plane s * (coord - c) <= 0 along axis `ax`. */
