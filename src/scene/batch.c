@@ -102,6 +102,13 @@ static gs_status spawn(const gs_batch_options *opt, const gs_member *m, pid_t *p
     int fd = open(log, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd < 0)
         return gs_error(GS_ERR_IO, "batch: %s: %s", log, strerror(errno));
+    /* members share the cores: each gets its share of threads for the sweep (results do not
+       depend on the count, so this is not a setting of the run); set here, not in the child,
+       where only async-signal-safe calls belong */
+    long cores = sysconf(_SC_NPROCESSORS_ONLN), jobs = opt->jobs > 0 ? opt->jobs : 1;
+    char threads[32];
+    snprintf(threads, sizeof threads, "%ld", cores / jobs > 1 ? cores / jobs : 1);
+    setenv("GRANSEG_THREADS", threads, 0);
     fflush(NULL);
     pid_t p = fork();
     if (p < 0) {

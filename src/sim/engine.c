@@ -25,6 +25,10 @@ static void *alloc_array(size_t n, size_t size, int *failed)
 static gs_status start_workers(gs_sim *sim)
 {
     long members = sim->def.threads;
+    /* a batch tells its members how many threads each may use */
+    const char *env = getenv("GRANSEG_THREADS");
+    if (members <= 0 && env && atol(env) > 0)
+        members = atol(env);
     if (members <= 0)
         members = sysconf(_SC_NPROCESSORS_ONLN);
     if (members > GS_SWEEP_BLOCKS)
