@@ -518,9 +518,11 @@ static gs_status run_halves(gs_voronoi *v)
     }
     if (mine)
         v->part[1].status = part_run(v, 1, 1);
-    /* The helper found no free core, or lost it on the way (a busy machine): the halves cost
-     * the halo for nothing, so the next diagrams are built in one piece until another try. */
-    if (mine || now() - t1 > 0.25 * (t1 - t0))
+    /* The helper found no free core, or came so late that one piece (the time of part 0
+     * scaled to all the sites) would have been about as fast (a busy machine): the next
+     * diagrams are built in one piece until another try. */
+    double whole = (t1 - t0) * (double)(v->n + GS_VOR_SENTINELS) / (double)v->part[0].n_ids;
+    if (mine || now() - t0 > 0.9 * whole)
         v->skip = GS_VOR_SKIP;
     return s0 ? s0 : v->part[1].status;
 }
