@@ -9,9 +9,10 @@ layout(location = 2) in vec4 colour;
 uniform vec4 view;       // x0, y0, 1/(x1-x0), 1/(y1-y0) [m, 1/m]
 uniform float px_per_m;  // drawing scale, supersampling included
 
-out float radius_px;
-out float size_px;
-out vec4 disk_colour;
+// flat: one value per disk (see disk_point.frag).
+flat out float radius_px;
+flat out float size_px;
+flat out vec4 disk_colour;
 
 void main()
 {

@@ -252,10 +252,13 @@ gs_status gs_renderer_draw(gs_renderer *r, const gs_snapshot *snap, const gs_ove
                       r->view[3] <= r->ly + eps;
     float dim = tray_covers ? 1.0f : 0.55f;
     glClearColor(r->background[0] * dim, r->background[1] * dim, r->background[2] * dim, 1.0f);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glClear(GL_COLOR_BUFFER_BIT);
     glEnable(GL_BLEND);
-    /* Destination alpha stays 1: every image is opaque. */
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    /* Destination alpha stays the clear's 1: every image is opaque. Masking the alpha channel
+     * instead of blending it with (ZERO, ONE) lets llvmpipe's blend skip that channel. */
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
 
     s = tray_covers ? GS_OK : gs_layer_tray(r);
     if (!s && (layers & GS_LAYER_DISKS))
