@@ -68,30 +68,34 @@ static gs_status map_rho(gs_renderer *r, size_t n, const gs_voronoi_cells *cells
     return GS_OK;
 }
 
+/* A disk's colour when it depends on the species alone: colour_by paper or species, and the
+ * paper colours otherwise. */
+static void species_rgb(const gs_renderer *r, int is_p, float rgb[3])
+{
+    if (r->def.colour_by == GS_COLOUR_SPECIES)
+        gs_colormap_eval(r->def.colormap, is_p ? 0.1 : 0.8, rgb);
+    else
+        memcpy(rgb, is_p ? r->p_rgb : r->c_rgb, 3 * sizeof(float));
+}
+
+static int colour_is_per_species(const gs_renderer *r)
+{
+    return r->def.colour_by == GS_COLOUR_PAPER || r->def.colour_by == GS_COLOUR_SPECIES;
+}
+
 static void disk_colour(const gs_renderer *r, const gs_snapshot *snap, size_t i, uint8_t out[4])
 {
     const gs_render_def *d = &r->def;
     int is_p = snap->species[i] == GS_SPECIES_P;
     float rgb[3];
-    switch (d->colour_by) {
-    case GS_COLOUR_SPECIES:
-        gs_colormap_eval(d->colormap, is_p ? 0.1 : 0.8, rgb);
-        break;
-    case GS_COLOUR_SPEED: {
+    if (d->colour_by == GS_COLOUR_SPEED) {
         double v = hypot(snap->vx[i], snap->vy[i]);
         gs_colormap_eval(d->colormap, (v - d->colour_min) / (d->colour_max - d->colour_min), rgb);
-        break;
-    }
-    case GS_COLOUR_RHO:
+    } else if (d->colour_by == GS_COLOUR_RHO && !is_p && !isnan(r->rho_of[i])) {
         /* p's, and c's without a cell, keep the paper colours */
-        if (!is_p && !isnan(r->rho_of[i]))
-            gs_colormap_eval(d->colormap, (r->rho_of[i] - d->rho_min) / (d->rho_max - d->rho_min),
-                             rgb);
-        else
-            memcpy(rgb, is_p ? r->p_rgb : r->c_rgb, sizeof rgb);
-        break;
-    default:
-        memcpy(rgb, is_p ? r->p_rgb : r->c_rgb, sizeof rgb);
+        gs_colormap_eval(d->colormap, (r->rho_of[i] - d->rho_min) / (d->rho_max - d->rho_min), rgb);
+    } else {
+        species_rgb(r, is_p, rgb);
     }
     gs_rgba8(rgb, 1.0f, out);
 }
@@ -159,12 +163,24 @@ static gs_status disks_as_points(gs_renderer *r, const gs_snapshot *snap)
     gs_status s = grow((void **)&r->points, &r->point_cap, n, sizeof(gs_point_vertex));
     if (s)
         return s;
+    /* Coloured by species (the paper look included), a disk takes one of two values: converted
+     * once per frame instead of once per disk, they no longer dominate this loop (perf). */
+    int per_species = colour_is_per_species(r);
+    uint8_t species_rgba[2][4];
+    for (int p = 0; p < 2; p++) {
+        float rgb[3];
+        species_rgb(r, p, rgb);
+        gs_rgba8(rgb, 1.0f, species_rgba[p]);
+    }
     for (size_t i = 0; i < n; i++) {
         gs_point_vertex *v = &r->points[i];
         v->x = (float)snap->x[i];
         v->y = (float)snap->y[i];
         v->r = (float)snap->radius[i];
-        disk_colour(r, snap, i, v->rgba);
+        if (per_species)
+            memcpy(v->rgba, species_rgba[snap->species[i] == GS_SPECIES_P], 4);
+        else
+            disk_colour(r, snap, i, v->rgba);
     }
     glUseProgram(r->point_prog);
     set_view(r, r->point_view);
