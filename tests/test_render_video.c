@@ -200,6 +200,42 @@ static void ffv1_is_lossless(void **state)
         gs_image_free(&frames[k]);
 }
 
+/* gs_video_push_swap hands the frame itself to the encoder thread and gives back the storage
+ * of a frame already encoded. The producer overwrites what it gets back at once, with a queue
+ * of two, so a buffer handed back while still queued or being encoded would change a frame;
+ * FFV1 is lossless, so every decoded frame must equal its source exactly. */
+static void swapped_frames_reach_the_file_unchanged(void **state)
+{
+    (void)state;
+    gs_image frames[NFRAMES];
+    render_frames(frames, NFRAMES);
+    gs_video_def v = gs_video_def_default();
+    v.codec = GS_CODEC_FFV1;
+    v.queue = 2;
+    char path[300];
+    snprintf(path, sizeof path, "%s/swapped.%s", dir, gs_video_extension(v.codec));
+    gs_video *vid = NULL;
+    if (gs_video_open(path, &v, W, H, &vid))
+        fail_msg("%s", gs_last_error());
+    gs_image work = {0};
+    for (int k = 0; k < NFRAMES; k++) {
+        assert_int_equal(gs_image_copy(&work, &frames[k]), GS_OK);
+        uint8_t *given = work.pixels;
+        assert_int_equal(gs_video_push_swap(vid, &work), GS_OK);
+        assert_true(work.pixels != given);
+        if (work.pixels) /* a spare: scribble over it as the next draw would */
+            memset(work.pixels, 0x5a, work.capacity);
+    }
+    assert_int_equal(gs_video_close(vid), GS_OK);
+    gs_image_free(&work);
+    decoded d = decode(path, v.fps, frames, NFRAMES);
+    assert_int_equal(d.frames, NFRAMES);
+    assert_true(d.pts_ok);
+    assert_true(d.min_psnr >= 99.0);
+    for (int k = 0; k < NFRAMES; k++)
+        gs_image_free(&frames[k]);
+}
+
 static void vp9_and_av1_write_playable_files(void **state)
 {
     (void)state;
@@ -295,6 +331,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(h264_at_default_crf_decodes_to_the_source),
         cmocka_unit_test(ffv1_is_lossless),
+        cmocka_unit_test(swapped_frames_reach_the_file_unchanged),
         cmocka_unit_test(vp9_and_av1_write_playable_files),
         cmocka_unit_test(odd_size_is_refused_by_the_encoder),
         cmocka_unit_test(sigterm_mid_video_leaves_a_playable_file),

@@ -30,6 +30,11 @@ gs_status gs_video_open(const char *path, const gs_video_def *def, int width, in
 /// first error, if any.
 gs_status gs_video_push(gs_video *v, const gs_image *img);
 
+/// Queues `img` itself instead of a copy, for a producer done with the frame: the pixels go to
+/// the encoder thread and *img receives the storage of a frame already encoded (or none: the
+/// next gs_image_resize allocates), to draw the next frame into. Blocks like gs_video_push.
+gs_status gs_video_push_swap(gs_video *v, gs_image *img);
+
 /// Encodes what is queued, finalises the file and frees (NULL is accepted).
 gs_status gs_video_close(gs_video *v);
 

@@ -33,26 +33,47 @@ gs_status gs_frame_queue_init(gs_frame_queue *q, size_t cap)
     return GS_OK;
 }
 
-gs_status gs_frame_queue_push(gs_frame_queue *q, const gs_image *img)
+/* A free slot for the producer (NULL once the worker is dropping), blocking while all are
+ * taken. Only the producer touches a slot outside [head, head+count), so filling it needs no
+ * lock. */
+static gs_image *acquire(gs_frame_queue *q)
 {
     pthread_mutex_lock(&q->mutex);
     while (q->count == q->cap && !q->dropping)
         pthread_cond_wait(&q->changed, &q->mutex);
-    if (q->dropping) {
-        pthread_mutex_unlock(&q->mutex);
-        return GS_OK;
-    }
-    gs_image *slot = &q->slots[(q->head + q->count) % q->cap];
+    gs_image *slot = q->dropping ? NULL : &q->slots[(q->head + q->count) % q->cap];
     pthread_mutex_unlock(&q->mutex);
-    /* Only this producer writes a slot outside [head, head+count), so the copy needs no lock. */
-    gs_status s = copy_into(slot, img);
-    if (s)
-        return s;
+    return slot;
+}
+
+static void commit(gs_frame_queue *q)
+{
     pthread_mutex_lock(&q->mutex);
     q->count++;
     pthread_cond_broadcast(&q->changed);
     pthread_mutex_unlock(&q->mutex);
-    return GS_OK;
+}
+
+gs_status gs_frame_queue_push(gs_frame_queue *q, const gs_image *img)
+{
+    gs_image *slot = acquire(q);
+    if (!slot)
+        return GS_OK;
+    gs_status s = copy_into(slot, img);
+    if (!s)
+        commit(q);
+    return s;
+}
+
+void gs_frame_queue_push_swap(gs_frame_queue *q, gs_image *img)
+{
+    gs_image *slot = acquire(q);
+    if (!slot)
+        return;
+    gs_image spare = *slot;
+    *slot = *img;
+    *img = spare;
+    commit(q);
 }
 
 gs_image *gs_frame_queue_front(gs_frame_queue *q)

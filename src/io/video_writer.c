@@ -91,6 +91,14 @@ gs_status gs_video_push(gs_video *v, const gs_image *img)
     return s ? s : gs_frame_queue_push(&v->queue, img);
 }
 
+gs_status gs_video_push_swap(gs_video *v, gs_image *img)
+{
+    gs_status s = thread_error(v);
+    if (!s)
+        gs_frame_queue_push_swap(&v->queue, img);
+    return s;
+}
+
 static gs_status finish(gs_video *v, int drop)
 {
     if (!v)

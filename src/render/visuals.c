@@ -207,10 +207,13 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
     gs_status s = gs_renderer_draw(vis->renderer, snap, ov, &vis->image);
     if (!s && to_sequence && vis->frames)
         s = gs_png_sequence_push(vis->frames, &vis->image);
-    if (!s && to_sequence && vis->movie)
-        s = gs_video_push(vis->movie, &vis->image);
     if (!s && panel >= 0)
         s = gs_figure_set_panel(vis->figure, (size_t)panel, &vis->image, snap->time);
+    /* The movie is served last and takes the frame itself: a full-frame copy less (1 CPU ms
+     * at 1920x960), on a machine where x264 already keeps every core busy. The renderer draws
+     * the next frame into the storage it gets back. */
+    if (!s && to_sequence && vis->movie)
+        s = gs_video_push_swap(vis->movie, &vis->image);
     return s;
 }
 
