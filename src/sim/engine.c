@@ -43,7 +43,11 @@ gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n)
     sim->def = *def;
     sim->n = n;
     int failed = 0;
-    sim->p = alloc_array(n, sizeof(gs_particle), &failed);
+    sim->p = aligned_alloc(64, sizeof(gs_particle) * (n ? n : 1));
+    if (sim->p)
+        memset(sim->p, 0, sizeof(gs_particle) * (n ? n : 1));
+    else
+        failed = 1;
     double **doubles[] = {&sim->t_update, &sim->t_collide, &sim->drive_last, &sim->drive_path,
                           &sim->mass};
     for (size_t k = 0; k < sizeof doubles / sizeof doubles[0]; k++)
@@ -106,6 +110,14 @@ static void bring_all_to(gs_sim *sim, double now)
     }
 }
 
+void gs_engine_copy_references(gs_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++) {
+        sim->p[i].bx = sim->nb.bx[i];
+        sim->p[i].by = sim->nb.by[i];
+    }
+}
+
 static gs_status rebuild_and_predict(gs_sim *sim, double now)
 {
     bring_all_to(sim, now);
@@ -118,6 +130,7 @@ static gs_status rebuild_and_predict(gs_sim *sim, double now)
         s = gs_neighbors_build_at(&sim->nb, sim, sim->view.x, sim->view.y);
     if (s)
         return s;
+    gs_engine_copy_references(sim);
     sim->stats.list_rebuilds++;
     gs_predict_all(sim, now);
     return GS_OK;
@@ -255,6 +268,8 @@ static gs_status process_next(gs_sim *sim, uint32_t i)
         gs_status s = gs_neighbors_relist(&sim->nb, sim, i, x, y);
         if (s)
             return s;
+        sim->p[i].bx = x;
+        sim->p[i].by = y;
         sim->stats.list_rebuilds++;
         gs_predict_particle(sim, i, now);
         return GS_OK;

@@ -64,12 +64,13 @@ typedef struct gs_neighbors {
     int32_t *head, *next, *prev, *cell;
 } gs_neighbors;
 
-/* What collision prediction reads of a particle, together in one cache line. */
+/* What prediction reads of a particle, together in one aligned cache line. */
 typedef struct gs_particle {
     double x, y;   ///< position at time t [m]
     double vx, vy; ///< velocity [m/s]
     double t;      ///< epoch-local time of the position [s]
     double radius; ///< [m]
+    double bx, by; ///< neighbour-list reference (a copy of the list's own, for re-list times)
 } gs_particle;
 
 /* Factors of an exact velocity step over an interval d, kept for the last d per species. */
@@ -203,5 +204,6 @@ gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n);
 gs_status gs_engine_prepare(gs_sim *sim);
 gs_status gs_engine_start(gs_sim *sim);
 double gs_engine_phase(const gs_sim *sim, double local_time);
+void gs_engine_copy_references(gs_sim *sim);
 
 #endif

@@ -79,10 +79,17 @@ static void predict_walls(const gs_sim *sim, uint32_t i, double now, gs_event *e
    velocity: it must re-list then, before it could meet a particle not on its list. */
 static void predict_relist(const gs_sim *sim, uint32_t i, double now, gs_event *ev)
 {
-    double dx = sim->p[i].x + sim->p[i].vx * (now - sim->p[i].t) - sim->nb.bx[i];
-    double dy = sim->p[i].y + sim->p[i].vy * (now - sim->p[i].t) - sim->nb.by[i];
-    double room = 0.99 * sim->nb.half_skin - sqrt(dx * dx + dy * dy);
-    double speed = sqrt(sim->p[i].vx * sim->p[i].vx + sim->p[i].vy * sim->p[i].vy);
+    const gs_particle *p = &sim->p[i];
+    double dx = p->x + p->vx * (now - p->t) - p->bx;
+    double dy = p->y + p->vy * (now - p->t) - p->by;
+    double d2 = dx * dx + dy * dy, v2 = p->vx * p->vx + p->vy * p->vy;
+    double reach = 0.99 * sim->nb.half_skin, limit = ev->time - now;
+    /* |d| + |v| limit <= sqrt(2 (d^2 + v^2 limit^2)): when that stays within reach, no re-list
+       comes before the best event so far, and the square roots are not needed */
+    if (2 * (d2 + v2 * limit * limit) <= reach * reach)
+        return;
+    double room = reach - sqrt(d2);
+    double speed = sqrt(v2);
     double t = room <= 0 ? now : (speed > 0 ? now + room / speed : INFINITY);
     if (t < ev->time) {
         ev->time = t;

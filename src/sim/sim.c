@@ -189,6 +189,8 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
         ok = !s;
     }
     ok = ok && gs_neighbors_load(&sim->nb, sim->n, in);
+    if (ok)
+        gs_engine_copy_references(sim);
     if (ok && !s) {
         sim->epoch_index = sc.epoch_index;
         sim->epoch_length = sc.epoch_length;

@@ -108,7 +108,7 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     gs_sim_stats s1 = gs_sim_stats_get(sim);
     if (st)
         fprintf(stderr, "%s\n", gs_last_error());
-    printf("| %s C=%.4f, %s | %.2f sim-s/wall-s | %.2f sim-s/CPU-s | %.3g collisions/sim-s | "
+    printf("| %s C=%.4f, %s | %.3f sim-s/wall-s | %.3f sim-s/CPU-s | %.3g collisions/sim-s | "
            "%.3g updates/sim-s | %.3g events/sim-s, %.3g re-lists/sim-s |\n",
            name, d.compacity, integrator ? "exact" : "paper", duration / wall, duration / cpu,
            (double)(s1.pair_collisions + s1.wall_collisions - s0.pair_collisions -
