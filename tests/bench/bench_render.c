@@ -158,6 +158,9 @@ int main(int argc, char **argv)
     int sweep = argc > 1 && strcmp(argv[1], "presets") == 0;
     /* `bench_render draw`: the draw stages only, for quick comparisons (LP_NUM_THREADS...) */
     int draw_only = argc > 1 && strcmp(argv[1], "draw") == 0;
+    /* `bench_render video`: the encoder alone and the pipeline only, in more rounds */
+    int video_only = argc > 1 && strcmp(argv[1], "video") == 0;
+    const int rounds = video_only ? 5 : 3;
     char dir[] = "/tmp/gs_bench_render_XXXXXX";
     if (!mkdtemp(dir))
         return 1;
@@ -167,7 +170,10 @@ int main(int argc, char **argv)
     f.snap.ly = LY;
     gs_render_def r = gs_render_def_default(); /* 1920x960, disks + labels, paper look */
     gs_video_def v = gs_video_def_default();
-    const int n = 60, nv = 40;
+    /* The video pair runs on 100 frames (4 s of movie): on 40, the one-off costs of either
+     * side (x264's open and final flush, llvmpipe compiling the shaders at the first draw)
+     * were several percent of the time. */
+    const int n = 60, nv = 40, nm = 100;
 
     double scene_s = bench_scene_only(&f, n);
     double draw_fps = bench_draw(&r, &f, n);
@@ -192,16 +198,19 @@ int main(int argc, char **argv)
         rmdir(dir);
         return 0;
     }
-    double png_fast = bench_visuals(&r, &v, GS_PRODUCT_FRAMES, GS_PNG_FAST, &f, nv, dir);
-    double png_fast_cpu = last_cpu_ms;
-    double png_small = bench_visuals(&r, &v, GS_PRODUCT_FRAMES, GS_PNG_SMALL, &f, nv / 2, dir);
-    double png_small_cpu = last_cpu_ms;
+    double png_fast = 0, png_fast_cpu = 0, png_small = 0, png_small_cpu = 0;
+    if (!video_only) {
+        png_fast = bench_visuals(&r, &v, GS_PRODUCT_FRAMES, GS_PNG_FAST, &f, nv, dir);
+        png_fast_cpu = last_cpu_ms;
+        png_small = bench_visuals(&r, &v, GS_PRODUCT_FRAMES, GS_PNG_SMALL, &f, nv / 2, dir);
+        png_small_cpu = last_cpu_ms;
+    }
 
     /* The encoder alone gets the very frames the pipeline draws. */
-    gs_image *frames = calloc((size_t)nv, sizeof *frames);
+    gs_image *frames = calloc((size_t)nm, sizeof *frames);
     gs_renderer *ren = NULL;
     check(gs_renderer_create(&r, LX, LY, &ren));
-    for (int k = 0; k < nv; k++) {
+    for (int k = 0; k < nm; k++) {
         scene(&f, k);
         check(gs_renderer_draw(ren, &f.snap, NULL, &frames[k]));
     }
@@ -209,10 +218,32 @@ int main(int argc, char **argv)
     char path[256];
     snprintf(path, sizeof path, "%s/alone.mp4", dir);
     long bytes = 0;
-    double enc_fps = bench_encoder(&v, frames, nv, path, &bytes);
-    double enc_cpu = last_cpu_ms;
-    double pipe_fps = bench_visuals(&r, &v, GS_PRODUCT_MOVIE, 0, &f, nv, dir);
-    double pipe_cpu = last_cpu_ms;
+    /* The encoder alone and the pipeline take turns for several rounds: on a machine shared
+     * with other CPU-bound processes the load drifts over seconds, and taking turns lets both
+     * see the same load. The ratio is of the summed times; the range is per round. */
+    double enc_s = 0, pipe_s = 0, enc_cpu = 0, pipe_cpu = 0, lo = INFINITY, hi = 0;
+    for (int i = 0; i < rounds; i++) {
+        double e = bench_encoder(&v, frames, nm, path, &bytes);
+        enc_cpu += last_cpu_ms / rounds;
+        double p = bench_visuals(&r, &v, GS_PRODUCT_MOVIE, 0, &f, nm, dir);
+        pipe_cpu += last_cpu_ms / rounds;
+        enc_s += nm / e;
+        pipe_s += nm / p;
+        lo = fmin(lo, p / e);
+        hi = fmax(hi, p / e);
+    }
+    double enc_fps = rounds * nm / enc_s, pipe_fps = rounds * nm / pipe_s;
+    if (video_only) {
+        printf("%d rounds of %d frames, 11,200 disks at %dx%d\n", rounds, nm, frames[0].width,
+               frames[0].height);
+        printf("x264 encoder alone (crf 23, veryfast) %.1f frames/s, %.1f CPU ms/frame\n", enc_fps,
+               enc_cpu);
+        printf("video pipeline (draw + queue + encoder) %.1f frames/s, %.1f CPU ms/frame\n",
+               pipe_fps, pipe_cpu);
+        printf("pipeline / encoder alone %.3f (rounds %.3f-%.3f), CPU alone / pipeline %.3f\n",
+               pipe_fps / enc_fps, lo, hi, enc_cpu / pipe_cpu);
+        goto done;
+    }
 
     printf("11,200 disks at %dx%d, %d frames (scene generation %.1f ms/frame, excluded "
            "from draw)\n",
@@ -234,8 +265,9 @@ int main(int argc, char **argv)
            enc_cpu);
     printf("%-44s %10.1f %8s %12.1f\n", "video pipeline (draw + queue + encoder)", pipe_fps, "",
            pipe_cpu);
-    printf("%-44s %10.2f %8s\n", "pipeline / encoder alone", pipe_fps / enc_fps, ">= 0.9");
-    printf("%-44s %10.1f\n", "movie kB per frame", bytes / 1024.0 / nv);
+    printf("%-44s %10.2f %8s   (%d rounds: %.2f-%.2f)\n", "pipeline / encoder alone",
+           pipe_fps / enc_fps, ">= 0.9", rounds, lo, hi);
+    printf("%-44s %10.1f\n", "movie kB per frame", bytes / 1024.0 / nm);
 
     if (sweep) {
         const char *presets[] = {"ultrafast", "superfast", "veryfast", "faster", "medium"};
@@ -244,19 +276,20 @@ int main(int argc, char **argv)
         for (int i = 0; i < 5; i++) {
             gs_video_def p = v;
             strcpy(p.preset, presets[i]);
-            double fps = bench_encoder(&p, frames, nv, path, &bytes);
-            printf("%-12s %10.1f %12.1f\n", presets[i], fps, bytes / 1024.0 / nv);
+            double fps = bench_encoder(&p, frames, nm, path, &bytes);
+            printf("%-12s %10.1f %12.1f\n", presets[i], fps, bytes / 1024.0 / nm);
         }
         const long crfs[] = {18, 23, 28};
         printf("\nx264 crf sweep, veryfast\n%-12s %10s %12s\n", "crf", "frames/s", "kB/frame");
         for (int i = 0; i < 3; i++) {
             gs_video_def p = v;
             p.crf = crfs[i];
-            double fps = bench_encoder(&p, frames, nv, path, &bytes);
-            printf("%-12ld %10.1f %12.1f\n", crfs[i], fps, bytes / 1024.0 / nv);
+            double fps = bench_encoder(&p, frames, nm, path, &bytes);
+            printf("%-12ld %10.1f %12.1f\n", crfs[i], fps, bytes / 1024.0 / nm);
         }
     }
-    for (int k = 0; k < nv; k++)
+done:
+    for (int k = 0; k < nm; k++)
         gs_image_free(&frames[k]);
     free(frames);
     gs_frame_free(&f);
