@@ -113,8 +113,8 @@ static void bring_all_to(gs_sim *sim, double now)
 void gs_engine_copy_references(gs_sim *sim)
 {
     for (size_t i = 0; i < sim->n; i++) {
-        sim->p[i].bx = sim->nb.bx[i];
-        sim->p[i].by = sim->nb.by[i];
+        sim->p[i].bx = sim->nb.ref[i].x;
+        sim->p[i].by = sim->nb.ref[i].y;
     }
 }
 

@@ -52,11 +52,15 @@ typedef struct gs_calendar {
    superset of the pairs that can touch as long as every particle is within half a skin of its
    reference. A particle that reaches that distance re-lists itself alone (an event like any
    other), so no global rebuild is ever needed after the start. */
+typedef struct gs_list_ref {
+    double x, y, radius;
+} gs_list_ref;
+
 typedef struct gs_neighbors {
     uint32_t *list;  ///< n rows of `cap` entries
     uint32_t *count; ///< entries used per row
     uint32_t cap;
-    double *bx, *by; ///< reference positions
+    gs_list_ref *ref; ///< reference positions, with the radius: one read per candidate
     double half_skin, skin;
     /* cell grid over the references, doubly linked per cell */
     int ncx, ncy;

@@ -27,10 +27,8 @@ gs_status gs_neighbors_init(gs_neighbors *nb, const gs_sim *sim)
     nb->cell = malloc(sizeof(int32_t) * n);
     nb->count = calloc(n, sizeof(uint32_t));
     nb->list = malloc(sizeof(uint32_t) * n * nb->cap);
-    nb->bx = malloc(sizeof(double) * n);
-    nb->by = malloc(sizeof(double) * n);
-    if (!nb->head || !nb->next || !nb->prev || !nb->cell || !nb->count || !nb->list || !nb->bx ||
-        !nb->by)
+    nb->ref = malloc(sizeof *nb->ref * n);
+    if (!nb->head || !nb->next || !nb->prev || !nb->cell || !nb->count || !nb->list || !nb->ref)
         return gs_error(GS_ERR_NOMEM, "cannot allocate neighbour lists for %zu particles", n);
     return GS_OK;
 }
@@ -43,8 +41,7 @@ void gs_neighbors_free(gs_neighbors *nb)
     free(nb->cell);
     free(nb->count);
     free(nb->list);
-    free(nb->bx);
-    free(nb->by);
+    free(nb->ref);
     memset(nb, 0, sizeof *nb);
 }
 
@@ -120,7 +117,7 @@ static gs_status scan_around(gs_neighbors *nb, const gs_sim *sim, uint32_t i, in
                              int only_lower)
 {
     int c = nb->cell[i], cx = c % nb->ncx, cy = c / nb->ncx;
-    double xi = nb->bx[i], yi = nb->by[i], ri = sim->p[i].radius;
+    double xi = nb->ref[i].x, yi = nb->ref[i].y, ri = nb->ref[i].radius;
     for (int gy = cy - 1; gy <= cy + 1; gy++) {
         if (gy < 0 || gy >= nb->ncy)
             continue;
@@ -130,8 +127,8 @@ static gs_status scan_around(gs_neighbors *nb, const gs_sim *sim, uint32_t i, in
             for (int32_t j = nb->head[gx + nb->ncx * gy]; j >= 0; j = nb->next[j]) {
                 if ((uint32_t)j == i || (only_lower && (uint32_t)j > i))
                     continue;
-                double dx = xi - nb->bx[j], dy = yi - nb->by[j];
-                double reach = ri + sim->p[j].radius + nb->skin;
+                double dx = xi - nb->ref[j].x, dy = yi - nb->ref[j].y;
+                double reach = ri + nb->ref[j].radius + nb->skin;
                 if (dx * dx + dy * dy >= reach * reach)
                     continue;
                 gs_status s = add_entry(nb, sim->n, i, (uint32_t)j);
@@ -152,10 +149,8 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
     size_t n = sim->n;
     for (int c = 0; c < nb->ncx * nb->ncy; c++)
         nb->head[c] = -1;
-    if (nb->bx != xs) {
-        memcpy(nb->bx, xs, sizeof(double) * n);
-        memcpy(nb->by, ys, sizeof(double) * n);
-    }
+    for (size_t i = 0; i < n; i++)
+        nb->ref[i] = (gs_list_ref){xs[i], ys[i], sim->p[i].radius};
     memset(nb->count, 0, sizeof(uint32_t) * (n ? n : 1));
     /* inserting in reverse leaves each cell's chain in ascending index order */
     for (size_t i = n; i-- > 0;)
@@ -175,8 +170,7 @@ gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, d
         remove_entry(nb, row[k], i);
     nb->count[i] = 0;
     cell_remove(nb, i);
-    nb->bx[i] = x;
-    nb->by[i] = y;
+    nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
     cell_insert(nb, i, cell_index(nb, x, y));
     return scan_around(nb, sim, i, 1, 0);
 }
@@ -198,9 +192,9 @@ int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
     return put(out, &nb->cap, sizeof nb->cap) && put(out, nb->count, sizeof(uint32_t) * n) &&
            put(out, nb->list, sizeof(uint32_t) * n * nb->cap) &&
-           put(out, nb->bx, sizeof(double) * n) && put(out, nb->by, sizeof(double) * n) &&
-           put(out, nb->head, sizeof(int32_t) * cells) && put(out, nb->next, sizeof(int32_t) * n) &&
-           put(out, nb->prev, sizeof(int32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
+           put(out, nb->ref, sizeof *nb->ref * n) && put(out, nb->head, sizeof(int32_t) * cells) &&
+           put(out, nb->next, sizeof(int32_t) * n) && put(out, nb->prev, sizeof(int32_t) * n) &&
+           put(out, nb->cell, sizeof(int32_t) * n);
 }
 
 int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
@@ -218,9 +212,9 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
     }
     int ok = get(in, nb->count, sizeof(uint32_t) * n) &&
              get(in, nb->list, sizeof(uint32_t) * n * nb->cap) &&
-             get(in, nb->bx, sizeof(double) * n) && get(in, nb->by, sizeof(double) * n) &&
-             get(in, nb->head, sizeof(int32_t) * cells) && get(in, nb->next, sizeof(int32_t) * n) &&
-             get(in, nb->prev, sizeof(int32_t) * n) && get(in, nb->cell, sizeof(int32_t) * n);
+             get(in, nb->ref, sizeof *nb->ref * n) && get(in, nb->head, sizeof(int32_t) * cells) &&
+             get(in, nb->next, sizeof(int32_t) * n) && get(in, nb->prev, sizeof(int32_t) * n) &&
+             get(in, nb->cell, sizeof(int32_t) * n);
     for (size_t i = 0; ok && i < n; i++) {
         ok = nb->count[i] <= nb->cap && nb->cell[i] >= 0 && (size_t)nb->cell[i] < cells;
         for (uint32_t k = 0; ok && k < nb->count[i]; k++)
