@@ -141,7 +141,7 @@ static int halves_match_one_piece(size_t n, const double *x, const double *y, co
     assert_int_equal(gs_voronoi_power(one, n, x, y, w, lx, ly), GS_OK);
     assert_int_equal(gs_voronoi_part_count(one), 1);
     /* Twice: the second call finds the helper thread started. Setting the threads each time
-     * keeps a busy machine (the helper late for the first) from turning the halves off. */
+     * forgets the timings, so that a busy machine cannot make the second call one piece. */
     for (int k = 0; k < 2; k++) {
         gs_voronoi_set_threads(two, 2);
         assert_int_equal(gs_voronoi_power(two, n, x, y, w, lx, ly), GS_OK);

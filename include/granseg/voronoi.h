@@ -28,12 +28,13 @@ void gs_voronoi_free(gs_voronoi *vor);
 gs_status gs_voronoi_power(gs_voronoi *vor, size_t n, const double *x, const double *y,
                            const double *w, double lx, double ly);
 
-/// Threads a diagram may use: 2 (the default) cuts diagrams of 1000 sites or more in two halves
-/// with a halo, built at once by the caller and a helper thread, each with its own qhull, and
-/// checked to be the whole diagram (else it is built again in one piece); 1 builds every
-/// diagram in one piece. The cells are the same either way (to rounding where sites are
-/// cocircular). When the halves do not pay (the helper found no free core, or the check
-/// failed), the next 8 diagrams are built in one piece; setting the count forgets that.
+/// Threads a diagram may use: with 2 (the default) a diagram of 1000 sites or more may be cut
+/// in two halves with a halo, built at once by the caller and a helper thread, each with its
+/// own qhull, and checked to be the whole diagram (else it is built again in one piece); the
+/// workspace takes halves or one piece, whichever has been faster on its recent diagrams (so a
+/// machine whose cores are busy gets one piece). 1 builds every diagram in one piece. The cells
+/// are the same either way (to rounding where sites are cocircular). Setting the count also
+/// forgets the timings.
 void gs_voronoi_set_threads(gs_voronoi *vor, int threads);
 
 /// Pieces the last diagram was built from: 2 when built as halves, 1 when in one piece.

@@ -13,9 +13,9 @@
 #include "analysis/geometry.h"
 #include "analysis/voronoi_internal.h"
 
-/* Diagrams built in one piece after the halves did not pay (the helper thread found no free
- * core, or the halo missed a neighbour), before they are tried again. */
-#define GS_VOR_SKIP 8
+/* One diagram in this many is built the way that has been slower, to follow the machine's
+ * load (see choose_halves). */
+#define GS_VOR_PROBE 16
 
 gs_status gs_voronoi_create(gs_voronoi **out)
 {
@@ -90,7 +90,7 @@ void gs_voronoi_set_threads(gs_voronoi *v, int threads)
 {
     if (v) {
         v->threads = threads > 1 ? 2 : 1;
-        v->skip = 0;
+        v->per_site[0] = v->per_site[1] = 0;
     }
 }
 
@@ -504,9 +504,7 @@ static gs_status run_halves(gs_voronoi *v)
         pthread_cond_signal(&v->wake);
         pthread_mutex_unlock(&v->lock);
     }
-    double t0 = now();
     gs_status s0 = part_run(v, 0, 1);
-    double t1 = now();
     int mine = 1;
     if (offered) {
         pthread_mutex_lock(&v->lock);
@@ -518,12 +516,6 @@ static gs_status run_halves(gs_voronoi *v)
     }
     if (mine)
         v->part[1].status = part_run(v, 1, 1);
-    /* The helper found no free core, or came so late that one piece (the time of part 0
-     * scaled to all the sites) would have been about as fast (a busy machine): the next
-     * diagrams are built in one piece until another try. */
-    double whole = (t1 - t0) * (double)(v->n + GS_VOR_SENTINELS) / (double)v->part[0].n_ids;
-    if (mine || now() - t0 > 0.9 * whole)
-        v->skip = GS_VOR_SKIP;
     return s0 ? s0 : v->part[1].status;
 }
 
@@ -660,6 +652,30 @@ static gs_status merge_parts(gs_voronoi *v)
  * saves). */
 #define GS_VOR_SPLIT_MIN 1000
 
+/* Whether to build this diagram in halves. Both ways give the same cells, so the faster one
+ * is taken, judged by the wall time per site of the recent diagrams built each way: on an
+ * idle machine the halves take ~0.6 of one piece, on one whose cores are busy with other
+ * work the helper thread waits for a core and one piece wins. Each way is tried first, and
+ * then the slower one again every GS_VOR_PROBE diagrams. */
+static int choose_halves(gs_voronoi *v)
+{
+    if (v->threads < 2 || v->n < GS_VOR_SPLIT_MIN)
+        return 0;
+    if (!(v->per_site[1] > 0))
+        return 1;
+    if (!(v->per_site[0] > 0))
+        return 0;
+    int faster = v->per_site[1] < v->per_site[0];
+    return ++v->calls % GS_VOR_PROBE == 0 ? !faster : faster;
+}
+
+/* Folds the wall time t [s] of a diagram built in halves (or not) into its running mean. */
+static void record_time(gs_voronoi *v, int halves, double t)
+{
+    double x = t / (double)v->n, *m = &v->per_site[halves];
+    *m = *m > 0 ? 0.75 * *m + 0.25 * x : x;
+}
+
 /*
  * The diagram comes from the lower convex hull of the sites lifted to z = x^2 + y^2 - w (the
  * regular triangulation; with equal weights, Delaunay). Coordinates are centred on the box and
@@ -667,7 +683,7 @@ static gs_status merge_parts(gs_voronoi *v)
  * make every real cell bounded; they change nothing inside the box, because the bisector of a
  * site in the box and a sentinel lies at least (4 - 0.71)/2 - 0.15 > 1.12 (the box diagonal)
  * from the site. Each cell is the fan of lower facets around its site, clipped to the box.
- * Large diagrams are built as two halves with a halo, one per thread and qhull instance
+ * Large diagrams may be built as two halves with a halo, one per thread and qhull instance
  * (qhull is ~80 % of the time), and checked to be the diagram of all the sites; when a check
  * fails the diagram is built again in one piece.
  */
@@ -706,18 +722,17 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
         v->py[n + k] = 4.0 * sin(a);
         v->pw[n + k] = 0.0;
     }
-    int halves = v->threads > 1 && n >= GS_VOR_SPLIT_MIN;
-    if (halves && v->skip > 0) {
-        v->skip--;
-        halves = 0;
-    }
+    int halves = choose_halves(v);
+    double t0 = now();
     if (halves && plan_halves(v)) {
         v->n_parts = 2;
-        if (!run_halves(v))
-            return merge_parts(v);
+        if (!run_halves(v)) {
+            s = merge_parts(v);
+            record_time(v, 1, now() - t0);
+            return s;
+        }
         /* A hole at the split (or a qhull error, which the whole diagram reports again): the
-         * next frames are likely alike, so they skip the halves too. */
-        v->skip = GS_VOR_SKIP;
+         * time of both attempts is charged to the halves. */
     }
     v->n_parts = 1;
     s = plan_whole(v);
@@ -725,6 +740,8 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
         s = part_run(v, 0, 0);
     if (!s)
         s = merge_parts(v);
+    if (!s && n >= GS_VOR_SPLIT_MIN)
+        record_time(v, halves, now() - t0);
     return s;
 }
 

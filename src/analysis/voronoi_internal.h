@@ -36,15 +36,16 @@ typedef struct gs_vor_part {
 } gs_vor_part;
 
 struct gs_voronoi {
-    int threads;      /* 1: one qhull run; 2: two halves on two threads when worth it */
-    int n_parts;      /* parts of the last diagram */
-    int skip;         /* diagrams still to build in one piece */
-    size_t n;         /* sites */
-    double lx, ly;    /* box of the last diagram */
-    double *sx, *sy;  /* sites [m] (compared by gs_voronoi_is_plain_of_c) */
-    double *sw;       /* weights [m^2] */
-    int plain;        /* all weights equal */
-    size_t *particle; /* snapshot index of each site, for gs_voronoi_of_c */
+    int threads;        /* 1: one qhull run; 2: two halves on two threads when worth it */
+    int n_parts;        /* parts of the last diagram */
+    double per_site[2]; /* recent wall time per site [s] in one piece, in halves; 0: none */
+    unsigned calls;     /* diagrams of GS_VOR_SPLIT_MIN sites or more */
+    size_t n;           /* sites */
+    double lx, ly;      /* box of the last diagram */
+    double *sx, *sy;    /* sites [m] (compared by gs_voronoi_is_plain_of_c) */
+    double *sw;         /* weights [m^2] */
+    int plain;          /* all weights equal */
+    size_t *particle;   /* snapshot index of each site, for gs_voronoi_of_c */
     size_t site_cap;
     double *px, *py, *pw; /* scaled sites and weights, the sentinels after the n sites */
     uint8_t *owner;       /* part that computes each site's cell */
