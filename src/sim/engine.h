@@ -56,16 +56,25 @@ typedef struct gs_list_ref {
     double x, y, radius;
 } gs_list_ref;
 
+typedef struct gs_cell_member {
+    double x, y, radius; ///< the member's reference and radius
+    uint32_t index;
+} gs_cell_member;
+
 typedef struct gs_neighbors {
     uint32_t *list;  ///< n rows of `cap` entries
     uint32_t *count; ///< entries used per row
     uint32_t cap;
     gs_list_ref *ref; ///< reference positions, with the radius: one read per candidate
     double half_skin, skin;
-    /* cell grid over the references, doubly linked per cell */
+    /* cell grid over the references; each cell an array of its members */
     int ncx, ncy;
     double cell_w, cell_h;
-    int32_t *head, *next, *prev, *cell;
+    uint32_t cell_cap;            ///< members room per cell
+    uint32_t *cell_count;         ///< members per cell
+    gs_cell_member *cell_members; ///< ncx * ncy rows of `cell_cap`
+    uint32_t *slot;               ///< particle's place in its cell's row
+    int32_t *cell;                ///< particle's cell
 } gs_neighbors;
 
 /* What prediction reads of a particle, together in one aligned cache line. */

@@ -21,23 +21,26 @@ gs_status gs_neighbors_init(gs_neighbors *nb, const gs_sim *sim)
     nb->cell_w = sim->def.lx / nb->ncx;
     nb->cell_h = sim->def.ly / nb->ncy;
     nb->cap = 16;
-    nb->head = malloc(sizeof(int32_t) * (size_t)nb->ncx * (size_t)nb->ncy);
-    nb->next = malloc(sizeof(int32_t) * n);
-    nb->prev = malloc(sizeof(int32_t) * n);
+    size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
+    nb->cell_cap = 8;
+    nb->cell_count = calloc(cells, sizeof(uint32_t));
+    nb->cell_members = malloc(sizeof(gs_cell_member) * cells * nb->cell_cap);
+    nb->slot = malloc(sizeof(uint32_t) * n);
     nb->cell = malloc(sizeof(int32_t) * n);
     nb->count = calloc(n, sizeof(uint32_t));
     nb->list = malloc(sizeof(uint32_t) * n * nb->cap);
     nb->ref = malloc(sizeof *nb->ref * n);
-    if (!nb->head || !nb->next || !nb->prev || !nb->cell || !nb->count || !nb->list || !nb->ref)
+    if (!nb->cell_count || !nb->cell_members || !nb->slot || !nb->cell || !nb->count || !nb->list ||
+        !nb->ref)
         return gs_error(GS_ERR_NOMEM, "cannot allocate neighbour lists for %zu particles", n);
     return GS_OK;
 }
 
 void gs_neighbors_free(gs_neighbors *nb)
 {
-    free(nb->head);
-    free(nb->next);
-    free(nb->prev);
+    free(nb->cell_count);
+    free(nb->cell_members);
+    free(nb->slot);
     free(nb->cell);
     free(nb->count);
     free(nb->list);
@@ -53,25 +56,49 @@ static inline int cell_index(const gs_neighbors *nb, double x, double y)
     return cx + nb->ncx * cy;
 }
 
-static void cell_insert(gs_neighbors *nb, uint32_t i, int c)
+/* Doubles every cell's capacity, keeping its members. */
+static gs_status grow_cells(gs_neighbors *nb)
 {
+    size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
+    uint32_t cap = nb->cell_cap * 2;
+    gs_cell_member *m = malloc(sizeof *m * cells * cap);
+    if (!m)
+        return gs_error(GS_ERR_NOMEM, "cannot grow the neighbour cells");
+    for (size_t c = 0; c < cells; c++)
+        memcpy(m + c * cap, nb->cell_members + c * nb->cell_cap, sizeof *m * nb->cell_count[c]);
+    free(nb->cell_members);
+    nb->cell_members = m;
+    nb->cell_cap = cap;
+    return GS_OK;
+}
+
+/* A cell keeps its members' references next to their indices, so that scanning the nine
+   cells around a particle reads a few contiguous lines instead of chasing a linked list
+   through the particle arrays: a re-list was spent mostly waiting for those loads. */
+static gs_status cell_insert(gs_neighbors *nb, uint32_t i, int c)
+{
+    if (nb->cell_count[c] == nb->cell_cap) {
+        gs_status s = grow_cells(nb);
+        if (s)
+            return s;
+    }
+    uint32_t k = nb->cell_count[c]++;
+    nb->cell_members[(size_t)c * nb->cell_cap + k] =
+        (gs_cell_member){nb->ref[i].x, nb->ref[i].y, nb->ref[i].radius, i};
     nb->cell[i] = c;
-    nb->prev[i] = -1;
-    nb->next[i] = nb->head[c];
-    if (nb->head[c] >= 0)
-        nb->prev[nb->head[c]] = (int32_t)i;
-    nb->head[c] = (int32_t)i;
+    nb->slot[i] = k;
+    return GS_OK;
 }
 
 static void cell_remove(gs_neighbors *nb, uint32_t i)
 {
     int c = nb->cell[i];
-    if (nb->prev[i] >= 0)
-        nb->next[nb->prev[i]] = nb->next[i];
-    else
-        nb->head[c] = nb->next[i];
-    if (nb->next[i] >= 0)
-        nb->prev[nb->next[i]] = nb->prev[i];
+    gs_cell_member *row = nb->cell_members + (size_t)c * nb->cell_cap;
+    uint32_t last = --nb->cell_count[c], k = nb->slot[i];
+    if (k != last) {
+        row[k] = row[last];
+        nb->slot[row[k].index] = k;
+    }
 }
 
 /* Doubles the row capacity, keeping every row. */
@@ -124,16 +151,19 @@ static gs_status scan_around(gs_neighbors *nb, const gs_sim *sim, uint32_t i, in
         for (int gx = cx - 1; gx <= cx + 1; gx++) {
             if (gx < 0 || gx >= nb->ncx)
                 continue;
-            for (int32_t j = nb->head[gx + nb->ncx * gy]; j >= 0; j = nb->next[j]) {
-                if ((uint32_t)j == i || (only_lower && (uint32_t)j > i))
+            size_t g = (size_t)(gx + nb->ncx * gy);
+            const gs_cell_member *row = nb->cell_members + g * nb->cell_cap;
+            for (uint32_t k = 0; k < nb->cell_count[g]; k++) {
+                uint32_t j = row[k].index;
+                if (j == i || (only_lower && j > i))
                     continue;
-                double dx = xi - nb->ref[j].x, dy = yi - nb->ref[j].y;
-                double reach = ri + nb->ref[j].radius + nb->skin;
+                double dx = xi - row[k].x, dy = yi - row[k].y;
+                double reach = ri + row[k].radius + nb->skin;
                 if (dx * dx + dy * dy >= reach * reach)
                     continue;
-                gs_status s = add_entry(nb, sim->n, i, (uint32_t)j);
+                gs_status s = add_entry(nb, sim->n, i, j);
                 if (!s && both)
-                    s = add_entry(nb, sim->n, (uint32_t)j, i);
+                    s = add_entry(nb, sim->n, j, i);
                 if (s)
                     return s;
             }
@@ -147,14 +177,15 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
                                 const double *ys)
 {
     size_t n = sim->n;
-    for (int c = 0; c < nb->ncx * nb->ncy; c++)
-        nb->head[c] = -1;
+    memset(nb->cell_count, 0, sizeof(uint32_t) * (size_t)nb->ncx * (size_t)nb->ncy);
     for (size_t i = 0; i < n; i++)
         nb->ref[i] = (gs_list_ref){xs[i], ys[i], sim->p[i].radius};
     memset(nb->count, 0, sizeof(uint32_t) * (n ? n : 1));
-    /* inserting in reverse leaves each cell's chain in ascending index order */
-    for (size_t i = n; i-- > 0;)
-        cell_insert(nb, (uint32_t)i, cell_index(nb, xs[i], ys[i]));
+    for (size_t i = 0; i < n; i++) {
+        gs_status s = cell_insert(nb, (uint32_t)i, cell_index(nb, xs[i], ys[i]));
+        if (s)
+            return s;
+    }
     for (uint32_t i = 0; i < n; i++) {
         gs_status s = scan_around(nb, sim, i, 1, 1);
         if (s)
@@ -171,8 +202,8 @@ gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, d
     nb->count[i] = 0;
     cell_remove(nb, i);
     nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
-    cell_insert(nb, i, cell_index(nb, x, y));
-    return scan_around(nb, sim, i, 1, 0);
+    gs_status s = cell_insert(nb, i, cell_index(nb, x, y));
+    return s ? s : scan_around(nb, sim, i, 1, 0);
 }
 
 static int put(FILE *f, const void *p, size_t size)
@@ -192,31 +223,50 @@ int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
     return put(out, &nb->cap, sizeof nb->cap) && put(out, nb->count, sizeof(uint32_t) * n) &&
            put(out, nb->list, sizeof(uint32_t) * n * nb->cap) &&
-           put(out, nb->ref, sizeof *nb->ref * n) && put(out, nb->head, sizeof(int32_t) * cells) &&
-           put(out, nb->next, sizeof(int32_t) * n) && put(out, nb->prev, sizeof(int32_t) * n) &&
-           put(out, nb->cell, sizeof(int32_t) * n);
+           put(out, nb->ref, sizeof *nb->ref * n) && put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
+           put(out, nb->cell_count, sizeof(uint32_t) * cells) &&
+           put(out, nb->cell_members, sizeof *nb->cell_members * cells * nb->cell_cap) &&
+           put(out, nb->slot, sizeof(uint32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
+}
+
+static int resize(void **p, size_t bytes)
+{
+    void *q = realloc(*p, bytes ? bytes : 1);
+    if (!q)
+        return 0;
+    *p = q;
+    return 1;
 }
 
 int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
 {
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
-    uint32_t cap;
+    uint32_t cap, cell_cap;
     if (!get(in, &cap, sizeof cap) || cap == 0 || cap > (1u << 20))
         return 0;
     if (cap != nb->cap) {
-        uint32_t *list = realloc(nb->list, sizeof(uint32_t) * (n ? n : 1) * cap);
-        if (!list)
+        if (!resize((void **)&nb->list, sizeof(uint32_t) * n * cap))
             return 0;
-        nb->list = list;
         nb->cap = cap;
     }
     int ok = get(in, nb->count, sizeof(uint32_t) * n) &&
              get(in, nb->list, sizeof(uint32_t) * n * nb->cap) &&
-             get(in, nb->ref, sizeof *nb->ref * n) && get(in, nb->head, sizeof(int32_t) * cells) &&
-             get(in, nb->next, sizeof(int32_t) * n) && get(in, nb->prev, sizeof(int32_t) * n) &&
-             get(in, nb->cell, sizeof(int32_t) * n);
+             get(in, nb->ref, sizeof *nb->ref * n) && get(in, &cell_cap, sizeof cell_cap) &&
+             cell_cap > 0 && cell_cap <= (1u << 24);
+    if (ok && cell_cap != nb->cell_cap) {
+        ok = resize((void **)&nb->cell_members, sizeof *nb->cell_members * cells * cell_cap);
+        if (ok)
+            nb->cell_cap = cell_cap;
+    }
+    ok = ok && get(in, nb->cell_count, sizeof(uint32_t) * cells) &&
+         get(in, nb->cell_members, sizeof *nb->cell_members * cells * nb->cell_cap) &&
+         get(in, nb->slot, sizeof(uint32_t) * n) && get(in, nb->cell, sizeof(int32_t) * n);
+    for (size_t c = 0; ok && c < cells; c++)
+        ok = nb->cell_count[c] <= nb->cell_cap;
     for (size_t i = 0; ok && i < n; i++) {
-        ok = nb->count[i] <= nb->cap && nb->cell[i] >= 0 && (size_t)nb->cell[i] < cells;
+        ok = nb->count[i] <= nb->cap && nb->cell[i] >= 0 && (size_t)nb->cell[i] < cells &&
+             nb->slot[i] < nb->cell_count[nb->cell[i]] &&
+             nb->cell_members[(size_t)nb->cell[i] * nb->cell_cap + nb->slot[i]].index == i;
         for (uint32_t k = 0; ok && k < nb->count[i]; k++)
             ok = nb->list[i * nb->cap + k] < n;
     }
