@@ -222,11 +222,17 @@ int main(int argc, char **argv)
      * with other CPU-bound processes the load drifts over seconds, and taking turns lets both
      * see the same load. The ratio is of the summed times; the range is per round. */
     double enc_s = 0, pipe_s = 0, enc_cpu = 0, pipe_cpu = 0, lo = INFINITY, hi = 0;
+    /* The least CPU time of the rounds is the one least inflated by neighbours sharing the
+     * cores; the ratio of the two bounds the pipeline's speed on a machine that x264 alone
+     * keeps busy. */
+    double enc_best = INFINITY, pipe_best = INFINITY;
     for (int i = 0; i < rounds; i++) {
         double e = bench_encoder(&v, frames, nm, path, &bytes);
         enc_cpu += last_cpu_ms / rounds;
+        enc_best = fmin(enc_best, last_cpu_ms);
         double p = bench_visuals(&r, &v, GS_PRODUCT_MOVIE, 0, &f, nm, dir);
         pipe_cpu += last_cpu_ms / rounds;
+        pipe_best = fmin(pipe_best, last_cpu_ms);
         enc_s += nm / e;
         pipe_s += nm / p;
         lo = fmin(lo, p / e);
@@ -242,6 +248,8 @@ int main(int argc, char **argv)
                pipe_fps, pipe_cpu);
         printf("pipeline / encoder alone %.3f (rounds %.3f-%.3f), CPU alone / pipeline %.3f\n",
                pipe_fps / enc_fps, lo, hi, enc_cpu / pipe_cpu);
+        printf("least CPU ms/frame of the rounds: alone %.1f, pipeline %.1f, ratio %.3f\n",
+               enc_best, pipe_best, enc_best / pipe_best);
         goto done;
     }
 
@@ -267,6 +275,8 @@ int main(int argc, char **argv)
            pipe_cpu);
     printf("%-44s %10.2f %8s   (%d rounds: %.2f-%.2f)\n", "pipeline / encoder alone",
            pipe_fps / enc_fps, ">= 0.9", rounds, lo, hi);
+    printf("%-44s %10.2f %8s   (%.1f / %.1f)\n", "least CPU ms/frame, alone / pipeline",
+           enc_best / pipe_best, "", enc_best, pipe_best);
     printf("%-44s %10.1f\n", "movie kB per frame", bytes / 1024.0 / nm);
 
     if (sweep) {
