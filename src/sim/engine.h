@@ -113,7 +113,9 @@ typedef struct gs_species_consts {
     double tau, inv_tau; ///< m/gamma (INFINITY, 0 without damping)
     double bath_var_x;   ///< sigma_x^2/(m gamma): stationary variance of v_x
     double bath_var_y;
-    double euler_noise_x; ///< 2 sigma_x^2 / m^2: variance rate of the Euler increment
+    double bath_sd_x, bath_sd_y;   ///< their square roots
+    double euler_sd_x, euler_sd_y; ///< sqrt(2) sigma / m: noise per sqrt(second) undamped
+    double euler_noise_x;          ///< 2 sigma_x^2 / m^2: variance rate of the Euler increment
     double euler_noise_y;
     double drive_gain; ///< U/(1+w^2 tau^2) (0 when not driven)
     double drive_lag;  ///< w tau

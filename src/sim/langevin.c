@@ -25,6 +25,10 @@ void gs_langevin_consts(gs_sim *sim)
         c->bath_var_y = c->damped ? sp->sigma_y * sp->sigma_y / (sp->mass * sp->gamma) : 0;
         c->euler_noise_x = 2 * sp->sigma_x * sp->sigma_x / (sp->mass * sp->mass);
         c->euler_noise_y = 2 * sp->sigma_y * sp->sigma_y / (sp->mass * sp->mass);
+        c->bath_sd_x = sqrt(c->bath_var_x);
+        c->bath_sd_y = sqrt(c->bath_var_y);
+        c->euler_sd_x = sqrt(c->euler_noise_x);
+        c->euler_sd_y = sqrt(c->euler_noise_y);
         double wt = sim->omega * c->tau;
         c->drive_lag = c->driven ? wt : 0;
         c->drive_gain = c->driven ? sim->tray_speed / (1 + wt * wt) : 0;
@@ -110,14 +114,15 @@ static const gs_step_factors *step_factors(gs_langevin_ctx *ctx, const gs_specie
         double em1 = expm1_neg(d * c->inv_tau);
         f->decay = 1 + em1;
         /* 1 - e^{-2x} = -(e^{-x} - 1)(e^{-x} + 1) */
-        double spread = -em1 * (2 + em1);
-        f->noise_x = sqrt(c->bath_var_x * spread);
-        f->noise_y = sqrt(c->bath_var_y * spread);
+        double root = sqrt(-em1 * (2 + em1)); /* one root serves both components */
+        f->noise_x = c->bath_sd_x * root;
+        f->noise_y = c->bath_sd_y * root;
         f->relax = c->tau * -em1;
     } else {
         f->decay = 1;
-        f->noise_x = sqrt(c->euler_noise_x * d);
-        f->noise_y = sqrt(c->euler_noise_y * d);
+        double root = sqrt(d);
+        f->noise_x = c->euler_sd_x * root;
+        f->noise_y = c->euler_sd_y * root;
         f->relax = d;
     }
     return f;
@@ -160,8 +165,9 @@ static void paper_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     vx -= (vx - sim->drive_last[i]) * d * c->inv_tau;
     vy -= vy * d * c->inv_tau;
     if (c->noisy) {
-        vx += sqrt(c->euler_noise_x * d) * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
-        vy += sqrt(c->euler_noise_y * d) * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
+        double root = sqrt(d);
+        vx += c->euler_sd_x * root * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
+        vy += c->euler_sd_y * root * gsl_ran_gaussian_ziggurat(ctx->rng, 1.0);
     }
     sim->p[i].vx = vx;
     sim->p[i].vy = vy;
