@@ -358,7 +358,7 @@ static void end_epoch_block(void *arg, int stage, int b)
             }
         break;
     default:
-        gs_predict_range(sim, lo, hi, 0);
+        gs_predict_block(sim, &sim->offers[b], lo, hi, 0);
     }
 }
 
@@ -375,6 +375,9 @@ static gs_status end_epoch(gs_sim *sim)
         sim->stats.velocity_updates += sim->block_ctx[b].updates;
         sim->block_ctx[b].updates = 0;
     }
+    gs_status s = gs_predict_merge(sim, sim->offers, GS_SWEEP_BLOCKS);
+    if (s)
+        return s;
     gs_calendar_rebuild(&sim->cal, sim->events, sim->n, sim->epoch_length);
     return GS_OK;
 }
@@ -518,9 +521,11 @@ void gs_sim_free(gs_sim *sim)
     gs_workers_free(sim->workers);
     if (sim->rng)
         gsl_rng_free(sim->rng);
-    for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
         if (sim->block_ctx[b].rng)
             gsl_rng_free(sim->block_ctx[b].rng);
+        free(sim->offers[b].items);
+    }
     gs_frame_free(&sim->view);
     free(sim);
 }

@@ -108,6 +108,18 @@ typedef struct gs_langevin_ctx {
 
 typedef struct gs_workers gs_workers;
 
+/* A pair contact inside the epoch found by one block of the sweep's prediction. */
+typedef struct gs_pair_offer {
+    double time;
+    uint32_t i, j;
+} gs_pair_offer;
+
+typedef struct gs_offers {
+    gs_pair_offer *items;
+    size_t count, cap;
+    int failed; ///< an allocation failed
+} gs_offers;
+
 /* Per-species constants derived once from the definition. */
 typedef struct gs_species_consts {
     double tau, inv_tau; ///< m/gamma (INFINITY, 0 without damping)
@@ -159,6 +171,7 @@ struct gs_sim {
     double *shift_x, *shift_y;                  ///< a sweep's mean-path corrections
     uint8_t *shift_wanted, *shift_clear;
     gs_workers *workers; ///< threads for the end of an epoch (NULL: this thread alone)
+    gs_offers offers[GS_SWEEP_BLOCKS]; ///< the sweep's pair events, per block
     gs_sim_stats stats;
 
     /* snapshot buffers */
@@ -203,6 +216,8 @@ double gs_drive_path(const gs_sim *sim, int species, double local_time);
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now);
 void gs_predict_particle(gs_sim *sim, uint32_t i, double now);
 void gs_predict_range(gs_sim *sim, uint32_t lo, uint32_t hi, double now);
+void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, double now);
+gs_status gs_predict_merge(gs_sim *sim, gs_offers *offers, int blocks);
 void gs_predict_all(gs_sim *sim, double now);
 
 /* workers.c: helper threads that share a job's blocks with the caller. */

@@ -4,6 +4,7 @@
    collide at once if approaching and are ignored if receding; that keeps the simulation from
    losing collisions or locking up when contacts are resolved to the last bit. */
 #include <math.h>
+#include <stdlib.h>
 
 #include "sim/engine.h"
 
@@ -149,6 +150,75 @@ void gs_predict_range(gs_sim *sim, uint32_t lo, uint32_t hi, double now)
 {
     for (uint32_t i = lo; i < hi; i++)
         sim->events[i] = earliest_event(sim, i, now);
+}
+
+static void offer(gs_offers *o, double time, uint32_t i, uint32_t j)
+{
+    if (o->count == o->cap) {
+        size_t cap = o->cap ? 2 * o->cap : 256;
+        gs_pair_offer *items = realloc(o->items, sizeof *items * cap);
+        if (!items) {
+            o->failed = 1;
+            return;
+        }
+        o->items = items;
+        o->cap = cap;
+    }
+    o->items[o->count++] = (gs_pair_offer){time, i, j};
+}
+
+/* The sweep's prediction of particles lo..hi-1 (all at `now`), each pair timed once: own
+   re-list and wall events go straight into the particles' slots, while the few pairs that
+   touch within the epoch are collected as offers, to be handed to both particles by
+   gs_predict_merge once every block is done (a pair may span two blocks on two cores). */
+void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, double now)
+{
+    double horizon = sim->epoch_length;
+    offers->count = 0;
+    offers->failed = 0;
+    for (uint32_t i = lo; i < hi; i++) {
+        gs_event own = {.time = horizon, .kind = GS_EVENT_NONE};
+        predict_relist(sim, i, now, &own);
+        predict_walls(sim, i, now, &own);
+        sim->events[i] = own;
+        uint32_t count;
+        const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
+        for (uint32_t k = 0; k < count; k++) {
+            uint32_t j = nbr[k];
+            if (j < i)
+                continue;
+            double t = now + pair_delay(sim, i, j, now, horizon - now);
+            if (t < horizon)
+                offer(offers, t, i, j);
+        }
+    }
+}
+
+static void take_if_earlier(gs_sim *sim, uint32_t a, uint32_t partner, double t)
+{
+    gs_event *e = &sim->events[a];
+    if (t < e->time) {
+        e->time = t;
+        e->kind = GS_EVENT_PAIR;
+        e->partner = partner;
+        e->partner_counter = sim->counter[partner];
+    }
+}
+
+/* Hands the blocks' offers to both particles of each pair, block by block in order, so that
+   the outcome is the same whichever core found them. */
+gs_status gs_predict_merge(gs_sim *sim, gs_offers *offers, int blocks)
+{
+    for (int b = 0; b < blocks; b++) {
+        if (offers[b].failed)
+            return gs_error(GS_ERR_NOMEM, "cannot store the sweep's pair events");
+        for (size_t k = 0; k < offers[b].count; k++) {
+            const gs_pair_offer *o = &offers[b].items[k];
+            take_if_earlier(sim, o->i, o->j, o->time);
+            take_if_earlier(sim, o->j, o->i, o->time);
+        }
+    }
+    return GS_OK;
 }
 
 /* Predicts every particle from `now` and refills the calendar. */
