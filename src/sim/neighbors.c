@@ -194,16 +194,47 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
     return GS_OK;
 }
 
+static int contains(const uint32_t *row, uint32_t count, uint32_t j)
+{
+    for (uint32_t k = 0; k < count; k++)
+        if (row[k] == j)
+            return 1;
+    return 0;
+}
+
+/* Re-lists i alone at (x, y). A move of half a skin keeps most neighbours, so only the rows of
+   those lost and those gained are touched: each other row is a cache line of its own, and
+   rewriting them all was most of a re-list's cost. */
 gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, double x, double y)
 {
-    const uint32_t *row = nb->list + (size_t)i * nb->cap;
-    for (uint32_t k = 0; k < nb->count[i]; k++)
-        remove_entry(nb, row[k], i);
+    uint32_t old_count = nb->count[i];
+    uint32_t old[64];
+    uint32_t *kept = old_count <= 64 ? old : malloc(sizeof(uint32_t) * old_count);
+    if (!kept)
+        return gs_error(GS_ERR_NOMEM, "cannot re-list particle %u", i);
+    memcpy(kept, nb->list + (size_t)i * nb->cap, sizeof(uint32_t) * old_count);
     nb->count[i] = 0;
     cell_remove(nb, i);
     nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
     gs_status s = cell_insert(nb, i, cell_index(nb, x, y));
-    return s ? s : scan_around(nb, sim, i, 1, 0);
+    if (!s)
+        s = scan_around(nb, sim, i, 0, 0);
+    if (!s) {
+        /* the row may have grown (and moved) during the scan */
+        const uint32_t *row = nb->list + (size_t)i * nb->cap;
+        uint32_t count = nb->count[i];
+        for (uint32_t k = 0; k < old_count; k++)
+            if (!contains(row, count, kept[k]))
+                remove_entry(nb, kept[k], i);
+        for (uint32_t k = 0; !s && k < count; k++) {
+            uint32_t j = nb->list[(size_t)i * nb->cap + k];
+            if (!contains(kept, old_count, j))
+                s = add_entry(nb, sim->n, j, i);
+        }
+    }
+    if (kept != old)
+        free(kept);
+    return s;
 }
 
 static int put(FILE *f, const void *p, size_t size)
