@@ -176,7 +176,7 @@ static void set_lone(gs_sim_def *d)
     d->n_p = 0;
 }
 /* 100,000 particles at the quarter system's C and species ratio: 6.2 times the quarter tray's
-   sides. */
+   sides, from the paper start (a 4001-disk reduced system, about 2 CPU s to build). */
 static void set_100k(gs_sim_def *d)
 {
     double k = sqrt(100000.0 / 2600.0);
@@ -185,8 +185,8 @@ static void set_100k(gs_sim_def *d)
     d->n_c = 15385;
     d->n_p = 100000 - 15385;
 }
-/* 100,000 particles at C = 0.45 in the quarter tray's aspect, placed at random: the paper's
-   compression of a 4001-disk reduced system is too slow for a test (the known issue below). */
+/* 100,000 particles at C = 0.45 in the quarter tray's aspect, placed at random: random
+   placement and a dilute layer at large N, beside the paper start of the case above. */
 static void set_100k_random(gs_sim_def *d)
 {
     d->n_c = 15385;
@@ -259,9 +259,8 @@ static const stress_case cases[] = {
     {"c's alone at 0.95", set_c_only_too_many, 1, 1, OUT_REFUSED, 0, 0, 0, NULL},
     {"a single particle", set_lone, 5, 100, ALL_OK, 1, 0, 0, NULL},
     {"100,000 particles, C = 0.45, random start", set_100k_random, 0, 0.02, ALL_OK, 0, 0, 0, NULL},
-    {"100,000 particles, C = 0.67, paper start", set_100k, 0, 0, ALL_OK, 0, 0, 0,
-     "the paper start's compression of the 4001-disk reduced system ran over 5 CPU minutes "
-     "without finishing (init.c compress_and_equilibrate)"},
+    /* the reduced form checks that the start is built and sound; the full one runs it */
+    {"100,000 particles, C = 0.67, paper start", set_100k, 0.001, 0.1, ALL_OK, 0, 0, 0, NULL},
     {"long run", set_standard, 50, 1000, ALL_OK, 0, 0, 0, NULL},
     {"tray amplitude 0", set_tray0, 1, 5, ALL_OK, 0, 0, 0, NULL},
     {"tray amplitude x 10", set_tray10, 0.5, 5, ALL_OK, 0, 0, 0, NULL},

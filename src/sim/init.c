@@ -81,36 +81,121 @@ static int place_on_lattice(gsl_rng *rng, double lx, double ly, size_t n, double
     return 1;
 }
 
-/* Pushes overlapping pairs apart (each by half the overlap, a little more so that contacts
-   open) and disks back inside the box, until no overlap remains; 0 if that fails. */
-static int push_apart(size_t n, double *x, double *y, const double *r, double w, double h)
+/* A uniform grid over the reduced box whose cells are at least `reach` wide, so that any two
+   disks closer than `reach` lie in the same or adjacent cells; members of a cell are stored in
+   index order, which keeps every scan over the grid in one fixed order. */
+typedef struct disk_grid {
+    int nx, ny;
+    double cw, ch;
+    size_t *start; /* nx * ny + 1 offsets into item */
+    size_t *item;
+    size_t cap_cells, cap_items;
+} disk_grid;
+
+static void grid_free(disk_grid *g)
 {
+    free(g->start);
+    free(g->item);
+}
+
+static int grid_cell(double v, double width, int count)
+{
+    int c = (int)(v / width);
+    return c < 0 ? 0 : c >= count ? count - 1 : c;
+}
+
+static size_t grid_index(const disk_grid *g, double x, double y)
+{
+    return (size_t)grid_cell(x, g->cw, g->nx) + (size_t)g->nx * (size_t)grid_cell(y, g->ch, g->ny);
+}
+
+/* Fills the grid with the n disks; 0 when out of memory. */
+static int grid_build(disk_grid *g, size_t n, const double *x, const double *y, double w, double h,
+                      double reach)
+{
+    /* Cells no smaller than reach, and no more than about 4 per disk, so that a sparse
+       system in a large box does not pay for empty cells. */
+    double cell = fmax(reach, sqrt(w * h / (4.0 * (double)n + 16)));
+    g->nx = (int)fmax(1, fmin(floor(w / cell), 1 << 15));
+    g->ny = (int)fmax(1, fmin(floor(h / cell), 1 << 15));
+    g->cw = w / g->nx;
+    g->ch = h / g->ny;
+    size_t cells = (size_t)g->nx * (size_t)g->ny;
+    if (cells + 1 > g->cap_cells) {
+        free(g->start);
+        g->start = malloc(sizeof(size_t) * (cells + 1));
+        g->cap_cells = g->start ? cells + 1 : 0;
+    }
+    if (n > g->cap_items) {
+        free(g->item);
+        g->item = malloc(sizeof(size_t) * n);
+        g->cap_items = g->item ? n : 0;
+    }
+    if (!g->start || !g->item)
+        return 0;
+    memset(g->start, 0, sizeof(size_t) * (cells + 1));
+    for (size_t i = 0; i < n; i++)
+        g->start[grid_index(g, x[i], y[i]) + 1]++;
+    for (size_t c = 0; c < cells; c++)
+        g->start[c + 1] += g->start[c];
+    /* Filling in index order with a moving cursor per cell; the cursors end where the next
+       cell starts, so one pass back restores the offsets. */
+    for (size_t i = 0; i < n; i++)
+        g->item[g->start[grid_index(g, x[i], y[i])]++] = i;
+    for (size_t c = cells; c > 0; c--)
+        g->start[c] = g->start[c - 1];
+    g->start[0] = 0;
+    return 1;
+}
+
+/* Pushes overlapping pairs apart (each by half the overlap, a little more so that contacts
+   open) and disks back inside the box, until no overlap remains; 0 if that fails. Pairs are
+   taken from a grid built at the start of each sweep: a disk that a push moves across a cell
+   edge is seen from its new cell in the next sweep, and a sweep that finds no overlap moves
+   nothing, so its grid is exact and its verdict is the true one. */
+static int push_apart(size_t n, double *x, double *y, const double *r, double w, double h,
+                      disk_grid *g)
+{
+    double rmax = 0;
+    for (size_t i = 0; i < n; i++)
+        rmax = fmax(rmax, r[i]);
     for (int sweep = 0; sweep < 20000; sweep++) {
         int clean = 1;
         for (size_t i = 0; i < n; i++) {
             x[i] = fmin(fmax(x[i], r[i] * (1 + 1e-12)), w - r[i] * (1 + 1e-12));
             y[i] = fmin(fmax(y[i], r[i] * (1 + 1e-12)), h - r[i] * (1 + 1e-12));
         }
-        for (size_t i = 0; i < n; i++)
-            for (size_t j = i + 1; j < n; j++) {
-                double dx = x[i] - x[j], dy = y[i] - y[j];
-                double sigma = r[i] + r[j];
-                double d2 = dx * dx + dy * dy;
-                if (d2 >= sigma * sigma)
-                    continue;
-                clean = 0;
-                double d = sqrt(d2);
-                if (d == 0) {
-                    dx = 1e-9 * sigma;
-                    dy = 0;
-                    d = dx;
+        if (!grid_build(g, n, x, y, w, h, 2.02 * rmax))
+            return 0;
+        for (size_t i = 0; i < n; i++) {
+            int cx = grid_cell(x[i], g->cw, g->nx), cy = grid_cell(y[i], g->ch, g->ny);
+            for (int gy = cy > 0 ? cy - 1 : 0; gy <= cy + 1 && gy < g->ny; gy++)
+                for (int gx = cx > 0 ? cx - 1 : 0; gx <= cx + 1 && gx < g->nx; gx++) {
+                    size_t c = (size_t)gx + (size_t)g->nx * (size_t)gy;
+                    for (size_t k = g->start[c]; k < g->start[c + 1]; k++) {
+                        size_t j = g->item[k];
+                        if (j <= i)
+                            continue;
+                        double dx = x[i] - x[j], dy = y[i] - y[j];
+                        double sigma = r[i] + r[j];
+                        double d2 = dx * dx + dy * dy;
+                        if (d2 >= sigma * sigma)
+                            continue;
+                        clean = 0;
+                        double d = sqrt(d2);
+                        if (d == 0) {
+                            dx = 1e-9 * sigma;
+                            dy = 0;
+                            d = dx;
+                        }
+                        double push = (0.5 * (sigma - d) + 1e-9 * sigma) / d;
+                        x[i] += dx * push;
+                        y[i] += dy * push;
+                        x[j] -= dx * push;
+                        y[j] -= dy * push;
+                    }
                 }
-                double push = (0.5 * (sigma - d) + 1e-9 * sigma) / d;
-                x[i] += dx * push;
-                y[i] += dy * push;
-                x[j] -= dx * push;
-                y[j] -= dy * push;
-            }
+        }
         if (clean) {
             int inside = 1;
             for (size_t i = 0; i < n && inside; i++)
@@ -122,19 +207,61 @@ static int push_apart(size_t n, double *x, double *y, const double *r, double w,
     return 0;
 }
 
-/* The largest factor by which every radius can grow without an overlap (walls included). */
+/* The largest factor by which every radius can grow without an overlap (walls included),
+   where that is below 1.25, and otherwise 1.25 or more: disks in cells that are not adjacent
+   are over 2.5 largest radii apart, so only the pairs of adjacent cells can set a smaller
+   factor. A minimum does not depend on the order of the pairs. Negative when out of
+   memory. */
 static double growth_room(size_t n, const double *x, const double *y, const double *r, double w,
-                          double h)
+                          double h, disk_grid *g)
 {
-    double g = INFINITY;
+    double rmax = 0;
+    for (size_t i = 0; i < n; i++)
+        rmax = fmax(rmax, r[i]);
+    if (!grid_build(g, n, x, y, w, h, 2.5 * rmax))
+        return -1;
+    double room = fmin(g->cw, g->ch) / (2 * rmax);
     for (size_t i = 0; i < n; i++) {
-        g = fmin(g, fmin(fmin(x[i], w - x[i]), fmin(y[i], h - y[i])) / r[i]);
-        for (size_t j = i + 1; j < n; j++) {
-            double dx = x[i] - x[j], dy = y[i] - y[j];
-            g = fmin(g, sqrt(dx * dx + dy * dy) / (r[i] + r[j]));
-        }
+        room = fmin(room, fmin(fmin(x[i], w - x[i]), fmin(y[i], h - y[i])) / r[i]);
+        int cx = grid_cell(x[i], g->cw, g->nx), cy = grid_cell(y[i], g->ch, g->ny);
+        for (int gy = cy > 0 ? cy - 1 : 0; gy <= cy + 1 && gy < g->ny; gy++)
+            for (int gx = cx > 0 ? cx - 1 : 0; gx <= cx + 1 && gx < g->nx; gx++) {
+                size_t c = (size_t)gx + (size_t)g->nx * (size_t)gy;
+                for (size_t k = g->start[c]; k < g->start[c + 1]; k++) {
+                    size_t j = g->item[k];
+                    if (j <= i)
+                        continue;
+                    double dx = x[i] - x[j], dy = y[i] - y[j];
+                    room = fmin(room, sqrt(dx * dx + dy * dy) / (r[i] + r[j]));
+                }
+            }
     }
-    return g;
+    return room;
+}
+
+/* Runs until `goal` pair collisions have happened. Each step is sized from the collision rate
+   so far to land near the goal: a fixed step of ten epochs overshot it 10 to 40 times in the
+   compression rounds, and that overshoot was most of the paper start's cost. The steps depend
+   only on the simulation's own counts, so the stopping times, like the trajectory, are the
+   same on every run. */
+static gs_status run_collisions(gs_sim *sub, double goal)
+{
+    double t = 0, step = sub->epoch_length / 4;
+    for (;;) {
+        double done = (double)sub->stats.pair_collisions;
+        if (done >= goal)
+            return GS_OK;
+        if (done > 0)
+            step = 1.05 * (goal - done) * t / done;
+        else if (t > 0)
+            step *= 2;
+        /* a floor, so that the last few collisions do not take many tiny steps */
+        step = fmin(fmax(step, sub->epoch_length / 64), 10 * sub->epoch_length);
+        t += step;
+        gs_status s = gs_sim_advance(sub, t);
+        if (s)
+            return s;
+    }
 }
 
 /* Compression and equilibration of the reduced system as elastic hard disks of one mass (no
@@ -181,6 +308,19 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
     state.snap.lx = d.lx;
     state.snap.ly = d.ly;
     double lambda = scale;
+    disk_grid grid = {0};
+    /* A round whose overlaps cannot be pushed apart has met a jam: disks caged in a
+       configuration that cannot reach the target density, common in small reduced systems
+       (the ninth tray's is 12 disks in a box 4 by 2 c diameters). Runs up to 25 times longer
+       at that density were tried and free too few of them; instead the radii shrink by a
+       factor 1.3, which opens every contact, and the compression goes on from there with
+       runs twice as long, at most four times before the start is refused. With this, seeds
+       1 to 200 of the ninth tray all start (before: 7 of seeds 1 to 100 were refused). */
+    int jams = 0;
+    double patience = 1;
+    double *saved = malloc(sizeof(double) * 2 * n);
+    if (!saved)
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the reduced system");
     for (int round = 0; !s; round++) {
         if (round > 5000) {
             s = gs_error(GS_ERR_INVALID,
@@ -193,12 +333,10 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
             state.radius[i] = r[i] * lambda;
         gs_sim *sub = NULL;
         s = gs_sim_create_from(&d, seed + (uint64_t)round, &state.snap, &sub);
-        double goal = lambda >= 1 ? (double)full->def.init_equilibrate * (double)n / 2 : 2.0 * n;
-        double t = 0;
-        while (!s && (double)sub->stats.pair_collisions < goal) {
-            t += 10 * sub->epoch_length;
-            s = gs_sim_advance(sub, t);
-        }
+        double goal =
+            lambda >= 1 ? (double)full->def.init_equilibrate * (double)n / 2 : 2.0 * n * patience;
+        if (!s)
+            s = run_collisions(sub, goal);
         gs_snapshot snap;
         if (!s)
             s = gs_sim_snapshot(sub, &snap);
@@ -211,7 +349,11 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
         gs_sim_free(sub);
         if (s || lambda >= 1)
             break;
-        double room = growth_room(n, state.x, state.y, state.radius, d.lx, d.ly);
+        double room = growth_room(n, state.x, state.y, state.radius, d.lx, d.ly, &grid);
+        if (room < 0) {
+            s = gs_error(GS_ERR_NOMEM, "cannot allocate the compression grid");
+            break;
+        }
         /* Dense packings always have some pair nearly touching, so the room alone would
            grow by crumbs; a minimum step of 0.3% is taken instead and the few small
            overlaps it makes are pushed apart before the next elastic run. */
@@ -219,22 +361,33 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
         if (next > 1 - 1e-12)
             next = 1;
         if (next > lambda * room) {
+            memcpy(saved, state.x, sizeof(double) * n);
+            memcpy(saved + n, state.y, sizeof(double) * n);
             for (size_t i = 0; i < n; i++)
                 state.radius[i] = r[i] * next;
-            if (!push_apart(n, state.x, state.y, state.radius, d.lx, d.ly)) {
-                s = gs_error(GS_ERR_INVALID,
-                             "[init] method = paper: compacity %.4f is too high to compress the "
-                             "reduced system; use [init] method = lattice",
-                             gs_sim_def_compacity(&full->def));
-                break;
+            if (!push_apart(n, state.x, state.y, state.radius, d.lx, d.ly, &grid)) {
+                if (++jams > 4) {
+                    s = gs_error(GS_ERR_INVALID,
+                                 "[init] method = paper: compacity %.4f is too high to compress "
+                                 "the reduced system; use [init] method = lattice",
+                                 gs_sim_def_compacity(&full->def));
+                    break;
+                }
+                memcpy(state.x, saved, sizeof(double) * n);
+                memcpy(state.y, saved + n, sizeof(double) * n);
+                patience *= 2;
+                lambda /= 1.3;
+                continue;
             }
         }
         lambda = next;
     }
+    free(saved);
     if (!s) {
         memcpy(x, state.x, sizeof(double) * n);
         memcpy(y, state.y, sizeof(double) * n);
     }
+    grid_free(&grid);
     gs_frame_free(&state);
     return s;
 }
@@ -280,11 +433,13 @@ static gs_status paper_positions(gs_sim *sim, uint64_t seed)
     size_t *keep_c = malloc(sizeof(size_t) * 25 * nc + 1),
            *keep_p = malloc(sizeof(size_t) * 25 * np + 1);
     double *tx = malloc(sizeof(double) * total), *ty = malloc(sizeof(double) * total);
-    if (!keep_c || !keep_p || !tx || !ty) {
+    uint8_t *kept = calloc(total, 1);
+    if (!keep_c || !keep_p || !tx || !ty || !kept) {
         free(keep_c);
         free(keep_p);
         free(tx);
         free(ty);
+        free(kept);
         s = gs_error(GS_ERR_NOMEM, "cannot allocate the tiled system");
         goto done;
     }
@@ -305,24 +460,19 @@ static gs_status paper_positions(gs_sim *sim, uint64_t seed)
         }
     shuffle(sim->rng, keep_c, ic);
     shuffle(sim->rng, keep_p, ip);
-    /* keep the first n_c (n_p) of each shuffled list, in tile order so the layout is tidy */
+    /* Keep the first n_c (n_p) of each shuffled list, written out in tile order so that the
+       layout is tidy: marking the kept tiled indices and reading them back in order sorts
+       them in linear time (an insertion sort is quadratic in the 85,000 p's of 100,000). */
+    for (size_t u = 0; u < (size_t)d->n_c; u++)
+        kept[keep_c[u]] = 1;
+    for (size_t u = 0; u < (size_t)d->n_p; u++)
+        kept[keep_p[u]] = 1;
     size_t out = 0;
-    size_t lists[2][2] = {{(size_t)d->n_c, 0}, {(size_t)d->n_p, 1}};
-    for (int l = 0; l < 2; l++) {
-        size_t *keep = lists[l][1] ? keep_p : keep_c;
-        size_t count = lists[l][0];
-        /* insertion into tile order: sort the kept indices */
-        for (size_t u = 1; u < count; u++) {
-            size_t v = keep[u], q = u;
-            while (q > 0 && keep[q - 1] > v) {
-                keep[q] = keep[q - 1];
-                q--;
-            }
-            keep[q] = v;
-        }
-        for (size_t u = 0; u < count; u++) {
-            size_t k = keep[u];
+    for (int l = 0; l < 2; l++)
+        for (size_t k = 0; k < total; k++) {
             size_t i = k % n;
+            if (!kept[k] || (i < nc) != (l == 0))
+                continue;
             sim->p[out].x = tx[k];
             sim->p[out].y = ty[k];
             sim->species[out] = sp[i];
@@ -330,7 +480,7 @@ static gs_status paper_positions(gs_sim *sim, uint64_t seed)
             sim->mass[out] = scaled_mass(&d->species[sp[i]], r[i]);
             out++;
         }
-    }
+    free(kept);
     free(keep_c);
     free(keep_p);
     free(tx);
