@@ -249,9 +249,9 @@ static const stress_case cases[] = {
     {"gamma x 100, t_minupdate tau, paper", set_bath_paper_f1, 1, 5, ALL_OK, 0, 1.30, 2.0, NULL},
     {"gamma x 100, t_minupdate 10 tau, paper", set_bath_paper, 1, 5, ALL_OK, 0, 0.97, 1.03,
      "paper integrator with d/tau > 2 goes unstable silently (no refusal, no warning)"},
-    /* The paper start refuses C >= 0.70 in this small tray after about 20 CPU s, with the
-       message of an inelastic collapse (its elastic compression stalls): a refusal, but a slow
-       one with a misleading text, reported to the lead. Full form only for the time. */
+    /* The paper start refuses C >= 0.70 in this small tray for most seeds, naming the
+       compacity, in about 0.2 CPU s (it took about 20 CPU s and gave a collapse message when
+       these cases were written, hence full form only). */
     {"compacity 0.80 (near jamming)", set_c080, 0, 0.5, OUT_OK | OUT_INIT_REFUSED, 0, 0, 0, NULL},
     {"compacity 0.85", set_c085, 0, 0.5, OUT_OK | OUT_INIT_REFUSED, 0, 0, 0, NULL},
     {"compacity 0.72, random start", set_c072_random, 1, 1, OUT_INIT_REFUSED, 0, 0, 0, NULL},
