@@ -43,6 +43,11 @@ void gs_langevin_consts(gs_sim *sim)
    far more. Pure, so that both cores may call it during a sweep. */
 static void tray_trig(const gs_sim *sim, double t, double *sn, double *cs)
 {
+    if (t == 0) { /* a sweep: every particle at the epoch start */
+        *sn = sim->epoch_sin;
+        *cs = sim->epoch_cos;
+        return;
+    }
     double a = sim->omega * t;
     if (!(fabs(a) < 0.05)) {
         double phase = sim->phase0 + a;

@@ -83,12 +83,14 @@ static void predict_relist(const gs_sim *sim, uint32_t i, double now, gs_event *
     const gs_particle *p = &sim->p[i];
     double dx = p->x + p->vx * (now - p->t) - p->bx;
     double dy = p->y + p->vy * (now - p->t) - p->by;
-    double d2 = dx * dx + dy * dy, v2 = p->vx * p->vx + p->vy * p->vy;
+    double d2 = dx * dx + dy * dy;
     double reach = 0.99 * sim->nb.half_skin, limit = ev->time - now;
-    /* |d| + |v| limit <= sqrt(2 (d^2 + v^2 limit^2)): when that stays within reach, no re-list
-       comes before the best event so far, and the square roots are not needed */
-    if (2 * (d2 + v2 * limit * limit) <= reach * reach)
+    /* |v| <= |vx| + |vy|: when even that speed cannot carry the particle out of reach before
+       the best event so far, no re-list is due, and no square root is needed */
+    double travel = (fabs(p->vx) + fabs(p->vy)) * limit;
+    if (travel < reach && d2 <= (reach - travel) * (reach - travel))
         return;
+    double v2 = p->vx * p->vx + p->vy * p->vy;
     double room = reach - sqrt(d2);
     double speed = sqrt(v2);
     double t = room <= 0 ? now : (speed > 0 ? now + room / speed : INFINITY);

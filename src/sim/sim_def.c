@@ -45,6 +45,7 @@ gs_sim_def gs_sim_def_default(void)
         .update_fraction = 0.01,
         .tc = 5e-5,
         .skin = 0.5,
+        .threads = 1,
         .init_method = GS_INIT_PAPER,
         .velocity_rms = -1.0,
         .init_equilibrate = 50,
@@ -98,7 +99,8 @@ const gs_param gs_sim_params[] = {
     {"method", "skin", GS_PARAM_DOUBLE, F(skin), 1e-3, 10, NULL,
      "neighbour-list skin / smallest radius"},
     {"method", "threads", GS_PARAM_INT, F(threads), 0, 64, NULL,
-     "threads for the update sweep and predictions (0: all cores; same results for any)"},
+     "threads for the update sweep and predictions (0: all cores; same results for any; 1 was "
+     "fastest here)"},
     {"method", "stall_collisions", GS_PARAM_DOUBLE, F(stall_collisions), 1, 1e12, NULL,
      "collisions per particle per sweep that count as inelastic collapse"},
     {"init", "method", GS_PARAM_CHOICE, F(init_method), 1, 0, init_methods, "initial condition"},

@@ -11,6 +11,7 @@
 #include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "sim/engine.h"
 
@@ -26,8 +27,9 @@ struct gs_workers {
     pthread_t *threads;
     pthread_mutex_t lock;
     pthread_cond_t wake;
-    uint64_t posted;             ///< jobs posted (under lock)
-    int quit;                    ///< under lock
+    _Atomic uint64_t posted;     ///< jobs posted (written under lock)
+    _Atomic int quit;            ///< (written under lock)
+    int sleepers;                ///< helpers waiting on `wake` (under lock)
     job current;                 ///< the latest job (under lock)
     _Atomic uint64_t next, done; ///< next unclaimed ticket, tickets finished
 };
@@ -57,14 +59,38 @@ static void run_tickets(gs_workers *w, job j)
     }
 }
 
+static double seconds_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* How long a helper keeps looking for the next job before it sleeps. Epochs end every
+   millisecond or so; waking a sleeping thread took a tenth of that here (a virtual machine's
+   idle core), more than the blocks it would then run, so a helper stays awake across the
+   event loop between two sweeps, yielding its core to anything else that wants it. */
+#define HELPER_SPIN_SECONDS 5e-3
+
 static void *helper_main(void *p)
 {
     gs_workers *w = p;
     uint64_t seen = 0;
     for (;;) {
+        double start = seconds_now();
+        for (unsigned spins = 0; atomic_load_explicit(&w->posted, memory_order_acquire) == seen &&
+                                 !atomic_load_explicit(&w->quit, memory_order_relaxed);
+             spins++) {
+            sched_yield();
+            if (spins % 64 == 63 && seconds_now() - start > HELPER_SPIN_SECONDS)
+                break;
+        }
         pthread_mutex_lock(&w->lock);
-        while (!w->quit && w->posted == seen)
+        while (!w->quit && w->posted == seen) {
+            w->sleepers++;
             pthread_cond_wait(&w->wake, &w->lock);
+            w->sleepers--;
+        }
         int quit = w->quit;
         seen = w->posted;
         job j = w->current;
@@ -130,7 +156,8 @@ void gs_workers_run(gs_workers *w, int stages, int blocks, gs_block_fn fn, void 
     pthread_mutex_lock(&w->lock);
     w->current = j;
     w->posted++;
-    pthread_cond_broadcast(&w->wake);
+    if (w->sleepers)
+        pthread_cond_broadcast(&w->wake);
     pthread_mutex_unlock(&w->lock);
     run_tickets(w, j);
     wait_for(&w->done, j.end);
