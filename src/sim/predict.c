@@ -36,6 +36,29 @@ static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, doubl
     return c / (-b + sqrt(disc));
 }
 
+/* pair_delay for two particles whose positions are both given at the current time, as at a
+   sweep: the same arithmetic without bringing them forward, so the same result bit for bit
+   (x + v * 0 is x). */
+static inline double synced_pair_delay(const gs_particle *a, const gs_particle *b, double limit)
+{
+    double dx = a->x - b->x, dy = a->y - b->y;
+    double dvx = a->vx - b->vx, dvy = a->vy - b->vy;
+    double bb = dx * dvx + dy * dvy;
+    if (bb >= 0)
+        return INFINITY;
+    double sigma = a->radius + b->radius;
+    double c = dx * dx + dy * dy - sigma * sigma;
+    if (c <= 0)
+        return 0;
+    if (c >= -2 * bb * limit)
+        return INFINITY;
+    double v2 = dvx * dvx + dvy * dvy;
+    double disc = bb * bb - v2 * c;
+    if (disc <= 0)
+        return INFINITY;
+    return c / (-bb + sqrt(disc));
+}
+
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now)
 {
     return now + pair_delay(sim, i, j, now, INFINITY);
@@ -169,7 +192,8 @@ static void offer(gs_offers *o, double time, uint32_t i, uint32_t j)
     o->items[o->count++] = (gs_pair_offer){time, i, j};
 }
 
-/* The sweep's prediction of particles lo..hi-1 (all at `now`), each pair timed once: own
+/* The sweep's prediction of particles lo..hi-1 (all at `now`, so their positions need no
+   bringing forward), each pair timed once: own
    re-list and wall events go straight into the particles' slots, while the few pairs that
    touch within the epoch are collected as offers, to be handed to both particles by
    gs_predict_merge once every block is done (a pair may span two blocks on two cores). */
@@ -185,11 +209,12 @@ void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, 
         sim->events[i] = own;
         uint32_t count;
         const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
+        const gs_particle *pi = &sim->p[i];
         for (uint32_t k = 0; k < count; k++) {
             uint32_t j = nbr[k];
             if (j < i)
                 continue;
-            double t = now + pair_delay(sim, i, j, now, horizon - now);
+            double t = now + synced_pair_delay(pi, &sim->p[j], horizon - now);
             if (t < horizon)
                 offer(offers, t, i, j);
         }
