@@ -294,7 +294,7 @@ static int clear_of(double x, double y, double sigma, double ox, double oy)
    neighbour is now and where its own shift would take it: whichever shifts are kept, no pair
    is brought into contact, and no shift depends on another's fate, so blocks can decide on
    different cores. */
-static int shift_is_clear(const gs_sim *sim, uint32_t i)
+static int shift_is_clear(const gs_sim *sim, uint32_t i, double reach)
 {
     double x = sim->p[i].x + sim->shift_x[i], y = sim->p[i].y + sim->shift_y[i];
     double r = sim->p[i].radius;
@@ -305,6 +305,10 @@ static int shift_is_clear(const gs_sim *sim, uint32_t i)
     for (uint32_t k = 0; k < count; k++) {
         uint32_t j = row[k];
         double sigma = r + sim->p[j].radius;
+        /* farther than any shift from j: clear of j wherever j ends up (the same decision as
+           the two tests below, without reading j's shift) */
+        if (clear_of(x, y, sigma + reach, sim->p[j].x, sim->p[j].y))
+            continue;
         if (!clear_of(x, y, sigma, sim->p[j].x, sim->p[j].y))
             return 0;
         if (sim->shift_wanted[j] &&
@@ -331,6 +335,7 @@ static void end_epoch_block(void *arg, int stage, int b)
     double h = sim->epoch_length;
     uint32_t lo, hi;
     block_range(sim, b, &lo, &hi);
+    double reach = 0; /* the largest shift, |dx| + |dy|, of the block or of all */
     switch (stage) {
     case STAGE_SWEEP:
         for (uint32_t i = lo; i < hi; i++) {
@@ -341,14 +346,20 @@ static void end_epoch_block(void *arg, int stage, int b)
             sim->t_update[i] -= h;
             sim->t_collide[i] -= h;
             sim->shift_wanted[i] = 0;
-            if (sim->needs_update && sim->t_update[i] <= -h)
+            if (sim->needs_update && sim->t_update[i] <= -h) {
                 sim->shift_wanted[i] = (uint8_t)gs_langevin_sweep(
                     sim, &sim->block_ctx[b], i, 0, &sim->shift_x[i], &sim->shift_y[i]);
+                if (sim->shift_wanted[i])
+                    reach = fmax(reach, fabs(sim->shift_x[i]) + fabs(sim->shift_y[i]));
+            }
         }
+        sim->shift_reach[b] = reach;
         break;
     case STAGE_DECIDE_SHIFTS:
+        for (int k = 0; k < GS_SWEEP_BLOCKS; k++)
+            reach = fmax(reach, sim->shift_reach[k]);
         for (uint32_t i = lo; i < hi; i++)
-            sim->shift_clear[i] = sim->shift_wanted[i] && shift_is_clear(sim, i);
+            sim->shift_clear[i] = sim->shift_wanted[i] && shift_is_clear(sim, i, reach);
         break;
     case STAGE_SHIFT:
         for (uint32_t i = lo; i < hi; i++)

@@ -170,6 +170,7 @@ struct gs_sim {
     gs_langevin_ctx block_ctx[GS_SWEEP_BLOCKS]; ///< the sweep's, one per block
     double *shift_x, *shift_y;                  ///< a sweep's mean-path corrections
     uint8_t *shift_wanted, *shift_clear;
+    double shift_reach[GS_SWEEP_BLOCKS]; ///< each block's largest shift, |dx| + |dy|
     gs_workers *workers; ///< threads for the end of an epoch (NULL: this thread alone)
     gs_offers offers[GS_SWEEP_BLOCKS]; ///< the sweep's pair events, per block
     gs_sim_stats stats;
