@@ -86,6 +86,11 @@ static void predict_walls(const gs_sim *sim, uint32_t i, double now, gs_event *e
     double y = sim->p[i].y + sim->p[i].vy * (now - sim->p[i].t);
     int which = 0;
     double horizon = ev->time - now;
+    /* most particles are farther from every wall than they can fly before their best event:
+       one test without the branches on the direction of flight */
+    double room_x = fmin(x - r, sim->def.lx - r - x), room_y = fmin(y - r, sim->def.ly - r - y);
+    if (room_x > fabs(sim->p[i].vx) * horizon && room_y > fabs(sim->p[i].vy) * horizon)
+        return;
     double dt = wall_delay(x, sim->p[i].vx, r, sim->def.lx - r, horizon, &which);
     if (now + dt < ev->time) {
         ev->time = now + dt;
