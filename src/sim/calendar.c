@@ -6,7 +6,8 @@
    quarter of the run sifting through a dozen levels of cache misses per event.
    The order of events is exactly the heap's (time, then the lower index): the bucket index
    floor(t / width) never decreases with t, so equal times share a bucket and earlier buckets
-   hold only earlier times. Runs therefore repeat exactly, whatever the bucket count. */
+   hold only earlier times. Runs therefore repeat exactly, whatever the bucket count, which
+   each rebuild sets from where its events lie. */
 #include <math.h>
 #include <stdlib.h>
 
@@ -128,10 +129,11 @@ static void insert(gs_calendar *cal, double time, uint32_t i)
 gs_status gs_calendar_init(gs_calendar *cal, size_t n)
 {
     size_t m = n ? n : 1;
-    /* about two particles per bucket: most epochs hold events for a fraction of them */
+    /* room for four buckets per particle; each rebuild uses as many as the events need */
     uint32_t buckets = 16;
-    while (buckets < m / 2 && buckets < (1u << 24))
+    while (buckets < 4 * m && buckets < (1u << 24))
         buckets *= 2;
+    cal->buckets_max = buckets;
     cal->buckets = buckets;
     cal->heap = malloc(sizeof *cal->heap * m);
     cal->pos = malloc(sizeof *cal->pos * m);
@@ -213,20 +215,40 @@ uint32_t gs_calendar_first(gs_calendar *cal, const gs_event *ev)
     return cal->heap[0].particle;
 }
 
-/* Empties the calendar and spreads the epoch [0, horizon) over the buckets afresh. */
-static void reset(gs_calendar *cal, double horizon)
+/* Empties the calendar and spreads the epoch [0, horizon) over `buckets` buckets afresh. */
+static void reset(gs_calendar *cal, double horizon, uint32_t buckets)
 {
-    for (uint32_t k = 0; k < cal->buckets; k++)
+    uint32_t used = cal->buckets > buckets ? cal->buckets : buckets;
+    for (uint32_t k = 0; k < used; k++)
         cal->head[k] = -1;
     for (size_t i = 0; i < cal->n; i++)
         cal->bucket[i] = ABSENT;
+    cal->buckets = buckets;
     cal->size = cal->heap_size = cal->current = 0;
     cal->inv_width = horizon > 0 && isfinite(horizon) ? (double)cal->buckets / horizon : 0;
 }
 
+/* A few buckets per event where the events are: they spread over the whole
+   epoch after a sweep, but crowd its first tenth in a pure hard-disk epoch of several list
+   lifetimes, where equal buckets over the epoch left a dozen events to each current heap. */
+static uint32_t buckets_for(const gs_calendar *cal, double count, double mean_time, double horizon)
+{
+    double want = mean_time > 0 ? 2 * count * horizon / mean_time : (double)cal->buckets_max;
+    uint32_t b = 16;
+    while (b < want && b < cal->buckets_max)
+        b *= 2;
+    return b;
+}
+
 void gs_calendar_rebuild(gs_calendar *cal, const gs_event *ev, size_t n, double horizon)
 {
-    reset(cal, horizon);
+    double count = 0, sum = 0;
+    for (size_t i = 0; i < n; i++)
+        if (ev[i].kind != GS_EVENT_NONE && ev[i].time < horizon) {
+            count++;
+            sum += ev[i].time;
+        }
+    reset(cal, horizon, buckets_for(cal, count, count > 0 ? sum / count : 0, horizon));
     /* in descending index order, so each bucket's list comes out ascending */
     for (size_t i = n; i-- > 0;)
         if (ev[i].kind != GS_EVENT_NONE && ev[i].time < horizon)
@@ -245,7 +267,8 @@ size_t gs_calendar_entries(const gs_calendar *cal, gs_calendar_slot *out)
 int gs_calendar_restore(gs_calendar *cal, const gs_event *ev, const gs_calendar_slot *entries,
                         size_t count, double horizon, double now)
 {
-    reset(cal, horizon);
+    /* any bucket count gives the same order; one per event is a fair guess */
+    reset(cal, horizon, buckets_for(cal, (double)count, horizon / 2, horizon));
     /* the current bucket is the one of `now`, as when the checkpoint was written */
     cal->current = bucket_of(cal, now);
     for (size_t k = 0; k < count; k++) {

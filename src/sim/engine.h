@@ -35,7 +35,8 @@ typedef struct gs_calendar_slot {
 
 typedef struct gs_calendar {
     size_t n;               ///< particles
-    uint32_t buckets;       ///< buckets over the epoch
+    uint32_t buckets;       ///< buckets over the epoch, in use
+    uint32_t buckets_max;   ///< buckets allocated
     uint32_t current;       ///< the bucket whose events are in the heap
     double inv_width;       ///< buckets per second of epoch
     int32_t *head;          ///< first particle of each bucket's list, -1 when empty
