@@ -247,8 +247,8 @@ static const stress_case cases[] = {
      NULL},
     /* Euler at a = d/tau in [0.5, 1]: stationary variance 2 / (2 - a) of the bath's */
     {"gamma x 100, t_minupdate tau, paper", set_bath_paper_f1, 1, 5, ALL_OK, 0, 1.30, 2.0, NULL},
-    {"gamma x 100, t_minupdate 10 tau, paper", set_bath_paper, 1, 5, ALL_OK, 0, 0.97, 1.03,
-     "paper integrator with d/tau > 2 goes unstable silently (no refusal, no warning)"},
+    /* The Euler step is unstable for d/tau > 2: such a definition is refused, naming the key */
+    {"gamma x 100, t_minupdate 10 tau, paper", set_bath_paper, 1, 5, OUT_REFUSED, 0, 0, 0, NULL},
     /* The paper start refuses C >= 0.70 in this small tray for most seeds, naming the
        compacity, in about 0.2 CPU s (it took about 20 CPU s and gave a collapse message when
        these cases were written, hence full form only). */
