@@ -266,6 +266,48 @@ static void thread_count_does_not_change_results(void **state)
     gs_sim_free(resumed);
 }
 
+/* The engine renumbers particles in space as the run goes; snapshots keep the particles' own
+   numbers: the c's first, each species with its radius and mass, and the positions continuous
+   across a renumbering (no particle jumps between two snapshots one update apart). */
+static void snapshots_keep_particle_numbers_across_reordering(void **state)
+{
+    (void)state;
+    gs_sim_def d = gs_sim_def_default();
+    d.lx = 0.09;
+    d.ly = 0.045;
+    d.n_c = 200;
+    d.n_p = 1100;
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    gs_sim *sim;
+    assert_int_equal(gs_sim_create(&d, 4, &sim), GS_OK);
+    size_t n = (size_t)(d.n_c + d.n_p);
+    double *x0 = malloc(sizeof(double) * n), *y0 = malloc(sizeof(double) * n);
+    double step = 2.6e-4; /* one update interval: epochs 255 -> 256 renumber */
+    for (int k = 0; k < 4; k++) {
+        double t = (256.0 * (k + 1) - 0.5) * step;
+        assert_int_equal(gs_sim_advance(sim, t), GS_OK);
+        gs_snapshot s;
+        assert_int_equal(gs_sim_snapshot(sim, &s), GS_OK);
+        memcpy(x0, s.x, sizeof(double) * n);
+        memcpy(y0, s.y, sizeof(double) * n);
+        assert_int_equal(gs_sim_advance(sim, t + step), GS_OK);
+        assert_int_equal(gs_sim_snapshot(sim, &s), GS_OK);
+        double worst = 0;
+        for (size_t i = 0; i < n; i++) {
+            int c = i < (size_t)d.n_c;
+            assert_int_equal(s.species[i], c ? GS_SPECIES_C : GS_SPECIES_P);
+            assert_true(s.radius[i] == d.species[c ? GS_SPECIES_C : GS_SPECIES_P].radius);
+            worst = fmax(worst, hypot(s.x[i] - x0[i], s.y[i] - y0[i]));
+        }
+        /* a step of 2.6e-4 s at well under 1 m/s moves nobody by a radius */
+        assert_true(worst < 1e-4);
+        assert_int_equal(gs_sim_check(sim, 1e-9), GS_OK);
+    }
+    free(x0);
+    free(y0);
+    gs_sim_free(sim);
+}
+
 static void impossible_definitions_are_refused(void **state)
 {
     (void)state;
@@ -298,6 +340,7 @@ int main(void)
         cmocka_unit_test(without_tc_inelastic_collapse_is_reported),
         cmocka_unit_test(checkpoint_resumes_bit_for_bit),
         cmocka_unit_test(thread_count_does_not_change_results),
+        cmocka_unit_test(snapshots_keep_particle_numbers_across_reordering),
         cmocka_unit_test(impossible_definitions_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

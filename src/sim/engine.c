@@ -58,6 +58,9 @@ gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n)
     sim->shift_clear = alloc_array(n, 1, &failed);
     sim->species = alloc_array(n, 1, &failed);
     sim->counter = alloc_array(n, sizeof(uint32_t), &failed);
+    sim->id = alloc_array(n, sizeof(uint32_t), &failed);
+    for (size_t i = 0; !failed && i < n; i++)
+        sim->id[i] = (uint32_t)i;
     sim->events = alloc_array(n, sizeof(gs_event), &failed);
     if (failed)
         return gs_error(GS_ERR_NOMEM, "cannot allocate %zu particles", n);
@@ -375,8 +378,17 @@ static void end_epoch_block(void *arg, int stage, int b)
 
 /* The paper's sweep: every particle not updated in the last epoch gets its damping, drive and
    noise; then all events are predicted for the new epoch. */
+/* Epochs between renumberings in space (spatial_order.c): often enough to follow the
+   separating species, rare enough to cost nothing (a pass over the arrays). */
+#define REORDER_EPOCHS 256
+
 static gs_status end_epoch(gs_sim *sim)
 {
+    if ((sim->epoch_index + 1) % REORDER_EPOCHS == 0) {
+        gs_status s = gs_spatial_order(sim, sim->epoch_length);
+        if (s)
+            return s;
+    }
     sim->epoch_index++;
     sim->now = 0;
     sim->epoch_collisions = 0;
@@ -442,17 +454,17 @@ gs_status gs_sim_snapshot(gs_sim *sim, gs_snapshot *snap)
     if (s)
         return s;
     double now = sim->now;
+    /* in the particles' own numbering, whatever slots they occupy now */
     for (size_t i = 0; i < sim->n; i++) {
-        f->x[i] = sim->p[i].x + sim->p[i].vx * (now - sim->p[i].t);
-        f->y[i] = sim->p[i].y + sim->p[i].vy * (now - sim->p[i].t);
+        uint32_t k = sim->id[i];
+        f->x[k] = sim->p[i].x + sim->p[i].vx * (now - sim->p[i].t);
+        f->y[k] = sim->p[i].y + sim->p[i].vy * (now - sim->p[i].t);
+        f->vx[k] = sim->p[i].vx;
+        f->vy[k] = sim->p[i].vy;
+        f->radius[k] = sim->p[i].radius;
+        f->mass[k] = sim->mass[i];
+        f->species[k] = sim->species[i];
     }
-    for (size_t i = 0; i < sim->n; i++) {
-        f->vx[i] = sim->p[i].vx;
-        f->vy[i] = sim->p[i].vy;
-        f->radius[i] = sim->p[i].radius;
-    }
-    memcpy(f->mass, sim->mass, sizeof(double) * sim->n);
-    memcpy(f->species, sim->species, sim->n);
     f->snap.time = gs_sim_time(sim);
     f->snap.lx = sim->def.lx;
     f->snap.ly = sim->def.ly;
@@ -469,45 +481,50 @@ gs_sim_stats gs_sim_stats_get(const gs_sim *sim)
 
 gs_status gs_sim_check(gs_sim *sim, double tolerance)
 {
-    gs_snapshot snap;
-    gs_status s = gs_sim_snapshot(sim, &snap);
-    if (s)
-        return s;
-    for (size_t i = 0; i < sim->n; i++) {
-        double r = sim->p[i].radius * (1 - tolerance);
-        if (!isfinite(snap.x[i]) || !isfinite(snap.y[i]) || !isfinite(snap.vx[i]) ||
-            !isfinite(snap.vy[i]))
-            return gs_error(GS_ERR_NUMERIC, "particle %zu has a non-finite state", i);
-        if (snap.x[i] < r || snap.x[i] > sim->def.lx - r || snap.y[i] < r ||
-            snap.y[i] > sim->def.ly - r)
-            return gs_error(GS_ERR_NUMERIC, "particle %zu at (%.17g, %.17g) is outside the tray", i,
-                            snap.x[i], snap.y[i]);
+    size_t n = sim->n;
+    double now = sim->now, time = gs_sim_time(sim);
+    /* in the engine's slots, reported by the particles' own numbers */
+    double *xs = malloc(sizeof(double) * (n ? n : 1)), *ys = malloc(sizeof(double) * (n ? n : 1));
+    gs_status s = xs && ys ? GS_OK : gs_error(GS_ERR_NOMEM, "cannot check %zu particles", n);
+    for (size_t i = 0; !s && i < n; i++) {
+        const gs_particle *p = &sim->p[i];
+        xs[i] = p->x + p->vx * (now - p->t);
+        ys[i] = p->y + p->vy * (now - p->t);
+        double r = p->radius * (1 - tolerance);
+        if (!isfinite(xs[i]) || !isfinite(ys[i]) || !isfinite(p->vx) || !isfinite(p->vy))
+            s = gs_error(GS_ERR_NUMERIC, "particle %u has a non-finite state", sim->id[i]);
+        else if (xs[i] < r || xs[i] > sim->def.lx - r || ys[i] < r || ys[i] > sim->def.ly - r)
+            s = gs_error(GS_ERR_NUMERIC, "particle %u at (%.17g, %.17g) is outside the tray",
+                         sim->id[i], xs[i], ys[i]);
     }
     /* A fresh list at the current positions finds every touching pair, whatever the engine's
        own list believes. */
     gs_neighbors check;
     memset(&check, 0, sizeof check);
-    s = gs_neighbors_init(&check, sim);
     if (!s)
-        s = gs_neighbors_build_at(&check, sim, sim->view.x, sim->view.y);
-    for (uint32_t i = 0; !s && i < sim->n; i++) {
+        s = gs_neighbors_init(&check, sim);
+    if (!s)
+        s = gs_neighbors_build_at(&check, sim, xs, ys);
+    for (uint32_t i = 0; !s && i < n; i++) {
         uint32_t count;
         const uint32_t *row = gs_neighbors_of(&check, i, &count);
         for (uint32_t k = 0; k < count; k++) {
             uint32_t j = row[k];
-            double dx = snap.x[i] - snap.x[j], dy = snap.y[i] - snap.y[j];
-            double sigma = sim->p[i].radius + sim->p[j].radius;
-            double gap = sqrt(dx * dx + dy * dy) - sigma;
-            if (gap < -tolerance * fmin(sim->p[i].radius, sim->p[j].radius)) {
+            double dx = xs[i] - xs[j], dy = ys[i] - ys[j];
+            double ri = sim->p[i].radius, rj = sim->p[j].radius;
+            double gap = sqrt(dx * dx + dy * dy) - (ri + rj);
+            if (gap < -tolerance * fmin(ri, rj)) {
                 s = gs_error(GS_ERR_NUMERIC,
                              "particles %u and %u overlap by %.3g of the smaller radius at t = "
                              "%.17g s",
-                             i, j, -gap / fmin(sim->p[i].radius, sim->p[j].radius), snap.time);
+                             sim->id[i], sim->id[j], -gap / fmin(ri, rj), time);
                 break;
             }
         }
     }
     gs_neighbors_free(&check);
+    free(xs);
+    free(ys);
     return s;
 }
 
@@ -526,6 +543,7 @@ void gs_sim_free(gs_sim *sim)
     free(sim->shift_clear);
     free(sim->species);
     free(sim->counter);
+    free(sim->id);
     free(sim->events);
     gs_calendar_free(&sim->cal);
     gs_neighbors_free(&sim->nb);

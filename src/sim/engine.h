@@ -148,6 +148,7 @@ struct gs_sim {
     double *mass;
     uint8_t *species;
     uint32_t *counter;
+    uint32_t *id; ///< the particle's number outside (snapshots), which reordering keeps
     gs_event *events;
     gs_calendar cal;
     gs_neighbors nb;
@@ -227,6 +228,9 @@ typedef void (*gs_block_fn)(void *arg, int stage, int block);
 gs_status gs_workers_create(int threads, gs_workers **out);
 void gs_workers_free(gs_workers *w);
 void gs_workers_run(gs_workers *w, int stages, int blocks, gs_block_fn fn, void *arg);
+
+/* spatial_order.c */
+gs_status gs_spatial_order(gs_sim *sim, double at);
 
 /* init.c */
 gs_status gs_init_positions(gs_sim *sim, uint64_t seed);

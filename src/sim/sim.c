@@ -119,6 +119,7 @@ static size_t state_arrays(gs_sim *sim, array_ref out[14])
                         {sim->mass, sizeof(double)},
                         {sim->species, 1},
                         {sim->counter, sizeof(uint32_t)},
+                        {sim->id, sizeof(uint32_t)},
                         {sim->events, sizeof(gs_event)}};
     memcpy(out, refs, sizeof refs);
     return sizeof refs / sizeof refs[0];
@@ -149,6 +150,20 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     for (int b = 0; ok && b < GS_SWEEP_BLOCKS; b++)
         ok = gsl_rng_fwrite(out, sim->block_ctx[b].rng) == 0;
     return ok ? GS_OK : gs_error(GS_ERR_IO, "cannot write the simulation state");
+}
+
+/* Each slot must hold a distinct particle number below n. */
+static int ids_are_a_permutation(const gs_sim *sim)
+{
+    uint8_t *seen = calloc(sim->n ? sim->n : 1, 1);
+    int ok = seen != NULL;
+    for (size_t i = 0; ok && i < sim->n; i++) {
+        ok = sim->id[i] < sim->n && !seen[sim->id[i]];
+        if (ok)
+            seen[sim->id[i]] = 1;
+    }
+    free(seen);
+    return ok;
 }
 
 static int load_sweep_streams(gs_sim *sim, FILE *in)
@@ -184,6 +199,7 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     size_t count = state_arrays(sim, arrays);
     for (size_t k = 0; ok && k < count; k++)
         ok = get(in, arrays[k].data, arrays[k].size * sim->n);
+    ok = ok && ids_are_a_permutation(sim);
     if (ok) {
         s = gs_engine_prepare(sim);
         ok = !s;
