@@ -148,6 +148,56 @@ static int grid_build(disk_grid *g, size_t n, const double *x, const double *y, 
     return 1;
 }
 
+/* What a walk over the grid's pairs reads and gathers. */
+typedef struct pair_walk {
+    double *x, *y;
+    const double *r;
+    int overlaps; ///< push_pair found an overlapping pair
+    double room;  ///< pair_room's smallest distance / contact distance
+} pair_walk;
+
+/* Calls visit(w, i, j) for every j > i in the cells around i's, in the grid's order. */
+static void visit_later_pairs(const disk_grid *g, pair_walk *w, size_t i,
+                              void (*visit)(pair_walk *, size_t, size_t))
+{
+    int cx = grid_cell(w->x[i], g->cw, g->nx), cy = grid_cell(w->y[i], g->ch, g->ny);
+    for (int gy = cy > 0 ? cy - 1 : 0; gy <= cy + 1 && gy < g->ny; gy++)
+        for (int gx = cx > 0 ? cx - 1 : 0; gx <= cx + 1 && gx < g->nx; gx++) {
+            size_t c = (size_t)gx + (size_t)g->nx * (size_t)gy;
+            for (size_t k = g->start[c]; k < g->start[c + 1]; k++)
+                if (g->item[k] > i)
+                    visit(w, i, g->item[k]);
+        }
+}
+
+static void push_pair(pair_walk *w, size_t i, size_t j)
+{
+    double *x = w->x, *y = w->y;
+    double dx = x[i] - x[j], dy = y[i] - y[j];
+    double sigma = w->r[i] + w->r[j];
+    double d2 = dx * dx + dy * dy;
+    if (d2 >= sigma * sigma)
+        return;
+    w->overlaps = 1;
+    double d = sqrt(d2);
+    if (d == 0) {
+        dx = 1e-9 * sigma;
+        dy = 0;
+        d = dx;
+    }
+    double push = (0.5 * (sigma - d) + 1e-9 * sigma) / d;
+    x[i] += dx * push;
+    y[i] += dy * push;
+    x[j] -= dx * push;
+    y[j] -= dy * push;
+}
+
+static void pair_room(pair_walk *w, size_t i, size_t j)
+{
+    double dx = w->x[i] - w->x[j], dy = w->y[i] - w->y[j];
+    w->room = fmin(w->room, sqrt(dx * dx + dy * dy) / (w->r[i] + w->r[j]));
+}
+
 /* Pushes overlapping pairs apart (each by half the overlap, a little more so that contacts
    open) and disks back inside the box, until no overlap remains; 0 if that fails. Pairs are
    taken from a grid built at the start of each sweep: a disk that a push moves across a cell
@@ -160,43 +210,16 @@ static int push_apart(size_t n, double *x, double *y, const double *r, double w,
     for (size_t i = 0; i < n; i++)
         rmax = fmax(rmax, r[i]);
     for (int sweep = 0; sweep < 20000; sweep++) {
-        int clean = 1;
         for (size_t i = 0; i < n; i++) {
             x[i] = fmin(fmax(x[i], r[i] * (1 + 1e-12)), w - r[i] * (1 + 1e-12));
             y[i] = fmin(fmax(y[i], r[i] * (1 + 1e-12)), h - r[i] * (1 + 1e-12));
         }
         if (!grid_build(g, n, x, y, w, h, 2.02 * rmax))
             return 0;
-        for (size_t i = 0; i < n; i++) {
-            int cx = grid_cell(x[i], g->cw, g->nx), cy = grid_cell(y[i], g->ch, g->ny);
-            for (int gy = cy > 0 ? cy - 1 : 0; gy <= cy + 1 && gy < g->ny; gy++)
-                for (int gx = cx > 0 ? cx - 1 : 0; gx <= cx + 1 && gx < g->nx; gx++) {
-                    size_t c = (size_t)gx + (size_t)g->nx * (size_t)gy;
-                    for (size_t k = g->start[c]; k < g->start[c + 1]; k++) {
-                        size_t j = g->item[k];
-                        if (j <= i)
-                            continue;
-                        double dx = x[i] - x[j], dy = y[i] - y[j];
-                        double sigma = r[i] + r[j];
-                        double d2 = dx * dx + dy * dy;
-                        if (d2 >= sigma * sigma)
-                            continue;
-                        clean = 0;
-                        double d = sqrt(d2);
-                        if (d == 0) {
-                            dx = 1e-9 * sigma;
-                            dy = 0;
-                            d = dx;
-                        }
-                        double push = (0.5 * (sigma - d) + 1e-9 * sigma) / d;
-                        x[i] += dx * push;
-                        y[i] += dy * push;
-                        x[j] -= dx * push;
-                        y[j] -= dy * push;
-                    }
-                }
-        }
-        if (clean) {
+        pair_walk walk = {x, y, r, 0, INFINITY};
+        for (size_t i = 0; i < n; i++)
+            visit_later_pairs(g, &walk, i, push_pair);
+        if (!walk.overlaps) {
             int inside = 1;
             for (size_t i = 0; i < n && inside; i++)
                 inside = x[i] >= r[i] && x[i] <= w - r[i] && y[i] >= r[i] && y[i] <= h - r[i];
@@ -221,22 +244,12 @@ static double growth_room(size_t n, const double *x, const double *y, const doub
     if (!grid_build(g, n, x, y, w, h, 2.5 * rmax))
         return -1;
     double room = fmin(g->cw, g->ch) / (2 * rmax);
+    pair_walk walk = {(double *)x, (double *)y, r, 0, room};
     for (size_t i = 0; i < n; i++) {
-        room = fmin(room, fmin(fmin(x[i], w - x[i]), fmin(y[i], h - y[i])) / r[i]);
-        int cx = grid_cell(x[i], g->cw, g->nx), cy = grid_cell(y[i], g->ch, g->ny);
-        for (int gy = cy > 0 ? cy - 1 : 0; gy <= cy + 1 && gy < g->ny; gy++)
-            for (int gx = cx > 0 ? cx - 1 : 0; gx <= cx + 1 && gx < g->nx; gx++) {
-                size_t c = (size_t)gx + (size_t)g->nx * (size_t)gy;
-                for (size_t k = g->start[c]; k < g->start[c + 1]; k++) {
-                    size_t j = g->item[k];
-                    if (j <= i)
-                        continue;
-                    double dx = x[i] - x[j], dy = y[i] - y[j];
-                    room = fmin(room, sqrt(dx * dx + dy * dy) / (r[i] + r[j]));
-                }
-            }
+        walk.room = fmin(walk.room, fmin(fmin(x[i], w - x[i]), fmin(y[i], h - y[i])) / r[i]);
+        visit_later_pairs(g, &walk, i, pair_room);
     }
-    return room;
+    return walk.room;
 }
 
 /* Runs until `goal` pair collisions have happened. Each step is sized from the collision rate

@@ -8,21 +8,17 @@
 
 #include "sim/engine.h"
 
-/* Time from `now` until i and j touch, or INFINITY; also INFINITY when the contact cannot
-   come before `limit` (a delay), found without the square root: the smaller root
+/* Time until two disks at relative position (dx, dy) [m], relative velocity (dvx, dvy) and
+   contact distance sigma touch, or INFINITY; also INFINITY when the contact cannot come
+   before `limit` (a delay), found without the square root: the smaller root
    c / (-b + sqrt(disc)) is at least c / (-2 b), so pairs whose gap closes too slowly to beat
    the particle's best event so far cost a few multiplications. */
-static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, double now, double limit)
+static inline double contact_delay(double dx, double dy, double dvx, double dvy, double sigma,
+                                   double limit)
 {
-    double dx = (sim->p[i].x + sim->p[i].vx * (now - sim->p[i].t)) -
-                (sim->p[j].x + sim->p[j].vx * (now - sim->p[j].t));
-    double dy = (sim->p[i].y + sim->p[i].vy * (now - sim->p[i].t)) -
-                (sim->p[j].y + sim->p[j].vy * (now - sim->p[j].t));
-    double dvx = sim->p[i].vx - sim->p[j].vx, dvy = sim->p[i].vy - sim->p[j].vy;
     double b = dx * dvx + dy * dvy;
     if (b >= 0)
         return INFINITY; /* receding, even if overlapping by round-off */
-    double sigma = sim->p[i].radius + sim->p[j].radius;
     double c = dx * dx + dy * dy - sigma * sigma;
     if (c <= 0)
         return 0; /* approaching while touching: collide now */
@@ -36,27 +32,22 @@ static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, doubl
     return c / (-b + sqrt(disc));
 }
 
+/* Time from `now` until i and j touch (see contact_delay). */
+static inline double pair_delay(const gs_sim *sim, uint32_t i, uint32_t j, double now, double limit)
+{
+    const gs_particle *a = &sim->p[i], *b = &sim->p[j];
+    double dx = (a->x + a->vx * (now - a->t)) - (b->x + b->vx * (now - b->t));
+    double dy = (a->y + a->vy * (now - a->t)) - (b->y + b->vy * (now - b->t));
+    return contact_delay(dx, dy, a->vx - b->vx, a->vy - b->vy, a->radius + b->radius, limit);
+}
+
 /* pair_delay for two particles whose positions are both given at the current time, as at a
    sweep: the same arithmetic without bringing them forward, so the same result bit for bit
    (x + v * 0 is x). */
 static inline double synced_pair_delay(const gs_particle *a, const gs_particle *b, double limit)
 {
-    double dx = a->x - b->x, dy = a->y - b->y;
-    double dvx = a->vx - b->vx, dvy = a->vy - b->vy;
-    double bb = dx * dvx + dy * dvy;
-    if (bb >= 0)
-        return INFINITY;
-    double sigma = a->radius + b->radius;
-    double c = dx * dx + dy * dy - sigma * sigma;
-    if (c <= 0)
-        return 0;
-    if (c >= -2 * bb * limit)
-        return INFINITY;
-    double v2 = dvx * dvx + dvy * dvy;
-    double disc = bb * bb - v2 * c;
-    if (disc <= 0)
-        return INFINITY;
-    return c / (-bb + sqrt(disc));
+    return contact_delay(a->x - b->x, a->y - b->y, a->vx - b->vx, a->vy - b->vy,
+                         a->radius + b->radius, limit);
 }
 
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now)
