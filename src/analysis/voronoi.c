@@ -7,11 +7,11 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "analysis/check.h"
 #include "analysis/geometry.h"
 #include "analysis/voronoi_internal.h"
+#include "granseg/clock.h"
 
 /* One diagram in this many is built the way that has been slower, to follow the machine's
  * load (see choose_halves). */
@@ -460,13 +460,6 @@ static gs_status part_run(gs_voronoi *v, int p, int check)
     return s;
 }
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The helper thread: it builds part 1 when it claims it before the caller does. A caller that
  * finds part 1 still unclaimed after part 0 builds it itself, so a helper that a busy machine
  * leaves waiting for a core costs nothing but the halo. */
@@ -723,12 +716,12 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
         v->pw[n + k] = 0.0;
     }
     int halves = choose_halves(v);
-    double t0 = now();
+    double t0 = gs_wall_seconds();
     if (halves && plan_halves(v)) {
         v->n_parts = 2;
         if (!run_halves(v)) {
             s = merge_parts(v);
-            record_time(v, 1, now() - t0);
+            record_time(v, 1, gs_wall_seconds() - t0);
             return s;
         }
         /* A hole at the split (or a qhull error, which the whole diagram reports again): the
@@ -741,7 +734,7 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
     if (!s)
         s = merge_parts(v);
     if (!s && n >= GS_VOR_SPLIT_MIN)
-        record_time(v, halves, now() - t0);
+        record_time(v, halves, gs_wall_seconds() - t0);
     return s;
 }
 

@@ -3,16 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "granseg/clock.h"
 #include "render/renderer_private.h"
-
-#include <time.h>
-
-double gs_render_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 #if __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "gs_image holds cairo's native ARGB32, assumed to be B,G,R,A bytes (little-endian)"
@@ -241,7 +233,7 @@ gs_status gs_renderer_draw(gs_renderer *r, const gs_snapshot *snap, const gs_ove
     const gs_scalar_field *field = ov ? ov->domains : NULL;
     unsigned layers = r->def.layers;
 
-    double t0 = gs_render_now();
+    double t0 = gs_wall_seconds();
     glViewport(0, 0, r->gl.width, r->gl.height);
     /* Outside the tray (only when the frame's aspect or crop shows more than the tray): the
      * tray colour darkened, so the walls read as walls. When the tray covers the frame the
@@ -269,16 +261,16 @@ gs_status gs_renderer_draw(gs_renderer *r, const gs_snapshot *snap, const gs_ove
         s = gs_layer_domains(r, field);
     if (s)
         return s;
-    double t1 = gs_render_now();
+    double t1 = gs_wall_seconds();
     glFinish();
-    double t2 = gs_render_now();
+    double t2 = gs_wall_seconds();
     read_back(r, image);
-    double t3 = gs_render_now();
+    double t3 = gs_wall_seconds();
     if ((s = gs_gl_check("frame")))
         return s;
     if (layers & GS_LAYER_LABELS)
         s = gs_annotate(r, snap->time, image);
-    double t4 = gs_render_now();
+    double t4 = gs_wall_seconds();
     r->timing.frames++;
     r->timing.setup_s += t1 - t0;
     r->timing.gl_s += t2 - t1;

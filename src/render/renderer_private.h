@@ -60,7 +60,6 @@ struct gs_renderer {
     uint8_t *readback;
 };
 
-double gs_render_now(void);
 
 /* Layers, each one draw call (two for Voronoi fill plus edges). */
 gs_status gs_layer_tray(gs_renderer *r);

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "granseg/batch.h"
+#include "granseg/clock.h"
 #include "granseg/fs_util.h"
 #include "granseg/plan.h"
 
@@ -24,13 +25,6 @@ static volatile sig_atomic_t batch_stop;
 void gs_batch_request_stop(void)
 {
     batch_stop = 1;
-}
-
-static double wall_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static int exists(const char *path)
@@ -260,7 +254,7 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
                 continue;
             }
             which[slot] = (size_t)(m - members);
-            started[slot] = wall_now();
+            started[slot] = gs_wall_seconds();
             running++;
         }
         if (running == 0)
@@ -286,7 +280,7 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
                 if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
                     mark_done(opt, m);
                     rep->done++;
-                    wall_sum += wall_now() - started[slot];
+                    wall_sum += gs_wall_seconds() - started[slot];
                     wall_count++;
                 } else if (batch_stop || (WIFEXITED(status) && WEXITSTATUS(status) == 130)) {
                     rep->interrupted++;
@@ -299,7 +293,7 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
             struct timespec nap = {0, 50 * 1000 * 1000};
             nanosleep(&nap, NULL);
         }
-        double now = wall_now();
+        double now = gs_wall_seconds();
         if (now - last_print > 1.0 || got > 0) {
             last_print = now;
             size_t finished = rep->done + rep->skipped;

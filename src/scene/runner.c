@@ -8,10 +8,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/clock.h"
 #include "granseg/csv.h"
 #include "granseg/fs_util.h"
 #include "granseg/plan.h"
@@ -72,13 +72,6 @@ static const char *path_in(runner *r, const char *name)
 {
     snprintf(r->path, sizeof r->path, "%s/%s", r->opt->out_dir, name);
     return r->path;
-}
-
-static double wall_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static double next_multiple(double interval, double after)
@@ -383,7 +376,7 @@ static void progress(runner *r, double t, double w0, uint64_t e0, int final)
 {
     if (r->opt->quiet)
         return;
-    double elapsed = wall_now() - w0;
+    double elapsed = gs_wall_seconds() - w0;
     gs_sim_stats st = gs_sim_stats_get(r->sim);
     double rate = elapsed > 0 ? (double)(st.events - e0) / elapsed : 0;
     double done = r->t_end > 0 ? t / r->t_end : 1;
@@ -407,7 +400,7 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
     if (!s)
         s = open_outputs(&r);
     double t = s ? 0 : gs_sim_time(r.sim);
-    double w0 = wall_now(), last_progress = w0;
+    double w0 = gs_wall_seconds(), last_progress = w0;
     uint64_t e0 = s ? 0 : gs_sim_stats_get(r.sim).events;
     if (!s && !opt->resume) {
         gs_snapshot snap;
@@ -434,8 +427,8 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
         t = next;
         if (!s && due(scene->run.checkpoint_interval, t) && t < r.t_end)
             s = save_checkpoint(&r);
-        if (wall_now() - last_progress > 1.0) {
-            last_progress = wall_now();
+        if (gs_wall_seconds() - last_progress > 1.0) {
+            last_progress = gs_wall_seconds();
             progress(&r, t, w0, e0, 0);
         }
     }

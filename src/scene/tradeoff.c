@@ -10,11 +10,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <gsl/gsl_multifit.h>
 
+#include "granseg/clock.h"
 #include "granseg/fits.h"
 #include "granseg/measures.h"
 #include "granseg/render.h"
@@ -177,20 +177,6 @@ static int reference_of(const gs_tradeoff_knob *k)
             best = (int)i;
     }
     return best;
-}
-
-static double cpu_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double wall_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* The dynamics of a scene as text: two settings with the same text run the same simulation. */
@@ -410,9 +396,9 @@ static gs_status video_frame(setting *st, size_t n_set, size_t g, long k, video_
         setting *x = &st[m];
         if (x->group != (int)g || !x->enc || x->failed)
             continue;
-        double w0 = wall_now(), c0 = cpu_now();
+        double w0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
         gs_status es = gs_video_encoder_write(x->enc, &v->drawer->image);
-        double dw = wall_now() - w0, dc = cpu_now() - c0;
+        double dw = gs_wall_seconds() - w0, dc = gs_cpu_seconds() - c0;
         x->wall[k] += dw;
         x->cpu[k] += dc;
         x->mcpu[k] += dc;
@@ -491,11 +477,11 @@ static void video_finish(setting *st, size_t n_set, size_t g, size_t ref, long k
         if (x->group != (int)g || !x->video)
             continue;
         if (x->enc) {
-            double w0 = wall_now(), c0 = cpu_now();
+            double w0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
             gs_status es = gs_video_encoder_close(x->enc);
-            double dc = cpu_now() - c0;
+            double dc = gs_cpu_seconds() - c0;
             x->enc = NULL;
-            x->wall[k] += wall_now() - w0;
+            x->wall[k] += gs_wall_seconds() - w0;
             x->cpu[k] += dc;
             x->mcpu[k] += dc;
             if (es)
@@ -533,10 +519,10 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
         s = video_open(st, n_set, g, video_dir, &vs);
     for (size_t j = 0; j < samples && !s; j++) {
         tm[j] = dt * (double)(j + 1);
-        double w0 = wall_now(), c0 = cpu_now();
+        double w0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
         s = gs_sim_advance(sim, tm[j]);
-        sim_wall += wall_now() - w0;
-        sim_cpu += cpu_now() - c0;
+        sim_wall += gs_wall_seconds() - w0;
+        sim_cpu += gs_cpu_seconds() - c0;
         gs_snapshot snap;
         if (!s)
             s = gs_sim_snapshot(sim, &snap);
@@ -550,11 +536,11 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
                 break;
             }
             row = r;
-            double mw = wall_now(), mc = cpu_now();
+            double mw = gs_wall_seconds(), mc = gs_cpu_seconds();
             gs_status ms = gs_measure_set_evaluate(x->set, &snap, row);
             if (!ms && x->renderer && !x->video)
                 ms = gs_renderer_draw(x->renderer, &snap, NULL, &x->image);
-            double dw = wall_now() - mw, dc = cpu_now() - mc;
+            double dw = gs_wall_seconds() - mw, dc = gs_cpu_seconds() - mc;
             x->wall[k] += dw;
             x->cpu[k] += dc;
             x->mcpu[k] += dc;

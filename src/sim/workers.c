@@ -11,8 +11,8 @@
 #include <sched.h>
 #include <stdatomic.h>
 #include <stdlib.h>
-#include <time.h>
 
+#include "granseg/clock.h"
 #include "sim/engine.h"
 
 typedef struct job {
@@ -59,13 +59,6 @@ static void run_tickets(gs_workers *w, job j)
     }
 }
 
-static double seconds_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* How long a helper keeps looking for the next job before it sleeps. Epochs end every
    millisecond or so; waking a sleeping thread took a tenth of that here (a virtual machine's
    idle core), more than the blocks it would then run, so a helper stays awake across the
@@ -77,12 +70,12 @@ static void *helper_main(void *p)
     gs_workers *w = p;
     uint64_t seen = 0;
     for (;;) {
-        double start = seconds_now();
+        double start = gs_wall_seconds();
         for (unsigned spins = 0; atomic_load_explicit(&w->posted, memory_order_acquire) == seen &&
                                  !atomic_load_explicit(&w->quit, memory_order_relaxed);
              spins++) {
             sched_yield();
-            if (spins % 64 == 63 && seconds_now() - start > HELPER_SPIN_SECONDS)
+            if (spins % 64 == 63 && gs_wall_seconds() - start > HELPER_SPIN_SECONDS)
                 break;
         }
         pthread_mutex_lock(&w->lock);

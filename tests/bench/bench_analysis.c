@@ -5,19 +5,12 @@
  * the neighbours. */
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
 #include "../test_analysis_fixtures.h"
 #include "granseg/available_area.h"
+#include "granseg/clock.h"
 #include "granseg/msw.h"
 #include "granseg/voronoi.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int by_value(const void *a, const void *b)
 {
@@ -39,11 +32,11 @@ static int time_voronoi(gs_voronoi *v, const gs_snapshot *snap, int threads, int
 {
     gs_voronoi_set_threads(v, threads);
     for (int k = 0; k < reps; k++) {
-        double t0 = now();
+        double t0 = gs_wall_seconds();
         if (gs_available_area_compute(v, snap, -1, frac) ||
             gs_voronoi_density_reuse(v, snap, st, NULL))
             return 1;
-        t[k] = now() - t0;
+        t[k] = gs_wall_seconds() - t0;
     }
     return 0;
 }
@@ -66,9 +59,9 @@ static int run(const char *label, const gs_snapshot *snap)
     static double t[reps_msw];
     double msw_med, msw_best, two_med, two_best, one_med, one_best;
     for (int k = 0; k < reps_msw; k++) {
-        double t0 = now();
+        double t0 = gs_wall_seconds();
         gs_msw_compute(ws, &def, snap, &r);
-        t[k] = now() - t0;
+        t[k] = gs_wall_seconds() - t0;
     }
     summary(t, reps_msw, &msw_med, &msw_best);
     if (time_voronoi(v, snap, 2, reps_vor, t, &frac, &st))

@@ -3,16 +3,9 @@
    domain and Voronoi overlays) and once with what its products need (the MSW series only). */
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
+#include "granseg/clock.h"
 #include "granseg/plan.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static double run(const char *label, char **sets, size_t n, const char *dir)
 {
@@ -24,12 +17,12 @@ static double run(const char *label, char **sets, size_t n, const char *dir)
     gs_plan plan;
     gs_plan_make(&sc, &plan);
     gs_run_options opt = {.out_dir = dir, .quiet = 1};
-    double t0 = now();
+    double t0 = gs_wall_seconds();
     if (gs_scene_run(&sc, &opt)) {
         fprintf(stderr, "bench_plan: %s\n", gs_last_error());
         exit(1);
     }
-    double dt = now() - t0;
+    double dt = gs_wall_seconds() - t0;
     printf("%-13s %7.3f s wall (plan estimate %.3g s; measures 0x%x, gl %d, qhull %d, "
            "trajectory %d)\n",
            label, dt, gs_plan_cost(&plan), plan.measures, plan.gl, plan.qhull, plan.trajectory);

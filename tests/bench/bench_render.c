@@ -6,9 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "granseg/clock.h"
 #include "granseg/render.h"
 #include "granseg/video.h"
 
@@ -16,23 +16,6 @@
 #define LY 0.09
 #define N_C 1600
 #define N_P 9600
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* CPU seconds of every thread of this process (llvmpipe's, the PNG workers', x264's): on a
- * machine shared with other CPU-bound processes wall time says more about the neighbours
- * than about this code, and CPU time per frame still compares. */
-static double cpu(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* CPU ms per frame of the last bench_draw, bench_visuals or bench_encoder call. */
 static double last_cpu_ms;
@@ -93,13 +76,13 @@ static double bench_draw(const gs_render_def *r, gs_frame *f, int n)
     gs_image img = {0};
     scene(f, 0);
     check(gs_renderer_draw(ren, &f->snap, NULL, &img)); /* warm-up: shader JIT */
-    double t0 = now(), c0 = cpu();
+    double t0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
     for (int k = 0; k < n; k++) {
         scene(f, k);
         check(gs_renderer_draw(ren, &f->snap, NULL, &img));
     }
-    double fps = n / (now() - t0);
-    last_cpu_ms = 1e3 * (cpu() - c0) / n;
+    double fps = n / (gs_wall_seconds() - t0);
+    last_cpu_ms = 1e3 * (gs_cpu_seconds() - c0) / n;
     gs_renderer_timing(ren, &last_timing);
     last_points = gs_renderer_disks_as_points(ren);
     gs_image_free(&img);
@@ -109,10 +92,10 @@ static double bench_draw(const gs_render_def *r, gs_frame *f, int n)
 
 static double bench_scene_only(gs_frame *f, int n)
 {
-    double t0 = now();
+    double t0 = gs_wall_seconds();
     for (int k = 0; k < n; k++)
         scene(f, k);
-    return (now() - t0) / n;
+    return (gs_wall_seconds() - t0) / n;
 }
 
 static double bench_visuals(const gs_render_def *r, const gs_video_def *v, unsigned products,
@@ -125,14 +108,14 @@ static double bench_visuals(const gs_render_def *r, const gs_video_def *v, unsig
     rr.frame_interval = 0.04;
     gs_visuals *vis = NULL;
     check(gs_visuals_create(&rr, v, &o, LX, LY, dir, &vis));
-    double t0 = now(), c0 = cpu();
+    double t0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
     for (int k = 0; k < n; k++) {
         scene(f, k);
         check(gs_visuals_frame(vis, &f->snap, NULL));
     }
     check(gs_visuals_finish(vis));
-    double fps = n / (now() - t0);
-    last_cpu_ms = 1e3 * (cpu() - c0) / n;
+    double fps = n / (gs_wall_seconds() - t0);
+    last_cpu_ms = 1e3 * (gs_cpu_seconds() - c0) / n;
     gs_visuals_free(vis);
     return fps;
 }
@@ -141,13 +124,13 @@ static double bench_encoder(const gs_video_def *v, gs_image *frames, int n, cons
                             long *bytes)
 {
     gs_video_encoder *enc = NULL;
-    double t0 = now(), c0 = cpu();
+    double t0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
     check(gs_video_encoder_open(path, v, frames[0].width, frames[0].height, &enc));
     for (int k = 0; k < n; k++)
         check(gs_video_encoder_write(enc, &frames[k]));
     check(gs_video_encoder_close(enc));
-    double fps = n / (now() - t0);
-    last_cpu_ms = 1e3 * (cpu() - c0) / n;
+    double fps = n / (gs_wall_seconds() - t0);
+    last_cpu_ms = 1e3 * (gs_cpu_seconds() - c0) / n;
     struct stat st;
     *bytes = stat(path, &st) == 0 ? (long)st.st_size : -1;
     return fps;

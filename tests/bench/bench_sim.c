@@ -4,23 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
+#include "granseg/clock.h"
 #include "granseg/sim.h"
-
-static double cpu_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double wall_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static void elastic(double phi, long n, double target_collisions)
 {
@@ -63,12 +49,12 @@ static void elastic(double phi, long n, double target_collisions)
         gs_sim_advance(sim, t);
     }
     gs_sim_stats s0 = gs_sim_stats_get(sim);
-    double c0 = cpu_seconds();
+    double c0 = gs_cpu_seconds();
     while (gs_sim_stats_get(sim).pair_collisions - s0.pair_collisions < target_collisions) {
         t += 0.1;
         gs_sim_advance(sim, t);
     }
-    double cpu = cpu_seconds() - c0;
+    double cpu = gs_cpu_seconds() - c0;
     gs_sim_stats s1 = gs_sim_stats_get(sim);
     double coll = (double)(s1.pair_collisions - s0.pair_collisions);
     printf("| elastic disks N=%ld, 50:50, ratio 1.4, phi=%.2f | %.3g collisions | %.2f M "
@@ -102,9 +88,9 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     }
     gs_sim_advance(sim, 0.2);
     gs_sim_stats s0 = gs_sim_stats_get(sim);
-    double w0 = wall_seconds(), c0 = cpu_seconds();
+    double w0 = gs_wall_seconds(), c0 = gs_cpu_seconds();
     gs_status st = gs_sim_advance(sim, 0.2 + duration);
-    double wall = wall_seconds() - w0, cpu = cpu_seconds() - c0;
+    double wall = gs_wall_seconds() - w0, cpu = gs_cpu_seconds() - c0;
     gs_sim_stats s1 = gs_sim_stats_get(sim);
     if (st)
         fprintf(stderr, "%s\n", gs_last_error());
