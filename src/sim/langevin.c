@@ -62,27 +62,35 @@ static void tray_trig(const gs_sim *sim, double t, double *sn, double *cs)
     *cs = sim->epoch_cos * cos_a - sim->epoch_sin * sin_a;
 }
 
+/* v_p and X_p of a species at epoch-local time t, from one sin/cos of the tray phase; 0 for
+   species the tray does not drive. */
+static void drive_at(const gs_sim *sim, int species, double t, double *vp, double *xp)
+{
+    const gs_species_consts *c = &sim->sc[species];
+    *vp = *xp = 0;
+    if (!c->driven)
+        return;
+    double sn, cs;
+    tray_trig(sim, t, &sn, &cs);
+    *vp = c->drive_gain * (sn - c->drive_lag * cs);
+    *xp = c->drive_gain / sim->omega * (-cs - c->drive_lag * sn);
+}
+
 /* The velocity a noiseless particle settles to on the driven tray, at epoch-local time t:
    v_p = U (sin wt - w tau cos wt) / (1 + w^2 tau^2). */
 double gs_drive_velocity(const gs_sim *sim, int species, double t)
 {
-    const gs_species_consts *c = &sim->sc[species];
-    if (!c->driven)
-        return 0;
-    double sn, cs;
-    tray_trig(sim, t, &sn, &cs);
-    return c->drive_gain * (sn - c->drive_lag * cs);
+    double vp, xp;
+    drive_at(sim, species, t, &vp, &xp);
+    return vp;
 }
 
 /* X_p, the integral of v_p: the path of a noiseless particle settled on the tray. */
 double gs_drive_path(const gs_sim *sim, int species, double t)
 {
-    const gs_species_consts *c = &sim->sc[species];
-    if (!c->driven)
-        return 0;
-    double sn, cs;
-    tray_trig(sim, t, &sn, &cs);
-    return c->drive_gain / sim->omega * (-cs - c->drive_lag * sn);
+    double vp, xp;
+    drive_at(sim, species, t, &vp, &xp);
+    return xp;
 }
 
 static double tray_velocity(const gs_sim *sim, int species, double t)
@@ -142,13 +150,8 @@ static void exact_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     int species = sim->species[i];
     const gs_species_consts *c = &sim->sc[species];
     const gs_step_factors *f = step_factors(ctx, c, species, d);
-    double vp = 0, xp = 0;
-    if (c->driven) {
-        double sn, cs;
-        tray_trig(sim, t, &sn, &cs);
-        vp = c->drive_gain * (sn - c->drive_lag * cs);
-        xp = c->drive_gain / sim->omega * (-cs - c->drive_lag * sn);
-    }
+    double vp, xp;
+    drive_at(sim, species, t, &vp, &xp);
     double vx = vp + (sim->p[i].vx - sim->drive_last[i]) * f->decay;
     double vy = sim->p[i].vy * f->decay;
     if (c->noisy) {
