@@ -135,8 +135,7 @@ static gs_status rebuild_and_predict(gs_sim *sim, double now)
         return s;
     gs_engine_copy_references(sim);
     sim->stats.list_rebuilds++;
-    gs_predict_all(sim, now);
-    return GS_OK;
+    return gs_predict_all(sim, now);
 }
 
 /* Constants, neighbour-list storage and epoch length; touches no particle state. */

@@ -163,16 +163,6 @@ void gs_predict_particle(gs_sim *sim, uint32_t i, double now)
     gs_calendar_set(&sim->cal, sim->events, i);
 }
 
-/* Predicts particles lo..hi-1 from `now` (all at that time), each from its whole list, so
-   that ranges may be predicted on different cores: each writes only its own events. A pair
-   is then timed from both sides, with bitwise the same result (the operands only change
-   sign), so both particles agree on it. */
-void gs_predict_range(gs_sim *sim, uint32_t lo, uint32_t hi, double now)
-{
-    for (uint32_t i = lo; i < hi; i++)
-        sim->events[i] = earliest_event(sim, i, now);
-}
-
 static void offer(gs_offers *o, double time, uint32_t i, uint32_t j)
 {
     if (o->count == o->cap) {
@@ -244,9 +234,13 @@ gs_status gs_predict_merge(gs_sim *sim, gs_offers *offers, int blocks)
     return GS_OK;
 }
 
-/* Predicts every particle from `now` and refills the calendar. */
-void gs_predict_all(gs_sim *sim, double now)
+/* Predicts every particle from `now` (all at that time) and refills the calendar: the
+   sweep's prediction as one block. */
+gs_status gs_predict_all(gs_sim *sim, double now)
 {
-    gs_predict_range(sim, 0, (uint32_t)sim->n, now);
-    gs_calendar_rebuild(&sim->cal, sim->events, sim->n, sim->epoch_length);
+    gs_predict_block(sim, &sim->offers[0], 0, (uint32_t)sim->n, now);
+    gs_status s = gs_predict_merge(sim, &sim->offers[0], 1);
+    if (!s)
+        gs_calendar_rebuild(&sim->cal, sim->events, sim->n, sim->epoch_length);
+    return s;
 }
