@@ -28,12 +28,13 @@ batch() { # preset, product file, extra args...
 }
 snap fig01_coarsening $Q --set system.n_p=2200 --set run.duration=8 $SNAP \
   --set output.figure_times=0.04,4,8 --set run.sample_interval=0.1 --set sample.msw_interval=0.1
-snap fig13_no_drive_cold_c $Q --set system.n_p=1200 --set run.duration=6 $SNAP \
-  --set output.figure_times=0.04,6 --set output.figure_columns=2
-snap fig14_no_drive_end_walls $Q --set system.n_p=1200 --set run.duration=6 $SNAP \
-  --set output.figure_times=0.04,6 --set output.figure_columns=2
+# 13 and 14 are quarter-size presets already: their own compacity, a fifth of the run
+snap fig13_no_drive_cold_c $Q --set run.duration=20 $SNAP \
+  --set output.figure_times=0.04,20 --set output.figure_columns=2
+snap fig14_no_drive_end_walls $Q --set run.duration=20 $SNAP \
+  --set output.figure_times=0.04,20 --set output.figure_columns=2
 # fig 15's gamma x 100 makes the update interval 100 times shorter: a short run
-snap fig15_temperature $Q --set system.n_p=1200 --set run.duration=1.5 $SNAP \
+snap fig15_temperature $Q --set run.duration=1.5 $SNAP \
   --set output.figure_times=0.04,1.5 --set output.figure_columns=2 --set render.frame_interval=0.05
 "$G" batch presets/fig02_snapshots.ini $Q --set system.n_p=1200 --set sweep.system.n_p=1200,2400 \
   --set run.duration=4 $SNAP --set output.figure_times=2,4 --out "$work/fig02" --quiet
