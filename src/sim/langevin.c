@@ -103,15 +103,17 @@ static double tray_velocity(const gs_sim *sim, int species, double t)
 }
 
 /* e^{-x} - 1 for the small x = d / tau of one update (d at most two sweep intervals, so x is
-   about update_fraction at most): the series to x^9 is exact to rounding for x < 0.05. */
+   about update_fraction at most): the series to x^9, within 1.4 ulp of expm1 for x < 0.05, in
+   Estrin's form (four dependent steps instead of Horner's nine: every collision needs a fresh
+   one, for its own d). */
 static double expm1_neg(double x)
 {
     if (!(x < 0.05))
         return expm1(-x);
-    double e = -x / 9;
-    for (int k = 8; k >= 1; k--)
-        e = -x / k * (1 + e);
-    return e;
+    double y = -x, y2 = y * y, y4 = y2 * y2;
+    double a = (1.0 + y * (1.0 / 2)) + y2 * ((1.0 / 6) + y * (1.0 / 24));
+    double b = ((1.0 / 120) + y * (1.0 / 720)) + y2 * ((1.0 / 5040) + y * (1.0 / 40320));
+    return y * (a + y4 * (b + y4 * (1.0 / 362880)));
 }
 
 /* The factors of an exact step over d; a sweep steps most particles of a species over the

@@ -75,6 +75,8 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     d.integrator = integrator;
     if (getenv("GS_SKIN"))
         d.skin = atof(getenv("GS_SKIN"));
+    if (getenv("GS_TRAY_AMPLITUDE"))
+        d.tray_amplitude = atof(getenv("GS_TRAY_AMPLITUDE"));
     if (getenv("GS_THREADS"))
         d.threads = atol(getenv("GS_THREADS"));
     if (gs_sim_def_resolve(&d)) {
