@@ -63,7 +63,7 @@ typedef struct gs_cell_member {
 } gs_cell_member;
 
 typedef struct gs_neighbors {
-    uint32_t *list;  ///< n rows of `cap` entries
+    uint32_t *list;  ///< n rows of `cap` entries, each in increasing order
     uint32_t *count; ///< entries used per row
     uint32_t cap;
     gs_list_ref *ref; ///< reference positions, with the radius: one read per candidate
@@ -200,6 +200,7 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
 int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out);
 int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in);
 gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, double x, double y);
+void gs_neighbors_sort_rows(gs_neighbors *nb, size_t n);
 static inline const uint32_t *gs_neighbors_of(const gs_neighbors *nb, uint32_t i, uint32_t *count)
 {
     *count = nb->count[i];

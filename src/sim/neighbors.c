@@ -116,6 +116,9 @@ static gs_status grow_rows(gs_neighbors *nb, size_t n)
     return GS_OK;
 }
 
+/* Rows are kept in increasing order: the sweep times each pair once, from its lower
+   particle, and finds the partners above i as the row's tail instead of testing j < i on
+   every entry (a branch mispredicted about every other time). */
 static gs_status add_entry(gs_neighbors *nb, size_t n, uint32_t i, uint32_t j)
 {
     if (nb->count[i] == nb->cap) {
@@ -123,7 +126,11 @@ static gs_status add_entry(gs_neighbors *nb, size_t n, uint32_t i, uint32_t j)
         if (s)
             return s;
     }
-    nb->list[(size_t)i * nb->cap + nb->count[i]++] = j;
+    uint32_t *row = nb->list + (size_t)i * nb->cap;
+    uint32_t k = nb->count[i]++;
+    for (; k > 0 && row[k - 1] > j; k--)
+        row[k] = row[k - 1];
+    row[k] = j;
     return GS_OK;
 }
 
@@ -132,11 +139,23 @@ static void remove_entry(gs_neighbors *nb, uint32_t i, uint32_t j)
     uint32_t *row = nb->list + (size_t)i * nb->cap;
     for (uint32_t k = 0; k < nb->count[i]; k++)
         if (row[k] == j) {
-            /* keep the order of the rest: predictions resolve exact ties by list order */
             memmove(row + k, row + k + 1, sizeof(uint32_t) * (nb->count[i] - k - 1));
             nb->count[i]--;
             return;
         }
+}
+
+void gs_neighbors_sort_rows(gs_neighbors *nb, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        uint32_t *row = nb->list + i * nb->cap;
+        for (uint32_t k = 1; k < nb->count[i]; k++) {
+            uint32_t v = row[k], m = k;
+            for (; m > 0 && row[m - 1] > v; m--)
+                row[m] = row[m - 1];
+            row[m] = v;
+        }
+    }
 }
 
 /* Lists i against every reference near its own; with `both`, adds i to their rows too. */
@@ -301,5 +320,7 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
         for (uint32_t k = 0; ok && k < nb->count[i]; k++)
             ok = nb->list[i * nb->cap + k] < n;
     }
+    if (ok)
+        gs_neighbors_sort_rows(nb, n);
     return ok;
 }

@@ -193,13 +193,13 @@ void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, 
         predict_relist(sim, i, now, &own);
         predict_walls(sim, i, now, &own);
         sim->events[i] = own;
-        uint32_t count;
+        uint32_t count, k = 0;
         const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
         const gs_particle *pi = &sim->p[i];
-        for (uint32_t k = 0; k < count; k++) {
+        while (k < count && nbr[k] < i) /* rows are sorted: the partners above i end it */
+            k++;
+        for (; k < count; k++) {
             uint32_t j = nbr[k];
-            if (j < i)
-                continue;
             double t = now + synced_pair_delay(pi, &sim->p[j], horizon - now);
             if (t < horizon)
                 offer(offers, t, i, j);
