@@ -1,0 +1,88 @@
+/* The neighbour lists after a driven run with thousands of single-particle re-lists and
+   several renumberings in space: every row sorted (the sweep relies on it to time each pair
+   once), symmetric, and exactly the pairs whose references are closer than contact plus the
+   skin (checked against all pairs), with every particle still within half a skin of its
+   reference. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "sim/engine.h"
+
+static gs_sim *quarter_tray(void)
+{
+    gs_sim_def d = gs_sim_def_default();
+    d.lx = 0.09;
+    d.ly = 0.045;
+    d.n_c = 400;
+    d.n_p = 2200;
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    gs_sim *sim = NULL;
+    assert_int_equal(gs_sim_create(&d, 11, &sim), GS_OK);
+    return sim;
+}
+
+static int listed(const gs_neighbors *nb, uint32_t i, uint32_t j)
+{
+    const uint32_t *row = nb->list + (size_t)i * nb->cap;
+    for (uint32_t k = 0; k < nb->count[i]; k++)
+        if (row[k] == j)
+            return 1;
+    return 0;
+}
+
+static void lists_stay_sorted_symmetric_and_exact(void **state)
+{
+    (void)state;
+    gs_sim *sim = quarter_tray();
+    /* 0.2 s: 770 epochs, three renumberings, about 8e4 re-lists */
+    assert_int_equal(gs_sim_advance(sim, 0.2), GS_OK);
+    const gs_neighbors *nb = &sim->nb;
+    uint32_t n = (uint32_t)sim->n;
+    assert_true(gs_sim_stats_get(sim).list_rebuilds > 10000);
+    size_t entries = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *row = nb->list + (size_t)i * nb->cap;
+        for (uint32_t k = 0; k < nb->count[i]; k++) {
+            assert_true(row[k] < n);
+            assert_true(row[k] != i);
+            if (k > 0)
+                assert_true(row[k - 1] < row[k]); /* increasing, so no repeats either */
+            assert_true(listed(nb, row[k], i));
+        }
+        entries += nb->count[i];
+        /* within half a skin of its reference, and the particle's own copy of it agrees */
+        const gs_particle *p = &sim->p[i];
+        double x = p->x + p->vx * (sim->now - p->t), y = p->y + p->vy * (sim->now - p->t);
+        assert_true(hypot(x - nb->ref[i].x, y - nb->ref[i].y) < nb->half_skin);
+        assert_true(p->bx == nb->ref[i].x && p->by == nb->ref[i].y);
+    }
+    size_t pairs = 0;
+    for (uint32_t i = 0; i < n; i++)
+        for (uint32_t j = i + 1; j < n; j++) {
+            double dx = nb->ref[i].x - nb->ref[j].x, dy = nb->ref[i].y - nb->ref[j].y;
+            double reach = nb->ref[i].radius + nb->ref[j].radius + nb->skin;
+            int near = dx * dx + dy * dy < reach * reach;
+            pairs += near;
+            if (near != listed(nb, i, j))
+                fail_msg("pair %u-%u at %.17g m (reach %.17g m) is %s", i, j, hypot(dx, dy), reach,
+                         near ? "missing" : "listed though too far");
+        }
+    assert_int_equal(entries, 2 * pairs);
+    print_message("%zu listed pairs, %.2f per particle, %llu re-lists\n", pairs,
+                  2.0 * (double)pairs / n, (unsigned long long)gs_sim_stats_get(sim).list_rebuilds);
+    gs_sim_free(sim);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(lists_stay_sorted_symmetric_and_exact),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
