@@ -146,11 +146,7 @@ static void bath_sets_velocity_variance_and_correlation_time(void **state)
 static void tc_model_keeps_dense_inelastic_systems_moving(void **state)
 {
     (void)state;
-    gs_sim_def d = gs_sim_def_default();
-    d.lx = 0.045;
-    d.ly = 0.045;
-    d.n_c = 100;
-    d.n_p = 900;
+    gs_sim_def d = standard_box(0.045, 0.045, 100, 900);
     d.r_cc = d.r_cp = d.r_pp = 0.1;
     assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *sim;
@@ -183,11 +179,7 @@ static void without_tc_inelastic_collapse_is_reported(void **state)
 static void checkpoint_resumes_bit_for_bit(void **state)
 {
     (void)state;
-    gs_sim_def d = gs_sim_def_default();
-    d.lx = 0.09;
-    d.ly = 0.045;
-    d.n_c = 100;
-    d.n_p = 550;
+    gs_sim_def d = standard_box(0.09, 0.045, 100, 550);
     assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *a, *b;
     assert_int_equal(gs_sim_create(&d, 8, &a), GS_OK);
@@ -223,11 +215,8 @@ static void checkpoint_resumes_bit_for_bit(void **state)
 static void thread_count_does_not_change_results(void **state)
 {
     (void)state;
-    gs_sim_def d = gs_sim_def_default();
-    d.lx = 0.09;
-    d.ly = 0.045;
-    d.n_c = 400;
-    d.n_p = 1400; /* above the size at which the end of an epoch is threaded */
+    /* N_p above the size at which the end of an epoch is threaded */
+    gs_sim_def d = standard_box(0.09, 0.045, 400, 1400);
     gs_sim *sims[3];
     long threads[3] = {1, 2, 5};
     for (int k = 0; k < 3; k++) {
@@ -272,11 +261,7 @@ static void thread_count_does_not_change_results(void **state)
 static void snapshots_keep_particle_numbers_across_reordering(void **state)
 {
     (void)state;
-    gs_sim_def d = gs_sim_def_default();
-    d.lx = 0.09;
-    d.ly = 0.045;
-    d.n_c = 200;
-    d.n_p = 1100;
+    gs_sim_def d = standard_box(0.09, 0.045, 200, 1100);
     assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *sim;
     assert_int_equal(gs_sim_create(&d, 4, &sim), GS_OK);

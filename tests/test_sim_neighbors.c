@@ -13,14 +13,11 @@
 #include <cmocka.h>
 
 #include "sim/engine.h"
+#include "support/sim_fixtures.h"
 
 static gs_sim *quarter_tray(void)
 {
-    gs_sim_def d = gs_sim_def_default();
-    d.lx = 0.09;
-    d.ly = 0.045;
-    d.n_c = 400;
-    d.n_p = 2200;
+    gs_sim_def d = standard_box(0.09, 0.045, 400, 2200);
     assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *sim = NULL;
     assert_int_equal(gs_sim_create(&d, 11, &sim), GS_OK);

@@ -32,6 +32,17 @@ static inline gs_sim *lone_particle(gs_sim_def *def, int s, double x, double y, 
     return sim;
 }
 
+/* The standard parameters in an lx by ly tray [m] holding n_c c's and n_p p's. */
+static inline gs_sim_def standard_box(double lx, double ly, long n_c, long n_p)
+{
+    gs_sim_def d = gs_sim_def_default();
+    d.lx = lx;
+    d.ly = ly;
+    d.n_c = n_c;
+    d.n_p = n_p;
+    return d;
+}
+
 /* A definition with no damping, noise, tray or tc: plain hard disks with restitution r. */
 static inline gs_sim_def hard_disks(double lx, double ly, double r)
 {
