@@ -60,7 +60,6 @@ struct gs_renderer {
     uint8_t *readback;
 };
 
-
 /* Layers, each one draw call (two for Voronoi fill plus edges). */
 gs_status gs_layer_tray(gs_renderer *r);
 gs_status gs_layer_disks(gs_renderer *r, const gs_snapshot *snap, const gs_voronoi_cells *cells);

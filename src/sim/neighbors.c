@@ -116,6 +116,14 @@ static gs_status grow_rows(gs_neighbors *nb, size_t n)
     return GS_OK;
 }
 
+/* Puts v into row[0..k], the first k entries being in increasing order. */
+static void place_sorted(uint32_t *row, uint32_t k, uint32_t v)
+{
+    for (; k > 0 && row[k - 1] > v; k--)
+        row[k] = row[k - 1];
+    row[k] = v;
+}
+
 /* Rows are kept in increasing order: the sweep times each pair once, from its lower
    particle, and finds the partners above i as the row's tail instead of testing j < i on
    every entry (a branch mispredicted about every other time). */
@@ -126,11 +134,7 @@ static gs_status add_entry(gs_neighbors *nb, size_t n, uint32_t i, uint32_t j)
         if (s)
             return s;
     }
-    uint32_t *row = nb->list + (size_t)i * nb->cap;
-    uint32_t k = nb->count[i]++;
-    for (; k > 0 && row[k - 1] > j; k--)
-        row[k] = row[k - 1];
-    row[k] = j;
+    place_sorted(nb->list + (size_t)i * nb->cap, nb->count[i]++, j);
     return GS_OK;
 }
 
@@ -149,12 +153,8 @@ void gs_neighbors_sort_rows(gs_neighbors *nb, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
         uint32_t *row = nb->list + i * nb->cap;
-        for (uint32_t k = 1; k < nb->count[i]; k++) {
-            uint32_t v = row[k], m = k;
-            for (; m > 0 && row[m - 1] > v; m--)
-                row[m] = row[m - 1];
-            row[m] = v;
-        }
+        for (uint32_t k = 1; k < nb->count[i]; k++)
+            place_sorted(row, k, row[k]);
     }
 }
 
@@ -320,6 +320,8 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
         for (uint32_t k = 0; ok && k < nb->count[i]; k++)
             ok = nb->list[i * nb->cap + k] < n;
     }
+    /* checkpoints written before rows were kept sorted hold them unsorted; the sweep needs them
+       sorted */
     if (ok)
         gs_neighbors_sort_rows(nb, n);
     return ok;
