@@ -352,7 +352,7 @@ static void end_epoch_block(void *arg, int stage, int b)
                 sim->shift_wanted[i] = (uint8_t)gs_langevin_sweep(
                     sim, &sim->block_ctx[b], i, 0, &sim->shift_x[i], &sim->shift_y[i]);
                 if (sim->shift_wanted[i])
-                    reach = fmax(reach, fabs(sim->shift_x[i]) + fabs(sim->shift_y[i]));
+                    reach = gs_max(reach, fabs(sim->shift_x[i]) + fabs(sim->shift_y[i]));
             }
         }
         sim->shift_reach[b] = reach;

@@ -78,6 +78,18 @@ typedef struct gs_neighbors {
     int32_t *cell;                ///< particle's cell
 } gs_neighbors;
 
+/* fmin and fmax are calls into libm at -O2 (they must order NaNs); the hot loops' operands
+   are never NaN, so plain comparisons (minsd, maxsd) do. */
+static inline double gs_min(double a, double b)
+{
+    return a < b ? a : b;
+}
+
+static inline double gs_max(double a, double b)
+{
+    return a > b ? a : b;
+}
+
 /* What prediction reads of a particle, together in one aligned cache line. */
 typedef struct gs_particle {
     double x, y;   ///< position at time t [m]

@@ -17,13 +17,15 @@ static inline double contact_delay(double dx, double dy, double dvx, double dvy,
                                    double limit)
 {
     double b = dx * dvx + dy * dvy;
-    if (b >= 0)
-        return INFINITY; /* receding, even if overlapping by round-off */
     double c = dx * dx + dy * dy - sigma * sigma;
+    /* Receding pairs (b >= 0, even if overlapping by round-off) and those too slow for `limit`
+       fail one test: approaching or not is a coin toss per neighbour, which as a branch of
+       its own mispredicted half the time, while almost every neighbour fails the pair. An
+       approaching pair that touches (c <= 0) always passes, since limit > 0. */
+    if (!((b < 0) & (c < -2 * b * limit)))
+        return INFINITY;
     if (c <= 0)
         return 0; /* approaching while touching: collide now */
-    if (c >= -2 * b * limit)
-        return INFINITY;
     double v2 = dvx * dvx + dvy * dvy;
     double disc = b * b - v2 * c;
     if (disc <= 0)
@@ -79,7 +81,7 @@ static void predict_walls(const gs_sim *sim, uint32_t i, double now, gs_event *e
     double horizon = ev->time - now;
     /* most particles are farther from every wall than they can fly before their best event:
        one test without the branches on the direction of flight */
-    double room_x = fmin(x - r, sim->def.lx - r - x), room_y = fmin(y - r, sim->def.ly - r - y);
+    double room_x = gs_min(x - r, sim->def.lx - r - x), room_y = gs_min(y - r, sim->def.ly - r - y);
     if (room_x > fabs(sim->p[i].vx) * horizon && room_y > fabs(sim->p[i].vy) * horizon)
         return;
     double dt = wall_delay(x, sim->p[i].vx, r, sim->def.lx - r, horizon, &which);
