@@ -198,8 +198,11 @@ void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, 
         uint32_t count, k = 0;
         const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
         const gs_particle *pi = &sim->p[i];
-        while (k < count && nbr[k] < i) /* rows are sorted: the partners above i end it */
-            k++;
+        /* rows are sorted, so the partners above i end it, after as many below i as there
+           are: counted without a branch, where a search loop mispredicted its exit at
+           every particle */
+        for (uint32_t m = 0; m < count; m++)
+            k += nbr[m] < i;
         for (; k < count; k++) {
             uint32_t j = nbr[k];
             double t = now + synced_pair_delay(pi, &sim->p[j], horizon - now);
