@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "granseg/sim.h"
+#include "sim/engine.h"
 #include "support/sim_fixtures.h"
 
 static double kinetic(gs_sim *sim)
@@ -210,6 +211,69 @@ static void checkpoint_resumes_bit_for_bit(void **state)
     gs_sim_free(c);
 }
 
+/* Gives a fresh simulation the MT19937 sweep streams of granseg before taus2, seeded alike. */
+static void use_mt_sweep_streams(gs_sim *sim)
+{
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
+        gsl_rng_free(sim->block_ctx[b].rng);
+        sim->block_ctx[b].rng = gsl_rng_alloc(gsl_rng_mt19937);
+        assert_non_null(sim->block_ctx[b].rng);
+        gsl_rng_set(sim->block_ctx[b].rng, 1000 + (unsigned long)b);
+    }
+}
+
+/* A checkpoint written while the sweep drew from MT19937 resumes with those streams, so a run
+   begun before the change of generator still ends as it would have; a new checkpoint resumes
+   with taus2. */
+static void checkpoints_keep_their_sweep_generator(void **state)
+{
+    (void)state;
+    gs_sim_def d = standard_box(0.09, 0.045, 100, 550);
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    gs_sim *old_run, *fresh;
+    assert_int_equal(gs_sim_create(&d, 8, &old_run), GS_OK);
+    assert_int_equal(gs_sim_create(&d, 8, &fresh), GS_OK);
+    use_mt_sweep_streams(old_run);
+    assert_int_equal(gs_sim_advance(old_run, 0.05), GS_OK);
+    assert_int_equal(gs_sim_advance(fresh, 0.05), GS_OK);
+    gs_sim *resumed[2];
+    gs_sim *writers[2] = {old_run, fresh};
+    const gsl_rng_type *expected[2] = {gsl_rng_mt19937, GS_SWEEP_RNG};
+    for (int k = 0; k < 2; k++) {
+        FILE *f = tmpfile();
+        assert_int_equal(gs_sim_save(writers[k], f), GS_OK);
+        rewind(f);
+        char magic[8];
+        assert_int_equal(fread(magic, 1, 8, f), 8);
+        assert_int_equal(magic[0], k == 0 ? '2' : '3'); /* "GSSMCHKn", little-endian */
+        rewind(f);
+        assert_int_equal(gs_sim_load(&d, f, &resumed[k]), GS_OK);
+        fclose(f);
+        for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+            assert_ptr_equal(resumed[k]->block_ctx[b].rng->type, expected[k]);
+    }
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(gs_sim_advance(writers[k], 0.15), GS_OK);
+        assert_int_equal(gs_sim_advance(resumed[k], 0.15), GS_OK);
+        gs_snapshot sw, sr;
+        gs_sim_snapshot(writers[k], &sw);
+        gs_sim_snapshot(resumed[k], &sr);
+        assert_true(sw.collisions == sr.collisions && sw.collisions > 1000);
+        assert_memory_equal(sw.x, sr.x, sizeof(double) * sw.n);
+        assert_memory_equal(sw.vx, sr.vx, sizeof(double) * sw.n);
+    }
+    /* the two generators do give different runs: the streams are really in use */
+    gs_snapshot so, sf;
+    gs_sim_snapshot(old_run, &so);
+    double x0 = so.vx[0];
+    gs_sim_snapshot(fresh, &sf);
+    assert_true(x0 != sf.vx[0]);
+    for (int k = 0; k < 2; k++) {
+        gs_sim_free(writers[k]);
+        gs_sim_free(resumed[k]);
+    }
+}
+
 /* The end of each epoch runs on several threads in fixed blocks: any thread count, and a
    checkpoint taken under one count and resumed under another, gives the same bits. */
 static void thread_count_does_not_change_results(void **state)
@@ -324,6 +388,7 @@ int main(void)
         cmocka_unit_test(tc_model_keeps_dense_inelastic_systems_moving),
         cmocka_unit_test(without_tc_inelastic_collapse_is_reported),
         cmocka_unit_test(checkpoint_resumes_bit_for_bit),
+        cmocka_unit_test(checkpoints_keep_their_sweep_generator),
         cmocka_unit_test(thread_count_does_not_change_results),
         cmocka_unit_test(snapshots_keep_particle_numbers_across_reordering),
         cmocka_unit_test(impossible_definitions_are_refused),

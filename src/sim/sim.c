@@ -82,7 +82,10 @@ gs_status gs_sim_create_from(const gs_sim_def *def, uint64_t seed, const gs_snap
 /* Checkpoint layout: magic, version, particle count, scalars, the arrays, the calendar,
    the neighbour-list build positions (the list is rebuilt from them identically), then the
    generator state. Native byte order: checkpoints resume on the machine that wrote them. */
-#define CHECKPOINT_MAGIC 0x4753534d43484b32ull /* "GSSMCHK2" */
+#define CHECKPOINT_MAGIC 0x4753534d43484b33ull /* "GSSMCHK3": sweep streams GS_SWEEP_RNG */
+/* "GSSMCHK2": the same layout with MT19937 sweep streams, which a resumed run keeps, so that it
+   still ends as the run that wrote it would have */
+#define CHECKPOINT_MAGIC_V2 0x4753534d43484b32ull
 #define CHECKPOINT_MAGIC_V1 0x4753534d43484b31ull
 
 typedef struct scalars {
@@ -127,7 +130,8 @@ static size_t state_arrays(gs_sim *sim, array_ref out[14])
 
 gs_status gs_sim_save(const gs_sim *sim, FILE *out)
 {
-    uint64_t head[2] = {CHECKPOINT_MAGIC, sim->n};
+    int mt_streams = sim->block_ctx[0].rng->type == gsl_rng_mt19937;
+    uint64_t head[2] = {mt_streams ? CHECKPOINT_MAGIC_V2 : CHECKPOINT_MAGIC, sim->n};
     scalars sc = {sim->epoch_index,      sim->epoch_length, sim->now,     sim->phase0,
                   sim->epoch_collisions, sim->stats,        sim->cal.size};
     int ok = put(out, head, sizeof head) && put(out, &sc, sizeof sc);
@@ -166,11 +170,19 @@ static int ids_are_a_permutation(const gs_sim *sim)
     return ok;
 }
 
-static int load_sweep_streams(gs_sim *sim, FILE *in)
+static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
 {
-    for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
+        if (mt_streams) {
+            gsl_rng *mt = gsl_rng_alloc(gsl_rng_mt19937);
+            if (!mt)
+                return 0;
+            gsl_rng_free(sim->block_ctx[b].rng);
+            sim->block_ctx[b].rng = mt;
+        }
         if (gsl_rng_fread(in, sim->block_ctx[b].rng) != 0)
             return 0;
+    }
     return 1;
 }
 
@@ -183,8 +195,9 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (head[0] == CHECKPOINT_MAGIC_V1)
         return gs_error(GS_ERR_PARSE, "the checkpoint was written by an older granseg (one random "
                                       "stream, no sweep streams): rerun without --resume");
-    if (head[0] != CHECKPOINT_MAGIC)
+    if (head[0] != CHECKPOINT_MAGIC && head[0] != CHECKPOINT_MAGIC_V2)
         return gs_error(GS_ERR_PARSE, "not a granseg simulation checkpoint");
+    int mt_streams = head[0] == CHECKPOINT_MAGIC_V2;
     if (head[1] != (uint64_t)(def->n_c + def->n_p))
         return gs_error(GS_ERR_INVALID, "checkpoint holds %llu particles but the preset has %ld",
                         (unsigned long long)head[1], def->n_c + def->n_p);
@@ -219,7 +232,7 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
         gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
         ok = entries != NULL && sc.heap_size <= sim->n &&
              get(in, entries, sizeof *entries * sc.heap_size) && gsl_rng_fread(in, sim->rng) == 0 &&
-             load_sweep_streams(sim, in) &&
+             load_sweep_streams(sim, in, mt_streams) &&
              gs_calendar_restore(&sim->cal, sim->events, entries, sc.heap_size, sim->epoch_length,
                                  sim->now);
         free(entries);
