@@ -213,12 +213,68 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
     return GS_OK;
 }
 
+/* Room for the references near one particle; a crowd beyond it takes the general scan. */
+#define GATHER_MAX 256
+
+/* The references near i's own, written to out in increasing order; returns their number, or
+   -1 when more than GATHER_MAX candidates lie in the nine cells. Whether a candidate is in
+   reach is a coin toss, so every candidate is stored and the count advanced by the test. */
+static int gather_around(const gs_neighbors *nb, uint32_t i, uint32_t out[GATHER_MAX])
+{
+    int c = nb->cell[i], cx = c % nb->ncx, cy = c / nb->ncx;
+    int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < nb->ncx ? cx + 1 : cx;
+    int y0 = cy > 0 ? cy - 1 : 0, y1 = cy + 1 < nb->ncy ? cy + 1 : cy;
+    uint32_t candidates = 0;
+    for (int gy = y0; gy <= y1; gy++)
+        for (int gx = x0; gx <= x1; gx++)
+            candidates += nb->cell_count[gx + nb->ncx * gy];
+    if (candidates > GATHER_MAX)
+        return -1;
+    double xi = nb->ref[i].x, yi = nb->ref[i].y, reach_i = nb->ref[i].radius + nb->skin;
+    uint32_t m = 0;
+    for (int gy = y0; gy <= y1; gy++)
+        for (int gx = x0; gx <= x1; gx++) {
+            size_t g = (size_t)(gx + nb->ncx * gy);
+            const gs_cell_member *row = nb->cell_members + g * nb->cell_cap;
+            for (uint32_t k = 0; k < nb->cell_count[g]; k++) {
+                double dx = xi - row[k].x, dy = yi - row[k].y;
+                double reach = reach_i + row[k].radius;
+                out[m] = row[k].index;
+                m += (dx * dx + dy * dy < reach * reach) & (row[k].index != i);
+            }
+        }
+    for (uint32_t k = 1; k < m; k++)
+        place_sorted(out, k, out[k]);
+    return (int)m;
+}
+
 static int contains(const uint32_t *row, uint32_t count, uint32_t j)
 {
     for (uint32_t k = 0; k < count; k++)
         if (row[k] == j)
             return 1;
     return 0;
+}
+
+/* Tells the partners i lost (in `old`, not in `now`) and those it gained, both sorted, of
+   the change: a walk along both rows, in which most entries are kept. */
+static gs_status update_partners(gs_neighbors *nb, size_t n, uint32_t i, const uint32_t *old,
+                                 uint32_t old_count, const uint32_t *now, uint32_t count)
+{
+    uint32_t a = 0, b = 0;
+    while (a < old_count || b < count) {
+        if (b == count || (a < old_count && old[a] < now[b]))
+            remove_entry(nb, old[a++], i);
+        else if (a == old_count || now[b] < old[a]) {
+            gs_status s = add_entry(nb, n, now[b++], i);
+            if (s)
+                return s;
+        } else {
+            a++;
+            b++;
+        }
+    }
+    return GS_OK;
 }
 
 /* Re-lists i alone at (x, y). A move of half a skin keeps most neighbours, so only the rows of
@@ -236,6 +292,20 @@ gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, d
     cell_remove(nb, i);
     nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
     gs_status s = cell_insert(nb, i, cell_index(nb, x, y));
+    uint32_t near[GATHER_MAX];
+    int found = s ? -1 : gather_around(nb, i, near);
+    if (found >= 0) {
+        while (!s && (uint32_t)found > nb->cap)
+            s = grow_rows(nb, sim->n);
+        if (!s) {
+            memcpy(nb->list + (size_t)i * nb->cap, near, sizeof(uint32_t) * (uint32_t)found);
+            nb->count[i] = (uint32_t)found;
+            s = update_partners(nb, sim->n, i, kept, old_count, near, (uint32_t)found);
+        }
+        if (kept != old)
+            free(kept);
+        return s;
+    }
     if (!s)
         s = scan_around(nb, sim, i, 0, 0);
     if (!s) {
