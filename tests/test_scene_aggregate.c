@@ -157,6 +157,53 @@ static void late_values_give_mean_and_half_difference(void **state)
     free(m);
 }
 
+/* Series curves: a measure evaluated in every other row (NaN in the rest) is plotted from its
+   evaluated rows only, so that each curve is one connected line. */
+static void series_curves_keep_only_evaluated_rows(void **state)
+{
+    (void)state;
+    gs_sweep sw;
+    gs_member *m;
+    size_t n;
+    const char *preset = "presets/fig03_msw_time.ini";
+    if (gs_sweep_load(preset, sets, N_SETS, &sw))
+        fail_msg("%s", gs_last_error());
+    assert_int_equal(gs_sweep_expand(&sw, preset, sets, N_SETS, &m, &n), GS_OK);
+    assert_int_equal(n, 2); /* n_p 300, 400, one run each */
+    fake_member(&m[0], 2.0e-3, 1.0e-3, 2.0, 1);
+    fake_member(&m[1], 3.0e-3, 1.0e-3, 1.5, 1);
+    gs_batch_options opt = {
+        .preset = preset, .sets = sets, .n_sets = N_SETS, .out_dir = dir, .quiet = 1};
+    if (gs_batch_aggregate(&opt, &sw, m, n))
+        fail_msg("%s", gs_last_error());
+    char path[256];
+    snprintf(path, sizeof path, "%s/figure_msw.csv", dir);
+    /* curve,x,y,err with the curves' labels ("C = ...") in the first column */
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char line[512];
+    assert_non_null(fgets(line, sizeof line, f));
+    assert_string_equal(line, "curve,x,y,err\n");
+    size_t rows = 0;
+    double y1 = NAN;
+    while (fgets(line, sizeof line, f)) {
+        const char *c = strchr(line, ',');
+        assert_non_null(c);
+        double x, y;
+        assert_int_equal(sscanf(c + 1, "%lf,%lf", &x, &y), 2);
+        assert_true(isfinite(y));
+        assert_true(fabs(x - 0.2 * (double)(rows % 51)) < 1e-12);
+        if (rows == 1)
+            y1 = y;
+        rows++;
+    }
+    fclose(f);
+    assert_int_equal(rows, 2 * 51); /* rows 0, 2, ..., 100 of each member */
+    /* the first curve's values are its exponential at those times */
+    assert_true(fabs(y1 - (2.0e-3 - 1.0e-3 * exp(-0.2 / 2.0))) < 1e-12);
+    free(m);
+}
+
 static void nothing_finished_is_an_error(void **state)
 {
     (void)state;
@@ -240,6 +287,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(late_values_give_mean_and_half_difference),
+        cmocka_unit_test(series_curves_keep_only_evaluated_rows),
         cmocka_unit_test(nothing_finished_is_an_error),
         cmocka_unit_test(histograms_average_runs_and_find_the_peak),
     };

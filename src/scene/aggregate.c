@@ -256,22 +256,40 @@ static gs_status aggregate_series(const gs_batch_options *opt, const gs_sweep *s
 {
     gs_plot_curve *cv = calloc(n, sizeof *cv);
     char(*labels)[256] = calloc(n, sizeof *labels);
-    if (!cv || !labels) {
-        free(cv), free(labels);
+    double **points = calloc(2 * n, sizeof *points);
+    if (!cv || !labels || !points) {
+        free(cv), free(labels), free(points);
         return gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate");
     }
     size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
+    gs_status s = GS_OK;
+    for (size_t i = 0; !s && i < n; i++) {
         const double *t = gs_csv_table_column(&d[i].tab, "t");
         const double *y = gs_csv_table_column(&d[i].tab, sw->measure);
         if (!d[i].finished || !t || !y)
             continue;
+        /* Only the rows where the measure was evaluated: one sampled less often than the
+           series (figure 4's area every 0.838 s in figure 3's rows every 0.0209 s) is NaN in
+           the others, and a NaN breaks a plotted line, which left isolated points. */
+        double *xs = malloc(sizeof *xs * (d[i].tab.n_rows + 1));
+        double *ys = malloc(sizeof *ys * (d[i].tab.n_rows + 1));
+        points[2 * k] = xs;
+        points[2 * k + 1] = ys;
+        if (!xs || !ys) {
+            s = gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate");
+            break;
+        }
+        size_t m = 0;
+        for (size_t r = 0; r < d[i].tab.n_rows; r++)
+            if (isfinite(t[r]) && isfinite(y[r])) {
+                xs[m] = t[r];
+                ys[m++] = y[r];
+            }
         if (sw->runs > 1)
             snprintf(labels[k], sizeof labels[k], "C = %.4g, run %zu", d[i].x, members[i].run + 1);
         else
             snprintf(labels[k], sizeof labels[k], "C = %.4g", d[i].x);
-        cv[k] =
-            (gs_plot_curve){.label = labels[k], .n = d[i].tab.n_rows, .x = t, .y = y, .line = 1};
+        cv[k] = (gs_plot_curve){.label = labels[k], .n = m, .x = xs, .y = ys, .line = 1};
         k++;
     }
     gs_plot_def def = gs_plot_def_default();
@@ -280,8 +298,11 @@ static gs_status aggregate_series(const gs_batch_options *opt, const gs_sweep *s
     def.y_label = sw->y_label[0] ? sw->y_label : sw->measure;
     char path[1200];
     snprintf(path, sizeof path, "%s/figure_%s", opt->out_dir, sw->measure);
-    gs_status s = gs_plot_write(&def, cv, k, path);
-    free(cv), free(labels);
+    if (!s)
+        s = gs_plot_write(&def, cv, k, path);
+    for (size_t c = 0; c < 2 * n; c++)
+        free(points[c]);
+    free(cv), free(labels), free(points);
     return s;
 }
 
