@@ -9,10 +9,11 @@
 #include <string.h>
 
 /* Wall seconds per item, measured here with build/bench and `granseg run`: */
-static const double cost_particle_second = 5.8e-4; /* core: collisions, per particle per
+static const double cost_particle_second = 2.5e-4; /* core: collisions, per particle per
                                                       simulated second (quarter tray, C = 0.67,
-                                                      with the sweeps: 0.5 s/s) */
-static const double cost_particle_update = 5e-8;   /* core: one particle's update at a sweep */
+                                                      with the sweeps: 0.85 s/s) */
+static const double cost_particle_update = 5.3e-8; /* core: one particle's update at a sweep
+                                                      (figure 15, where sweeps are all) */
 static const double cost_msw_pixel = 6e-8;         /* raster + blur + runs, per MSW pixel */
 static const double cost_voronoi_c = 2.5e-6;       /* qhull diagram + clipping, per c */
 static const double cost_frame_pixel = 2.5e-8;     /* draw + read back + encode, per pixel */
