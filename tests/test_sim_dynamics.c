@@ -215,8 +215,8 @@ static void checkpoint_resumes_bit_for_bit(void **state)
 static void use_mt_sweep_streams(gs_sim *sim)
 {
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
-        gsl_rng_free(sim->block_ctx[b].rng);
-        sim->block_ctx[b].rng = gsl_rng_alloc(gsl_rng_mt19937);
+        gs_sweep_rng_free(sim->block_ctx[b].rng);
+        sim->block_ctx[b].rng = gs_sweep_rng_alloc(gsl_rng_mt19937);
         assert_non_null(sim->block_ctx[b].rng);
         gsl_rng_set(sim->block_ctx[b].rng, 1000 + (unsigned long)b);
     }

@@ -70,7 +70,7 @@ gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n)
     sim->events_ctx.rng = sim->rng;
     gs_langevin_ctx_reset(&sim->events_ctx);
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
-        sim->block_ctx[b].rng = gsl_rng_alloc(GS_SWEEP_RNG);
+        sim->block_ctx[b].rng = gs_sweep_rng_alloc(GS_SWEEP_RNG);
         if (!sim->block_ctx[b].rng)
             return gs_error(GS_ERR_NOMEM, "cannot allocate the random number generators");
         gs_langevin_ctx_reset(&sim->block_ctx[b]);
@@ -550,8 +550,7 @@ void gs_sim_free(gs_sim *sim)
     if (sim->rng)
         gsl_rng_free(sim->rng);
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
-        if (sim->block_ctx[b].rng)
-            gsl_rng_free(sim->block_ctx[b].rng);
+        gs_sweep_rng_free(sim->block_ctx[b].rng);
         free(sim->offers[b].items);
     }
     gs_frame_free(&sim->view);

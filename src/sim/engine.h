@@ -110,8 +110,13 @@ typedef struct gs_step_factors {
 /* What velocity updates draw from and count into. Collisions use one context; the sweep uses
    one per block of particles, so that the blocks may run on any core in any order and still
    draw the same numbers. */
+/* One cache line, or a few, of its own for each context and each block's offers: the blocks
+   run on different cores, and a line shared by two of them bounced between the cores at every
+   draw and every count. */
+#define GS_CACHE_LINE 64
+
 typedef struct gs_langevin_ctx {
-    gsl_rng *rng;
+    _Alignas(GS_CACHE_LINE) gsl_rng *rng; ///< a sweep context's: from gs_sweep_rng_alloc
     uint64_t updates;
     gs_step_factors factors[GS_SPECIES_COUNT];
 } gs_langevin_ctx;
@@ -134,7 +139,7 @@ typedef struct gs_pair_offer {
 } gs_pair_offer;
 
 typedef struct gs_offers {
-    gs_pair_offer *items;
+    _Alignas(GS_CACHE_LINE) gs_pair_offer *items;
     size_t count, cap;
     int failed; ///< an allocation failed
 } gs_offers;
@@ -232,6 +237,8 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double local_time);
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double local_time, double *dx,
                       double *dy);
 void gs_langevin_ctx_reset(gs_langevin_ctx *ctx);
+gsl_rng *gs_sweep_rng_alloc(const gsl_rng_type *type);
+void gs_sweep_rng_free(gsl_rng *rng);
 double gs_drive_path(const gs_sim *sim, int species, double local_time);
 
 /* predict.c */

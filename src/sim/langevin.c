@@ -3,6 +3,8 @@
    events; velocities change only here and in collisions. */
 #include <gsl/gsl_randist.h>
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "sim/engine.h"
 
@@ -243,4 +245,28 @@ int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, d
         *dy = v0y * relax - v0y * d;
     }
     return exact;
+}
+
+/* A generator in cache lines of its own: gsl_rng_alloc's two small blocks (the handle and
+   taus2's 24 bytes of state) landed next to the other blocks' generators, and two cores drawing
+   from neighbouring blocks then fought over one line at every normal. The handle is GSL's
+   public struct, filled as gsl_rng_alloc fills it. */
+gsl_rng *gs_sweep_rng_alloc(const gsl_rng_type *type)
+{
+    size_t head = (sizeof(gsl_rng) + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
+    size_t bytes = (head + type->size + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
+    char *block = aligned_alloc(GS_CACHE_LINE, bytes);
+    if (!block)
+        return NULL;
+    memset(block, 0, bytes);
+    gsl_rng *r = (gsl_rng *)block;
+    r->type = type;
+    r->state = block + head;
+    gsl_rng_set(r, gsl_rng_default_seed);
+    return r;
+}
+
+void gs_sweep_rng_free(gsl_rng *rng)
+{
+    free(rng); /* handle and state are one block */
 }

@@ -7,9 +7,12 @@
 
 static gs_status new_sim(const gs_sim_def *def, uint64_t seed, size_t n, gs_sim **out)
 {
-    gs_sim *sim = calloc(1, sizeof *sim);
+    /* aligned for its per-block contexts, which keep to cache lines of their own */
+    size_t bytes = (sizeof(gs_sim) + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
+    gs_sim *sim = aligned_alloc(GS_CACHE_LINE, bytes);
     if (!sim)
         return gs_error(GS_ERR_NOMEM, "cannot allocate a simulation");
+    memset(sim, 0, bytes);
     gs_status s = gs_engine_alloc(sim, def, n);
     if (s) {
         gs_sim_free(sim);
@@ -174,10 +177,10 @@ static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
 {
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
         if (mt_streams) {
-            gsl_rng *mt = gsl_rng_alloc(gsl_rng_mt19937);
+            gsl_rng *mt = gs_sweep_rng_alloc(gsl_rng_mt19937);
             if (!mt)
                 return 0;
-            gsl_rng_free(sim->block_ctx[b].rng);
+            gs_sweep_rng_free(sim->block_ctx[b].rng);
             sim->block_ctx[b].rng = mt;
         }
         if (gsl_rng_fread(in, sim->block_ctx[b].rng) != 0)
