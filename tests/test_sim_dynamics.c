@@ -177,21 +177,42 @@ static void without_tc_inelastic_collapse_is_reported(void **state)
     gs_sim_free(sim);
 }
 
+/* Two simulations of the small standard tray from one seed, for the checkpoint tests. */
+static gs_sim_def twin_sims(gs_sim **a, gs_sim **b)
+{
+    gs_sim_def d = standard_box(0.09, 0.045, 100, 550);
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    assert_int_equal(gs_sim_create(&d, 8, a), GS_OK);
+    assert_int_equal(gs_sim_create(&d, 8, b), GS_OK);
+    return d;
+}
+
+/* sim's checkpoint, loaded again; its first byte of magic (the format's digit) in *version. */
+static gs_sim *reloaded(const gs_sim_def *d, const gs_sim *sim, char *version)
+{
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(gs_sim_save(sim, f), GS_OK);
+    rewind(f);
+    char magic[8];
+    assert_int_equal(fread(magic, 1, 8, f), 8);
+    *version = magic[0]; /* "GSSMCHKn", little-endian */
+    rewind(f);
+    gs_sim *out;
+    assert_int_equal(gs_sim_load(d, f, &out), GS_OK);
+    fclose(f);
+    return out;
+}
+
 static void checkpoint_resumes_bit_for_bit(void **state)
 {
     (void)state;
-    gs_sim_def d = standard_box(0.09, 0.045, 100, 550);
-    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *a, *b;
-    assert_int_equal(gs_sim_create(&d, 8, &a), GS_OK);
-    assert_int_equal(gs_sim_create(&d, 8, &b), GS_OK);
+    gs_sim_def d = twin_sims(&a, &b);
     assert_int_equal(gs_sim_advance(a, 0.123456), GS_OK);
-    FILE *f = tmpfile();
-    assert_int_equal(gs_sim_save(a, f), GS_OK);
-    rewind(f);
-    gs_sim *c;
-    assert_int_equal(gs_sim_load(&d, f, &c), GS_OK);
-    fclose(f);
+    char version;
+    gs_sim *c = reloaded(&d, a, &version);
+    assert_int_equal(version, '3');
     /* a: straight on; b: same seed, stopping at other times; c: restored */
     assert_int_equal(gs_sim_advance(a, 0.5), GS_OK);
     for (int k = 1; k <= 37; k++)
@@ -228,11 +249,8 @@ static void use_mt_sweep_streams(gs_sim *sim)
 static void checkpoints_keep_their_sweep_generator(void **state)
 {
     (void)state;
-    gs_sim_def d = standard_box(0.09, 0.045, 100, 550);
-    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *old_run, *fresh;
-    assert_int_equal(gs_sim_create(&d, 8, &old_run), GS_OK);
-    assert_int_equal(gs_sim_create(&d, 8, &fresh), GS_OK);
+    gs_sim_def d = twin_sims(&old_run, &fresh);
     use_mt_sweep_streams(old_run);
     assert_int_equal(gs_sim_advance(old_run, 0.05), GS_OK);
     assert_int_equal(gs_sim_advance(fresh, 0.05), GS_OK);
@@ -240,15 +258,9 @@ static void checkpoints_keep_their_sweep_generator(void **state)
     gs_sim *writers[2] = {old_run, fresh};
     const gsl_rng_type *expected[2] = {gsl_rng_mt19937, GS_SWEEP_RNG};
     for (int k = 0; k < 2; k++) {
-        FILE *f = tmpfile();
-        assert_int_equal(gs_sim_save(writers[k], f), GS_OK);
-        rewind(f);
-        char magic[8];
-        assert_int_equal(fread(magic, 1, 8, f), 8);
-        assert_int_equal(magic[0], k == 0 ? '2' : '3'); /* "GSSMCHKn", little-endian */
-        rewind(f);
-        assert_int_equal(gs_sim_load(&d, f, &resumed[k]), GS_OK);
-        fclose(f);
+        char version;
+        resumed[k] = reloaded(&d, writers[k], &version);
+        assert_int_equal(version, k == 0 ? '2' : '3');
         for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
             assert_ptr_equal(resumed[k]->block_ctx[b].rng->type, expected[k]);
     }
