@@ -178,7 +178,13 @@ unsigned gs_visuals_needs(const gs_visuals *vis);
 /// thread, figure panels). Returns an error a sink thread met earlier, if any.
 gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_overlays *ov);
 
-/// Flushes and closes the movie, waits for PNGs, writes the figure.
+/// For a run resumed at simulated time t: takes back the figure panels drawn before t (kept in
+/// out_dir/figure_panels/ until the figure is written), and keeps the movie written before t as
+/// movie_1.<ext> (movie_2, ... after later resumes), since movie.<ext> starts again at t.
+gs_status gs_visuals_resume(gs_visuals *vis, double t);
+
+/// Flushes and closes the movie, waits for PNGs, writes the figure (and then removes the kept
+/// panels).
 gs_status gs_visuals_finish(gs_visuals *vis);
 
 /// Error or signal path: stops taking frames, closes the movie so that it plays, drops the

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "granseg/figure.h"
 #include "granseg/png_writer.h"
@@ -191,6 +192,57 @@ static int on_sequence_schedule(const gs_visuals *vis, double t)
     return 0;
 }
 
+/* Panels are also kept as files until the figure is written, so that a run resumed from a
+ * checkpoint still composes the panels it drew before the interruption. */
+static void panel_path(const gs_visuals *vis, size_t index, char *out, size_t size)
+{
+    snprintf(out, size, "%s/figure_panels/panel_%03zu.png", vis->out_dir, index);
+}
+
+static gs_status keep_panel(gs_visuals *vis, size_t index)
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s/figure_panels", vis->out_dir);
+    gs_status s = make_dir(path);
+    panel_path(vis, index, path, sizeof path);
+    /* fast compression: the file lives only until the figure is written */
+    return s ? s : gs_png_write(path, &vis->image, GS_PNG_FAST);
+}
+
+gs_status gs_visuals_resume(gs_visuals *vis, double t)
+{
+    if (!vis->renderer)
+        return GS_OK;
+    gs_status s = GS_OK;
+    for (size_t i = 0; !s && vis->figure && i < vis->figure_times.count; i++) {
+        double when = vis->figure_times.values[i];
+        char path[4096];
+        panel_path(vis, i, path, sizeof path);
+        if (when > t + 1e-9 * fmax(1.0, fabs(t)) || access(path, R_OK) != 0)
+            continue;
+        gs_image img = {0};
+        s = gs_png_read(path, &img);
+        if (!s)
+            s = gs_figure_set_panel(vis->figure, i, &img, when);
+        gs_image_free(&img);
+    }
+    /* The movie is written anew from the resume on; the part before it stays, renamed. */
+    char old[4096], kept[4096];
+    const char *ext = gs_video_extension(vis->vdef.codec);
+    snprintf(old, sizeof old, "%s/movie.%s", vis->out_dir, ext);
+    if (!s && vis->movie && access(old, F_OK) == 0) {
+        int k = 1;
+        do
+            snprintf(kept, sizeof kept, "%s/movie_%d.%s", vis->out_dir, k++, ext);
+        while (access(kept, F_OK) == 0);
+        if (rename(old, kept) != 0)
+            s = gs_error(GS_ERR_IO, "cannot keep %s as %s: %s", old, kept, strerror(errno));
+        else
+            fprintf(stderr, "granseg: the movie before t = %.6g s is kept as %s\n", t, kept);
+    }
+    return s;
+}
+
 gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_overlays *ov)
 {
     if (!vis->renderer || vis->closed)
@@ -209,6 +261,8 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
         s = gs_png_sequence_push(vis->frames, &vis->image);
     if (!s && panel >= 0)
         s = gs_figure_set_panel(vis->figure, (size_t)panel, &vis->image, snap->time);
+    if (!s && panel >= 0)
+        s = keep_panel(vis, (size_t)panel);
     /* The movie is served last and takes the frame itself: a full-frame copy less (1 CPU ms
      * at 1920x960), on a machine where x264 already keeps every core busy. The renderer draws
      * the next frame into the storage it gets back. */
@@ -238,6 +292,13 @@ gs_status gs_visuals_finish(gs_visuals *vis)
         t = got ? gs_figure_write(vis->figure, path, vis->odef.png_compression) : GS_OK;
         if (!s)
             s = t;
+        for (size_t i = 0; !t && i < vis->figure_times.count; i++) {
+            panel_path(vis, i, path, sizeof path);
+            remove(path);
+        }
+        snprintf(path, sizeof path, "%s/figure_panels", vis->out_dir);
+        if (!t)
+            rmdir(path);
     }
     return s;
 }

@@ -293,6 +293,8 @@ static gs_status open_outputs(runner *r)
     if (!s && r->plan.gl)
         s = gs_visuals_create(&sc->render, &sc->video, &sc->output, sc->sim.lx, sc->sim.ly,
                               r->opt->out_dir, &r->visuals);
+    if (!s && r->plan.gl && r->opt->resume)
+        s = gs_visuals_resume(r->visuals, gs_sim_time(r->sim));
     return s;
 }
 
