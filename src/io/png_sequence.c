@@ -131,6 +131,16 @@ gs_status gs_png_sequence_push(gs_png_sequence *seq, const gs_image *img)
     return s;
 }
 
+void gs_png_sequence_skip(gs_png_sequence *seq, size_t first)
+{
+    /* before any push, so the workers have read no index yet (the queue orders it) */
+    seq->pushed = first;
+    for (int w = 0; w < PNG_WORKERS; w++) {
+        size_t k = first + (size_t)((PNG_WORKERS + w - (int)(first % PNG_WORKERS)) % PNG_WORKERS);
+        seq->workers[w].index = k;
+    }
+}
+
 size_t gs_png_sequence_count(const gs_png_sequence *seq)
 {
     return seq->pushed;

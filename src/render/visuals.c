@@ -22,7 +22,8 @@ struct gs_visuals {
     gs_video *movie;
     gs_figure *figure;
     gs_double_list figure_times;
-    int sequence; /* movie or frames: the regular schedule matters */
+    int sequence;              /* movie or frames: the regular schedule matters */
+    double last_sequence_time; /* of the last frame to the movie and frames; NAN: none yet */
     int closed;
 };
 
@@ -118,6 +119,7 @@ gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const
     vis->odef = *o;
     snprintf(vis->out_dir, sizeof vis->out_dir, "%s", out_dir ? out_dir : ".");
     vis->sequence = (o->products & (GS_PRODUCT_MOVIE | GS_PRODUCT_FRAMES)) != 0;
+    vis->last_sequence_time = NAN;
     vis->figure_times = o->figure_times.count ? o->figure_times : r->frame_times;
     gs_status s = GS_OK;
     /* No image product, no GL context: a run that writes only series never touches OSMesa. */
@@ -145,10 +147,9 @@ static double first_after(const gs_double_list *t, double after)
     return INFINITY;
 }
 
-double gs_visuals_next_time(const gs_visuals *vis, double after)
+/* The next time of the movie's and frames' schedule strictly after `after`. */
+static double next_sequence_time(const gs_visuals *vis, double after)
 {
-    if (!vis->renderer || vis->closed)
-        return INFINITY;
     double best = INFINITY;
     if (vis->sequence) {
         double dt = vis->rdef.frame_interval;
@@ -163,6 +164,14 @@ double gs_visuals_next_time(const gs_visuals *vis, double after)
         }
         best = fmin(best, first_after(&vis->rdef.frame_times, after));
     }
+    return best;
+}
+
+double gs_visuals_next_time(const gs_visuals *vis, double after)
+{
+    if (!vis->renderer || vis->closed)
+        return INFINITY;
+    double best = next_sequence_time(vis, after);
     if (vis->figure)
         best = fmin(best, first_after(&vis->figure_times, after));
     return best;
@@ -226,6 +235,19 @@ gs_status gs_visuals_resume(gs_visuals *vis, double t)
             s = gs_figure_set_panel(vis->figure, i, &img, when);
         gs_image_free(&img);
     }
+    /* The frames continue their numbering after those of the sequence times up to t, and the
+     * last of those counts as drawn (a sample time just before a frame time drew it). */
+    if (!s && vis->sequence) {
+        size_t drawn = 0;
+        double tol = 1e-9 * fmax(1.0, fabs(t));
+        for (double when = next_sequence_time(vis, -1.0); when <= t + tol;
+             when = next_sequence_time(vis, when)) {
+            drawn++;
+            vis->last_sequence_time = when;
+        }
+        if (vis->frames)
+            gs_png_sequence_skip(vis->frames, drawn);
+    }
     /* The movie is written anew from the resume on; the part before it stays, renamed. */
     char old[4096], kept[4096];
     const char *ext = gs_video_extension(vis->vdef.codec);
@@ -254,6 +276,13 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
     /* A snapshot on no schedule at all (a trajectory rendered frame by frame) still goes to
      * the movie and the frames; one that only the figure asked for goes to the figure only. */
     int to_sequence = vis->sequence && (on_sequence_schedule(vis, snap->time) || panel < 0);
+    /* One frame per schedule time: the runner visits a sample time that equals a frame time up
+     * to rounding (15 x 0.02 against 3 x 0.1) and then that frame time itself, and both
+     * drew a frame, 12 extra frames in 6 s of a 0.1 s movie. */
+    if (to_sequence && same_time(snap->time, vis->last_sequence_time))
+        to_sequence = 0;
+    if (to_sequence)
+        vis->last_sequence_time = snap->time;
     if (!to_sequence && panel < 0)
         return GS_OK;
     gs_status s = gs_renderer_draw(vis->renderer, snap, ov, &vis->image);
