@@ -23,10 +23,10 @@ gs_status gs_png_sequence_open(const char *dir, int compression, size_t queue,
 /// Copies `img` into the queue for the worker. Returns the first error the worker met.
 gs_status gs_png_sequence_push(gs_png_sequence *seq, const gs_image *img);
 
-/// Frames handed over so far.
 /// Numbers the next frame `first` (a resumed run continues its sequence); before any push.
 void gs_png_sequence_skip(gs_png_sequence *seq, size_t first);
 
+/// Frames handed over so far.
 size_t gs_png_sequence_count(const gs_png_sequence *seq);
 
 /// Waits for the queued frames, stops the worker and frees the sequence (NULL is accepted).

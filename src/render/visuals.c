@@ -201,6 +201,12 @@ static int on_sequence_schedule(const gs_visuals *vis, double t)
     return 0;
 }
 
+/* A schedule time already reached at t: before it, or t itself up to rounding. */
+static int at_or_before(double when, double t)
+{
+    return when <= t || same_time(when, t);
+}
+
 /* Panels are also kept as files until the figure is written, so that a run resumed from a
  * checkpoint still composes the panels it drew before the interruption. */
 static void panel_path(const gs_visuals *vis, size_t index, char *out, size_t size)
@@ -218,6 +224,18 @@ static gs_status keep_panel(gs_visuals *vis, size_t index)
     return s ? s : gs_png_write(path, &vis->image, GS_PNG_FAST);
 }
 
+/* Once the figure is written its panels' files have served. */
+static void drop_kept_panels(const gs_visuals *vis)
+{
+    char path[4096];
+    for (size_t i = 0; i < vis->figure_times.count; i++) {
+        panel_path(vis, i, path, sizeof path);
+        remove(path);
+    }
+    snprintf(path, sizeof path, "%s/figure_panels", vis->out_dir);
+    rmdir(path);
+}
+
 gs_status gs_visuals_resume(gs_visuals *vis, double t)
 {
     if (!vis->renderer)
@@ -227,7 +245,7 @@ gs_status gs_visuals_resume(gs_visuals *vis, double t)
         double when = vis->figure_times.values[i];
         char path[4096];
         panel_path(vis, i, path, sizeof path);
-        if (when > t + 1e-9 * fmax(1.0, fabs(t)) || access(path, R_OK) != 0)
+        if (!at_or_before(when, t) || access(path, R_OK) != 0)
             continue;
         gs_image img = {0};
         s = gs_png_read(path, &img);
@@ -239,8 +257,7 @@ gs_status gs_visuals_resume(gs_visuals *vis, double t)
      * last of those counts as drawn (a sample time just before a frame time drew it). */
     if (!s && vis->sequence) {
         size_t drawn = 0;
-        double tol = 1e-9 * fmax(1.0, fabs(t));
-        for (double when = next_sequence_time(vis, -1.0); when <= t + tol;
+        for (double when = next_sequence_time(vis, -1.0); at_or_before(when, t);
              when = next_sequence_time(vis, when)) {
             drawn++;
             vis->last_sequence_time = when;
@@ -321,13 +338,8 @@ gs_status gs_visuals_finish(gs_visuals *vis)
         t = got ? gs_figure_write(vis->figure, path, vis->odef.png_compression) : GS_OK;
         if (!s)
             s = t;
-        for (size_t i = 0; !t && i < vis->figure_times.count; i++) {
-            panel_path(vis, i, path, sizeof path);
-            remove(path);
-        }
-        snprintf(path, sizeof path, "%s/figure_panels", vis->out_dir);
         if (!t)
-            rmdir(path);
+            drop_kept_panels(vis);
     }
     return s;
 }

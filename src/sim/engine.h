@@ -107,14 +107,20 @@ typedef struct gs_step_factors {
     double relax;            ///< tau (1 - e^{-d/tau}): mean path of a velocity offset
 } gs_step_factors;
 
-/* What velocity updates draw from and count into. Collisions use one context; the sweep uses
-   one per block of particles, so that the blocks may run on any core in any order and still
-   draw the same numbers. */
 /* One cache line, or a few, of its own for each context and each block's offers: the blocks
    run on different cores, and a line shared by two of them bounced between the cores at every
    draw and every count. */
 #define GS_CACHE_LINE 64
 
+/* bytes rounded up to whole cache lines (the size aligned_alloc wants) */
+static inline size_t gs_cache_lines(size_t bytes)
+{
+    return (bytes + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
+}
+
+/* What velocity updates draw from and count into. Collisions use one context; the sweep uses
+   one per block of particles, so that the blocks may run on any core in any order and still
+   draw the same numbers. */
 typedef struct gs_langevin_ctx {
     _Alignas(GS_CACHE_LINE) gsl_rng *rng; ///< a sweep context's: from gs_sweep_rng_alloc
     uint64_t updates;

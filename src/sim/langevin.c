@@ -253,8 +253,8 @@ int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, d
    public struct, filled as gsl_rng_alloc fills it. */
 gsl_rng *gs_sweep_rng_alloc(const gsl_rng_type *type)
 {
-    size_t head = (sizeof(gsl_rng) + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
-    size_t bytes = (head + type->size + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
+    size_t head = gs_cache_lines(sizeof(gsl_rng));
+    size_t bytes = gs_cache_lines(head + type->size);
     char *block = aligned_alloc(GS_CACHE_LINE, bytes);
     if (!block)
         return NULL;

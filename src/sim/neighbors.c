@@ -158,9 +158,9 @@ void gs_neighbors_sort_rows(gs_neighbors *nb, size_t n)
     }
 }
 
-/* Lists i against every reference near its own; with `both`, adds i to their rows too. */
-static gs_status scan_around(gs_neighbors *nb, const gs_sim *sim, uint32_t i, int both,
-                             int only_lower)
+/* Lists i and every lower-numbered reference near its own in each other's rows: the build,
+   which visits every particle, so each pair once. */
+static gs_status scan_around(gs_neighbors *nb, const gs_sim *sim, uint32_t i)
 {
     int c = nb->cell[i], cx = c % nb->ncx, cy = c / nb->ncx;
     double xi = nb->ref[i].x, yi = nb->ref[i].y, ri = nb->ref[i].radius;
@@ -174,14 +174,14 @@ static gs_status scan_around(gs_neighbors *nb, const gs_sim *sim, uint32_t i, in
             const gs_cell_member *row = nb->cell_members + g * nb->cell_cap;
             for (uint32_t k = 0; k < nb->cell_count[g]; k++) {
                 uint32_t j = row[k].index;
-                if (j == i || (only_lower && j > i))
+                if (j >= i)
                     continue;
                 double dx = xi - row[k].x, dy = yi - row[k].y;
                 double reach = ri + row[k].radius + nb->skin;
                 if (dx * dx + dy * dy >= reach * reach)
                     continue;
                 gs_status s = add_entry(nb, sim->n, i, j);
-                if (!s && both)
+                if (!s)
                     s = add_entry(nb, sim->n, j, i);
                 if (s)
                     return s;
@@ -206,30 +206,42 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
             return s;
     }
     for (uint32_t i = 0; i < n; i++) {
-        gs_status s = scan_around(nb, sim, i, 1, 1);
+        gs_status s = scan_around(nb, sim, i);
         if (s)
             return s;
     }
     return GS_OK;
 }
 
-/* Room for the references near one particle; a crowd beyond it takes the general scan. */
-#define GATHER_MAX 256
-
-/* The references near i's own, written to out in increasing order; returns their number, or
-   -1 when more than GATHER_MAX candidates lie in the nine cells. Whether a candidate is in
-   reach is a coin toss, so every candidate is stored and the count advanced by the test. */
-static int gather_around(const gs_neighbors *nb, uint32_t i, uint32_t out[GATHER_MAX])
+/* The nine cells around i's own: the clamped ranges of their columns and rows. */
+static void cells_around(const gs_neighbors *nb, uint32_t i, int *x0, int *x1, int *y0, int *y1)
 {
     int c = nb->cell[i], cx = c % nb->ncx, cy = c / nb->ncx;
-    int x0 = cx > 0 ? cx - 1 : 0, x1 = cx + 1 < nb->ncx ? cx + 1 : cx;
-    int y0 = cy > 0 ? cy - 1 : 0, y1 = cy + 1 < nb->ncy ? cy + 1 : cy;
+    *x0 = cx > 0 ? cx - 1 : 0;
+    *x1 = cx + 1 < nb->ncx ? cx + 1 : cx;
+    *y0 = cy > 0 ? cy - 1 : 0;
+    *y1 = cy + 1 < nb->ncy ? cy + 1 : cy;
+}
+
+/* Members of the nine cells around i's, i included: the room gather_around needs. */
+static uint32_t candidates_around(const gs_neighbors *nb, uint32_t i)
+{
+    int x0, x1, y0, y1;
+    cells_around(nb, i, &x0, &x1, &y0, &y1);
     uint32_t candidates = 0;
     for (int gy = y0; gy <= y1; gy++)
         for (int gx = x0; gx <= x1; gx++)
             candidates += nb->cell_count[gx + nb->ncx * gy];
-    if (candidates > GATHER_MAX)
-        return -1;
+    return candidates;
+}
+
+/* The references near i's own, written to out (room for candidates_around) in increasing
+   order; returns their number. Whether a candidate is in reach is a coin toss, so every
+   candidate is stored and the count advanced by the test. */
+static uint32_t gather_around(const gs_neighbors *nb, uint32_t i, uint32_t *out)
+{
+    int x0, x1, y0, y1;
+    cells_around(nb, i, &x0, &x1, &y0, &y1);
     double xi = nb->ref[i].x, yi = nb->ref[i].y, reach_i = nb->ref[i].radius + nb->skin;
     uint32_t m = 0;
     for (int gy = y0; gy <= y1; gy++)
@@ -245,15 +257,7 @@ static int gather_around(const gs_neighbors *nb, uint32_t i, uint32_t out[GATHER
         }
     for (uint32_t k = 1; k < m; k++)
         place_sorted(out, k, out[k]);
-    return (int)m;
-}
-
-static int contains(const uint32_t *row, uint32_t count, uint32_t j)
-{
-    for (uint32_t k = 0; k < count; k++)
-        if (row[k] == j)
-            return 1;
-    return 0;
+    return m;
 }
 
 /* Tells the partners i lost (in `old`, not in `now`) and those it gained, both sorted, of
@@ -282,46 +286,38 @@ static gs_status update_partners(gs_neighbors *nb, size_t n, uint32_t i, const u
    rewriting them all was most of a re-list's cost. */
 gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, double x, double y)
 {
+    /* on the stack in all but crowds far beyond what a skin holds */
+    enum { ON_STACK = 256 };
     uint32_t old_count = nb->count[i];
-    uint32_t old[64];
-    uint32_t *kept = old_count <= 64 ? old : malloc(sizeof(uint32_t) * old_count);
-    if (!kept)
-        return gs_error(GS_ERR_NOMEM, "cannot re-list particle %u", i);
-    memcpy(kept, nb->list + (size_t)i * nb->cap, sizeof(uint32_t) * old_count);
-    nb->count[i] = 0;
-    cell_remove(nb, i);
-    nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
-    gs_status s = cell_insert(nb, i, cell_index(nb, x, y));
-    uint32_t near[GATHER_MAX];
-    int found = s ? -1 : gather_around(nb, i, near);
-    if (found >= 0) {
-        while (!s && (uint32_t)found > nb->cap)
+    uint32_t old[ON_STACK], near[ON_STACK];
+    uint32_t *kept = old_count <= ON_STACK ? old : malloc(sizeof(uint32_t) * old_count);
+    uint32_t *found = NULL;
+    gs_status s = kept ? GS_OK : gs_error(GS_ERR_NOMEM, "cannot re-list particle %u", i);
+    if (!s) {
+        memcpy(kept, nb->list + (size_t)i * nb->cap, sizeof(uint32_t) * old_count);
+        cell_remove(nb, i);
+        nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
+        s = cell_insert(nb, i, cell_index(nb, x, y));
+    }
+    if (!s) {
+        uint32_t room = candidates_around(nb, i);
+        found = room <= ON_STACK ? near : malloc(sizeof(uint32_t) * room);
+        if (!found)
+            s = gs_error(GS_ERR_NOMEM, "cannot re-list particle %u", i);
+    }
+    if (!s) {
+        uint32_t count = gather_around(nb, i, found);
+        while (!s && count > nb->cap)
             s = grow_rows(nb, sim->n);
         if (!s) {
-            memcpy(nb->list + (size_t)i * nb->cap, near, sizeof(uint32_t) * (uint32_t)found);
-            nb->count[i] = (uint32_t)found;
-            s = update_partners(nb, sim->n, i, kept, old_count, near, (uint32_t)found);
-        }
-        if (kept != old)
-            free(kept);
-        return s;
-    }
-    if (!s)
-        s = scan_around(nb, sim, i, 0, 0);
-    if (!s) {
-        /* the row may have grown (and moved) during the scan */
-        const uint32_t *row = nb->list + (size_t)i * nb->cap;
-        uint32_t count = nb->count[i];
-        for (uint32_t k = 0; k < old_count; k++)
-            if (!contains(row, count, kept[k]))
-                remove_entry(nb, kept[k], i);
-        for (uint32_t k = 0; !s && k < count; k++) {
-            uint32_t j = nb->list[(size_t)i * nb->cap + k];
-            if (!contains(kept, old_count, j))
-                s = add_entry(nb, sim->n, j, i);
+            memcpy(nb->list + (size_t)i * nb->cap, found, sizeof(uint32_t) * count);
+            nb->count[i] = count;
+            s = update_partners(nb, sim->n, i, kept, old_count, found, count);
         }
     }
-    if (kept != old)
+    if (found != near)
+        free(found);
+    if (kept && kept != old)
         free(kept);
     return s;
 }

@@ -8,7 +8,7 @@
 static gs_status new_sim(const gs_sim_def *def, uint64_t seed, size_t n, gs_sim **out)
 {
     /* aligned for its per-block contexts, which keep to cache lines of their own */
-    size_t bytes = (sizeof(gs_sim) + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
+    size_t bytes = gs_cache_lines(sizeof(gs_sim));
     gs_sim *sim = aligned_alloc(GS_CACHE_LINE, bytes);
     if (!sim)
         return gs_error(GS_ERR_NOMEM, "cannot allocate a simulation");
