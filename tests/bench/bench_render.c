@@ -1,6 +1,7 @@
 /* Rendering throughput for 11,200 disks at 1920x960 (the full tray at the paper's N):
  * drawing, the PNG sequence, and the video pipeline against the encoder alone.
- * `bench_render presets` also sweeps x264 presets (encoder alone) for the README table. */
+ * `bench_render presets` also sweeps x264 presets (encoder alone) for the README table;
+ * `bench_render video [X264_PRESET]` runs only the video pair, at veryfast or the preset given. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -153,6 +154,14 @@ int main(int argc, char **argv)
     f.snap.ly = LY;
     gs_render_def r = gs_render_def_default(); /* 1920x960, disks + labels, paper look */
     gs_video_def v = gs_video_def_default();
+    if (video_only && argc > 2) {
+        /* the reference figure for x264 was taken at medium: the same pair there */
+        if (strlen(argv[2]) >= sizeof v.preset) {
+            fprintf(stderr, "bench_render: x264 preset name too long: %s\n", argv[2]);
+            return 2;
+        }
+        strcpy(v.preset, argv[2]);
+    }
     /* The video pair runs on 100 frames (4 s of movie): on 40, the one-off costs of either
      * side (x264's open and final flush, llvmpipe compiling the shaders at the first draw)
      * were several percent of the time. */
@@ -225,8 +234,8 @@ int main(int argc, char **argv)
     if (video_only) {
         printf("%d rounds of %d frames, 11,200 disks at %dx%d\n", rounds, nm, frames[0].width,
                frames[0].height);
-        printf("x264 encoder alone (crf 23, veryfast) %.1f frames/s, %.1f CPU ms/frame\n", enc_fps,
-               enc_cpu);
+        printf("x264 encoder alone (crf %ld, %s) %.1f frames/s, %.1f CPU ms/frame\n", v.crf,
+               v.preset[0] ? v.preset : "veryfast", enc_fps, enc_cpu);
         printf("video pipeline (draw + queue + encoder) %.1f frames/s, %.1f CPU ms/frame\n",
                pipe_fps, pipe_cpu);
         printf("pipeline / encoder alone %.3f (rounds %.3f-%.3f), CPU alone / pipeline %.3f\n",
