@@ -54,7 +54,7 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery
+.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full
 
 all: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
@@ -126,6 +126,10 @@ demo: all
 # Thumbnails of every figure preset from reduced runs (src/scene/gallery.sh), committed.
 gallery: all
 	sh src/scene/gallery.sh $(BUILD)/granseg
+
+# The full-size runs' plots, where those runs exist under output/ (src/scene/gallery_full.sh).
+gallery-full: all
+	sh src/scene/gallery_full.sh $(BUILD)/granseg
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/granseg/presets

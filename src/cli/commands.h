@@ -9,6 +9,7 @@ int gs_cli_render(int argc, char **argv);
 int gs_cli_plan(int argc, char **argv);
 int gs_cli_batch(int argc, char **argv);
 int gs_cli_tradeoff(int argc, char **argv);
+int gs_cli_thumbnail(int argc, char **argv);
 
 #include <stdio.h>
 

@@ -26,6 +26,7 @@ static const command commands[] = {
     {"plan", gs_cli_plan, "print what a preset computes, how often, and its estimated cost"},
     {"batch", gs_cli_batch, "run a preset's [sweep] on all cores or Slurm, then aggregate"},
     {"tradeoff", gs_cli_tradeoff, "measure the speed/accuracy trade of each knob on a scene"},
+    {"thumbnail", gs_cli_thumbnail, "a smaller, area-averaged copy of a PNG (galleries)"},
 };
 
 static void usage(FILE *out)

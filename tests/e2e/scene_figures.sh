@@ -41,6 +41,17 @@ set -- $(png_size "$tmp/fig01_coarsening/plot_msw.png")
 [ "$1" -eq 800 ] && [ "$2" -eq 560 ] || fail "fig01 plot is $1 x $2"
 is_pdf "$tmp/fig01_coarsening/plot_msw.pdf"
 [ "$(rows "$tmp/fig01_coarsening/plot_msw.csv")" -eq 9 ]
+# thumbnails (make gallery-full): the aspect ratio kept, narrower images copied, bad input named
+"$G" thumbnail "$tmp/fig01_coarsening/plot_msw.png" "$tmp/thumb.png" --width 400 ||
+  fail "thumbnail of the plot"
+set -- $(png_size "$tmp/thumb.png")
+[ "$1" -eq 400 ] && [ "$2" -eq 280 ] || fail "thumbnail is $1 x $2, not 400 x 280"
+"$G" thumbnail "$tmp/thumb.png" "$tmp/same.png" --width 1000 2>/dev/null || fail "thumbnail copy"
+set -- $(png_size "$tmp/same.png")
+[ "$1" -eq 400 ] || fail "a narrower image was resized to $1"
+if "$G" thumbnail "$tmp/none.png" "$tmp/x.png" 2>"$tmp/err"; then fail "missing input accepted"; fi
+grep -q "none.png" "$tmp/err" || fail "thumbnail error does not name the file: $(cat "$tmp/err")"
+[ ! -e "$tmp/x.png" ] || fail "a failed thumbnail left a file"
 
 batch() {
   f=$1; shift
