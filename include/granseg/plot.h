@@ -21,8 +21,26 @@ typedef struct gs_plot_def {
     const char *x_label; ///< with units, e.g. "t [s]"
     const char *y_label;
     int width, height; ///< PNG size [px] (the PDF gets the same aspect)
-    int legend_right;  ///< nonzero: legend in the top right corner (default: top left)
+    int legend_right;  ///< nonzero: try the top right corner for the legend first
 } gs_plot_def;
+
+/// Where the legend goes: an inside corner that no curve passes through, else outside the
+/// plot box on the right (the box narrows to make room).
+typedef enum gs_legend_place {
+    GS_LEGEND_TOP_LEFT,
+    GS_LEGEND_TOP_RIGHT,
+    GS_LEGEND_BOTTOM_LEFT,
+    GS_LEGEND_BOTTOM_RIGHT,
+    GS_LEGEND_OUTSIDE
+} gs_legend_place;
+
+/// The place gs_plot_write gives a legend of `entries` labels, the longest `label_chars`
+/// long, over axes x0..x1, y0..y1: the first free corner of top left, top right, bottom left,
+/// bottom right (top right first with `legend_right`), judged from the points, the lines
+/// between them and the error bars.
+gs_legend_place gs_plot_legend_place(const gs_plot_def *def, const gs_plot_curve *curves,
+                                     size_t n_curves, size_t entries, size_t label_chars,
+                                     const double axes[4]);
 
 /// 800 x 560 px, no labels.
 gs_plot_def gs_plot_def_default(void);

@@ -62,6 +62,84 @@ static void data_range(const gs_plot_curve *c, size_t nc, double *x0, double *x1
     *y1 += 0.06 * dy;
 }
 
+/* The legend's box as fractions of the plot box (PLplot's text at plschr 0.9 on 800 x 560),
+   with the 0.02 offset from the frame. */
+static double legend_width(size_t label_chars)
+{
+    return 0.02 + 0.08 + 0.016 * (double)label_chars + 0.04;
+}
+
+static double legend_height(size_t entries)
+{
+    return 0.02 + 0.045 * (double)entries + 0.03;
+}
+
+/* Samples in the corner box [u0, u1] x [v0, v1] (fractions of the axes): the points, a few
+   points along each line between them, and the error bars' ends. */
+static size_t hits_in(const gs_plot_curve *c, size_t nc, const double axes[4], double u0, double u1,
+                      double v0, double v1)
+{
+    double sx = 1 / (axes[1] - axes[0]), sy = 1 / (axes[3] - axes[2]);
+    size_t hits = 0;
+    for (size_t k = 0; k < nc; k++) {
+        const gs_plot_curve *cv = &c[k];
+        int joined = cv->line || !cv->points;
+        for (size_t i = 0; i < cv->n; i++) {
+            double u = (cv->x[i] - axes[0]) * sx, v = (cv->y[i] - axes[2]) * sy;
+            if (!isfinite(u) || !isfinite(v))
+                continue;
+            double e = cv->err && isfinite(cv->err[i]) ? cv->err[i] * sy : 0;
+            hits += u >= u0 && u <= u1 && v + e >= v0 && v - e <= v1;
+            if (!joined || i + 1 >= cv->n)
+                continue;
+            double un = (cv->x[i + 1] - axes[0]) * sx, vn = (cv->y[i + 1] - axes[2]) * sy;
+            if (!isfinite(un) || !isfinite(vn))
+                continue;
+            /* a line crossing the corner between two points outside it still hides the legend */
+            for (int m = 1; m < 8; m++) {
+                double f = m / 8.0, uu = u + f * (un - u), vv = v + f * (vn - v);
+                hits += uu >= u0 && uu <= u1 && vv >= v0 && vv <= v1;
+            }
+        }
+    }
+    return hits;
+}
+
+gs_legend_place gs_plot_legend_place(const gs_plot_def *def, const gs_plot_curve *curves,
+                                     size_t n_curves, size_t entries, size_t label_chars,
+                                     const double axes[4])
+{
+    double w = legend_width(label_chars), h = legend_height(entries);
+    static const gs_legend_place left_first[] = {GS_LEGEND_TOP_LEFT, GS_LEGEND_TOP_RIGHT,
+                                                 GS_LEGEND_BOTTOM_LEFT, GS_LEGEND_BOTTOM_RIGHT};
+    static const gs_legend_place right_first[] = {GS_LEGEND_TOP_RIGHT, GS_LEGEND_TOP_LEFT,
+                                                  GS_LEGEND_BOTTOM_RIGHT, GS_LEGEND_BOTTOM_LEFT};
+    const gs_legend_place *order = def->legend_right ? right_first : left_first;
+    if (w >= 1 || h >= 1)
+        return GS_LEGEND_OUTSIDE;
+    for (int k = 0; k < 4; k++) {
+        int right = order[k] == GS_LEGEND_TOP_RIGHT || order[k] == GS_LEGEND_BOTTOM_RIGHT;
+        int top = order[k] == GS_LEGEND_TOP_LEFT || order[k] == GS_LEGEND_TOP_RIGHT;
+        double u0 = right ? 1 - w : 0, v0 = top ? 1 - h : 0;
+        if (hits_in(curves, n_curves, axes, u0, u0 + w, v0, v0 + h) == 0)
+            return order[k];
+    }
+    return GS_LEGEND_OUTSIDE;
+}
+
+/* plenv's frame and labelled axes, with the plot box narrowed by `shrink` of its width on
+   the right (room for a legend outside it). */
+static void axes_box(double x0, double x1, double y0, double y1, double shrink)
+{
+    pladv(0);
+    plvsta();
+    PLFLT xl, xr, yb, yt;
+    plgvpd(&xl, &xr, &yb, &yt);
+    plvpor(xl, xr - shrink * (xr - xl), yb, yt);
+    plwind(x0, x1, y0, y1);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+}
+
 static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
 {
     for (int i = 0; i < PALETTE; i++)
@@ -69,9 +147,20 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
     plinit();
     double x0, x1, y0, y1;
     data_range(c, nc, &x0, &x1, &y0, &y1);
+    size_t entries = 0, chars = 0;
+    for (size_t k = 0; k < nc && entries < 64; k++)
+        if (c[k].label && c[k].label[0]) {
+            entries++;
+            chars = strlen(c[k].label) > chars ? strlen(c[k].label) : chars;
+        }
+    const double axes[4] = {x0, x1, y0, y1};
+    gs_legend_place place =
+        entries ? gs_plot_legend_place(def, c, nc, entries, chars, axes) : GS_LEGEND_TOP_LEFT;
     plcol0(1);
     plschr(0, 0.9);
-    plenv(x0, x1, y0, y1, 0, 0);
+    /* outside: the legend's own width (without the inside estimate's margins) and a gap,
+       taken from the plot box */
+    axes_box(x0, x1, y0, y1, place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0);
     pllab(def->x_label ? def->x_label : "", def->y_label ? def->y_label : "",
           def->title ? def->title : "");
     PLINT opt[64], lcol[64], lsty[64], scol[64], snum[64];
@@ -124,11 +213,19 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
         for (int i = 0; i < n_leg; i++)
             tcol[i] = 1;
         plcol0(1);
-        pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-                 PL_POSITION_INSIDE | PL_POSITION_TOP |
-                     (def->legend_right ? PL_POSITION_RIGHT : PL_POSITION_LEFT),
-                 0.02, 0.02, 0.08, 0, 1, 1, 0, 0, n_leg, opt, 1.0, 0.8, 1.6, 0.0, tcol, text, NULL,
-                 NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum, sym);
+        PLINT position = place == GS_LEGEND_OUTSIDE
+                             ? PL_POSITION_OUTSIDE | PL_POSITION_RIGHT
+                             : PL_POSITION_INSIDE |
+                                   (place == GS_LEGEND_TOP_LEFT || place == GS_LEGEND_TOP_RIGHT
+                                        ? PL_POSITION_TOP
+                                        : PL_POSITION_BOTTOM) |
+                                   (place == GS_LEGEND_TOP_RIGHT || place == GS_LEGEND_BOTTOM_RIGHT
+                                        ? PL_POSITION_RIGHT
+                                        : PL_POSITION_LEFT);
+        pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, 0.02,
+                 place == GS_LEGEND_OUTSIDE ? 0 : 0.02, 0.08, 0, 1, 1, 0, 0, n_leg, opt, 1.0, 0.8,
+                 1.6, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum,
+                 sym);
     }
     plend();
 }

@@ -1,0 +1,127 @@
+/* Plots: where the legend goes (a corner no curve crosses, else outside the box), and the
+   files a plot writes. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "granseg/image.h"
+#include "granseg/plot.h"
+#include "granseg/png_writer.h"
+
+static const double unit_axes[4] = {0, 1, 0, 1};
+
+/* Points along a line from (xa, ya) to (xb, yb), n of them. */
+static void line_points(double *x, double *y, size_t n, double xa, double ya, double xb, double yb)
+{
+    for (size_t i = 0; i < n; i++) {
+        double f = n > 1 ? (double)i / (double)(n - 1) : 0;
+        x[i] = xa + f * (xb - xa);
+        y[i] = ya + f * (yb - ya);
+    }
+}
+
+static void the_first_free_corner_is_taken(void **state)
+{
+    (void)state;
+    gs_plot_def def = gs_plot_def_default();
+    double x[50], y[50];
+    /* a curve along the top from the left: the top left is taken, the top right is free */
+    line_points(x, y, 50, 0.0, 0.95, 0.5, 0.95);
+    gs_plot_curve c = {.label = "C = 0.5", .n = 50, .x = x, .y = y, .line = 1};
+    assert_int_equal(gs_plot_legend_place(&def, &c, 1, 1, 7, unit_axes), GS_LEGEND_TOP_RIGHT);
+    /* along the whole top: a bottom corner */
+    line_points(x, y, 50, 0.0, 0.95, 1.0, 0.95);
+    assert_int_equal(gs_plot_legend_place(&def, &c, 1, 1, 7, unit_axes), GS_LEGEND_BOTTOM_LEFT);
+    /* nothing in the top half: the preferred top left; with legend_right the top right */
+    line_points(x, y, 50, 0.0, 0.1, 1.0, 0.2);
+    assert_int_equal(gs_plot_legend_place(&def, &c, 1, 1, 7, unit_axes), GS_LEGEND_TOP_LEFT);
+    def.legend_right = 1;
+    assert_int_equal(gs_plot_legend_place(&def, &c, 1, 1, 7, unit_axes), GS_LEGEND_TOP_RIGHT);
+}
+
+/* Two points outside the top left corner joined by a line through it: the line counts. */
+static void a_line_between_points_counts(void **state)
+{
+    (void)state;
+    gs_plot_def def = gs_plot_def_default();
+    double x[2] = {0.0, 0.3}, y[2] = {0.9, 1.0};
+    gs_plot_curve c = {.label = "a", .n = 2, .x = x, .y = y, .line = 1};
+    assert_int_not_equal(gs_plot_legend_place(&def, &c, 1, 1, 1, unit_axes), GS_LEGEND_TOP_LEFT);
+    /* as symbols only, nothing is drawn between them: the corner is free */
+    c.line = 0;
+    c.points = 1;
+    assert_int_equal(gs_plot_legend_place(&def, &c, 1, 1, 1, unit_axes), GS_LEGEND_TOP_LEFT);
+}
+
+/* Error bars reach into a corner that their points stay out of. */
+static void error_bars_count(void **state)
+{
+    (void)state;
+    gs_plot_def def = gs_plot_def_default();
+    double x[1] = {0.05}, y[1] = {0.5}, e[1] = {0.45};
+    gs_plot_curve c = {.label = "a", .n = 1, .x = x, .y = y, .err = e, .points = 1};
+    gs_legend_place p = gs_plot_legend_place(&def, &c, 1, 1, 1, unit_axes);
+    assert_int_not_equal(p, GS_LEGEND_TOP_LEFT);
+    assert_int_not_equal(p, GS_LEGEND_BOTTOM_LEFT);
+}
+
+/* Eight noisy curves filling the box (as figure 4's): no free corner, the legend goes
+   outside, and the plot is still written at its size. */
+static void a_full_box_puts_the_legend_outside(void **state)
+{
+    (void)state;
+    enum { N = 400, CURVES = 8 };
+    static double x[N], y[CURVES][N];
+    static char labels[CURVES][16];
+    gs_plot_curve c[CURVES];
+    unsigned s = 1;
+    for (int k = 0; k < CURVES; k++) {
+        for (int i = 0; i < N; i++) {
+            s = s * 1103515245u + 12345u;
+            x[i] = i * 0.5;
+            y[k][i] = 0.54 + 0.02 * k + 0.01 * ((s >> 16) % 1000) / 1000.0;
+        }
+        snprintf(labels[k], sizeof labels[k], "C = 0.%d", 40 + 4 * k);
+        c[k] = (gs_plot_curve){.label = labels[k], .n = N, .x = x, .y = y[k], .line = 1};
+    }
+    gs_plot_def def = gs_plot_def_default();
+    const double axes[4] = {0, 200, 0.53, 0.70};
+    assert_int_equal(gs_plot_legend_place(&def, c, CURVES, CURVES, 8, axes), GS_LEGEND_OUTSIDE);
+    char dir[] = "/tmp/gs_plot_test_XXXXXX", stem[64], path[80];
+    assert_non_null(mkdtemp(dir));
+    snprintf(stem, sizeof stem, "%s/p", dir);
+    def.x_label = "t [s]";
+    def.y_label = "area";
+    assert_int_equal(gs_plot_write(&def, c, CURVES, stem), GS_OK);
+    gs_image img = {0};
+    snprintf(path, sizeof path, "%s.png", stem);
+    assert_int_equal(gs_png_read(path, &img), GS_OK);
+    assert_int_equal(img.width, 800);
+    assert_int_equal(img.height, 560);
+    gs_image_free(&img);
+    static const char *const ext[] = {"png", "pdf", "csv"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(path, sizeof path, "%s.%s", stem, ext[i]);
+        assert_int_equal(access(path, R_OK), 0);
+        unlink(path);
+    }
+    rmdir(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(the_first_free_corner_is_taken),
+        cmocka_unit_test(a_line_between_points_counts),
+        cmocka_unit_test(error_bars_count),
+        cmocka_unit_test(a_full_box_puts_the_legend_outside),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
