@@ -159,6 +159,72 @@ static void late_values_give_mean_and_half_difference(void **state)
 
 /* Series curves: a measure evaluated in every other row (NaN in the rest) is plotted from its
    evaluated rows only, so that each curve is one connected line. */
+/* `fit = sigmoid`: late values that follow a sigmoid in C give back its midpoint and width;
+   a curve of too few points is reported as not fitted without failing the figure. */
+static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
+{
+    (void)state;
+    char *fsets[] = {"sweep.system.n_p=300:600:50",
+                     "sweep.runs=1",
+                     "sweep.fit=sigmoid",
+                     "system.lx=0.045",
+                     "system.ly=0.0225",
+                     "system.n_c=100",
+                     "system.n_p=300"};
+    gs_sweep sw;
+    gs_member *m;
+    size_t n;
+    assert_int_equal(gs_sweep_load("presets/fig05_msw_vs_c.ini", fsets, 7, &sw), GS_OK);
+    assert_true(sw.fit_sigmoid);
+    assert_int_equal(gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", fsets, 7, &m, &n), GS_OK);
+    assert_int_equal(n, 7);
+    double a = 0.045 * 0.0225, rc = 7.5e-4, rp = 5.4e-4;
+    double c_of_450 = (100 * M_PI * rc * rc + 450 * M_PI * rp * rp) / a;
+    double step = 50 * M_PI * rp * rp / a, width = 0.6 * step;
+    for (size_t i = 0; i < n; i++) {
+        double c = (100 * M_PI * rc * rc + (300 + 50 * (double)i) * M_PI * rp * rp) / a;
+        double late = 1.5e-3 + 3.0e-3 / (1 + exp(-(c - c_of_450) / width));
+        fake_member(&m[i], late, 1.0e-3, 1.0, 1);
+    }
+    gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini",
+                            .sets = fsets,
+                            .n_sets = 7,
+                            .out_dir = dir,
+                            .quiet = 1};
+    if (gs_batch_aggregate(&opt, &sw, m, n))
+        fail_msg("%s", gs_last_error());
+    char path[256];
+    snprintf(path, sizeof path, "%s/fit_sigmoid.csv", dir);
+    gs_csv_table t = {0};
+    assert_int_equal(gs_csv_read(path, &t), GS_OK);
+    assert_int_equal(t.n_rows, 1);
+    assert_true(fabs(column(&t, "converged")[0] - 1) < 1e-12);
+    assert_true(fabs(column(&t, "x_mid")[0] - c_of_450) < 1e-3 * step);
+    assert_true(fabs(column(&t, "width")[0] - width) < 1e-2 * width);
+    assert_true(fabs(column(&t, "low")[0] - 1.5e-3) < 1e-7);
+    assert_true(fabs(column(&t, "high")[0] - 4.5e-3) < 1e-7);
+    gs_csv_table_free(&t);
+    free(m);
+
+    /* two values only: the figure is still made, the fit is a row with converged = 0 */
+    fsets[0] = "sweep.system.n_p=300:350:50";
+    assert_int_equal(gs_sweep_load("presets/fig05_msw_vs_c.ini", fsets, 7, &sw), GS_OK);
+    assert_int_equal(gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", fsets, 7, &m, &n), GS_OK);
+    assert_int_equal(gs_batch_aggregate(&opt, &sw, m, n), GS_OK);
+    assert_int_equal(gs_csv_read(path, &t), GS_OK);
+    assert_true(fabs(column(&t, "converged")[0]) < 1e-12);
+    assert_true(fabs(column(&t, "points")[0] - 2) < 1e-12);
+    gs_csv_table_free(&t);
+    snprintf(path, sizeof path, "%s/figure_msw.png", dir);
+    assert_int_equal(access(path, R_OK), 0);
+    free(m);
+
+    char *bad[] = {"sweep.fit=cubic"};
+    assert_int_equal(gs_sweep_load("presets/fig05_msw_vs_c.ini", bad, 1, &sw), GS_ERR_INVALID);
+    assert_non_null(strstr(gs_last_error(), "fit"));
+    assert_non_null(strstr(gs_last_error(), "cubic"));
+}
+
 static void series_curves_keep_only_evaluated_rows(void **state)
 {
     (void)state;
@@ -287,6 +353,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(late_values_give_mean_and_half_difference),
+        cmocka_unit_test(sigmoid_fit_finds_the_midpoint_of_the_rise),
         cmocka_unit_test(series_curves_keep_only_evaluated_rows),
         cmocka_unit_test(nothing_finished_is_an_error),
         cmocka_unit_test(histograms_average_runs_and_find_the_peak),

@@ -137,6 +137,53 @@ static const char *default_y_label(const char *measure)
     return measure;
 }
 
+enum { FIT_POINTS = 200 };
+
+/* `fit = sigmoid`: each curve's means fitted with low + (high - low) / (1 + e^{-(x - x_mid) /
+   width}), the paper's description of the late MSW against C ("a rapid rise", "no kink").
+   The fits go to fit_sigmoid.csv, and those that converge into `fits` (FIT_POINTS each, from
+   xy) to be drawn over the points. A curve with fewer than five points, or a fit that does not
+   converge, is a row with converged = 0 and nothing drawn. */
+static gs_status sigmoid_fits(const gs_batch_options *opt, const gs_plot_curve *cv, size_t n_curves,
+                              gs_plot_curve *fits, double *xy, char (*labels)[96], size_t *n_fits)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/fit_sigmoid.csv", opt->out_dir);
+    gs_atomic_file *f;
+    gs_status s = gs_atomic_open(path, &f);
+    if (s)
+        return s;
+    FILE *out = gs_atomic_stream(f);
+    fprintf(out, "curve,low,high,x_mid,width,low_err,high_err,x_mid_err,width_err,rms,points,"
+                 "converged\n");
+    *n_fits = 0;
+    for (size_t c = 0; c < n_curves; c++) {
+        gs_fit_sigmoid fit = {0};
+        int ok = gs_fit_sigmoid_compute(cv[c].n, cv[c].x, cv[c].y, &fit) == GS_OK;
+        fprintf(out, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%zu,%d\n", c,
+                fit.low, fit.high, fit.c_mid, fit.width, fit.low_err, fit.high_err, fit.c_mid_err,
+                fit.width_err, fit.rms, cv[c].n, ok);
+        if (!ok)
+            continue;
+        double lo = INFINITY, hi = -INFINITY;
+        for (size_t i = 0; i < cv[c].n; i++) {
+            lo = fmin(lo, cv[c].x[i]);
+            hi = fmax(hi, cv[c].x[i]);
+        }
+        double *x = xy + 2 * FIT_POINTS * *n_fits, *y = x + FIT_POINTS;
+        for (int i = 0; i < FIT_POINTS; i++) {
+            x[i] = lo + (hi - lo) * i / (FIT_POINTS - 1.0);
+            y[i] = fit.low + (fit.high - fit.low) / (1 + exp(-(x[i] - fit.c_mid) / fit.width));
+        }
+        snprintf(labels[*n_fits], sizeof labels[0], "sigmoid fit, mid %.3f +- %.3f", fit.c_mid,
+                 fit.c_mid_err);
+        fits[*n_fits] =
+            (gs_plot_curve){.label = labels[*n_fits], .n = FIT_POINTS, .x = x, .y = y, .line = 1};
+        (*n_fits)++;
+    }
+    return gs_atomic_commit(f);
+}
+
 static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
                                 const gs_member *members, size_t n, member_data *d,
                                 const char *title)
@@ -185,7 +232,8 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
     for (size_t a = 0; a < sw->n_axes; a++)
         if ((int)a != xa)
             n_curves *= sw->axes[a].n;
-    gs_plot_curve *cv = calloc(n_curves, sizeof *cv);
+    /* room for a fitted curve per curve after the curves themselves */
+    gs_plot_curve *cv = calloc(2 * n_curves, sizeof *cv);
     double *px = calloc(n_groups, sizeof *px), *py = calloc(n_groups, sizeof *py);
     double *pe = calloc(n_groups, sizeof *pe);
     char(*labels)[256] = calloc(n_curves, sizeof *labels);
@@ -235,6 +283,16 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
         if (names)
             fclose(names);
     }
+    size_t n_fits = 0;
+    double *fit_xy = NULL;
+    char(*fit_labels)[96] = NULL;
+    if (!s && sw->fit_sigmoid) {
+        fit_xy = calloc(2 * FIT_POINTS * n_curves, sizeof *fit_xy);
+        fit_labels = calloc(n_curves, sizeof *fit_labels);
+        s = fit_xy && fit_labels
+                ? sigmoid_fits(opt, cv, n_curves, cv + n_curves, fit_xy, fit_labels, &n_fits)
+                : gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate the fits");
+    }
     if (!s) {
         gs_plot_def def = gs_plot_def_default();
         def.title = title;
@@ -243,10 +301,10 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
                           : (strcasecmp(sw->x, "compacity") == 0 ? "compacity C [1]" : sw->x);
         def.y_label = sw->y_label[0] ? sw->y_label : default_y_label(sw->measure);
         snprintf(path, sizeof path, "%s/figure_%s", opt->out_dir, sw->measure);
-        s = gs_plot_write(&def, cv, n_curves, path);
+        s = gs_plot_write(&def, cv, n_curves + n_fits, path);
     }
     free(gx), free(gy), free(ge), free(gn), free(gcurve);
-    free(cv), free(px), free(py), free(pe), free(labels);
+    free(cv), free(px), free(py), free(pe), free(labels), free(fit_xy), free(fit_labels);
     return s;
 }
 

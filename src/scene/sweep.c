@@ -135,10 +135,15 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
     } else if (strcasecmp(k, "y_label") == 0) {
         if (!copy_text(sw->y_label, sizeof sw->y_label, v))
             return too_long(e);
+    } else if (strcasecmp(k, "fit") == 0) {
+        if (strcasecmp(v, "sigmoid") != 0 && strcasecmp(v, "none") != 0)
+            return gs_error(GS_ERR_INVALID, "%s:%d: [sweep] fit: '%s' is not one of none, sigmoid",
+                            e->file, e->line, v);
+        sw->fit_sigmoid = strcasecmp(v, "sigmoid") == 0;
     } else {
         return gs_error(GS_ERR_INVALID,
                         "%s:%d: unknown [sweep] option '%s' (options: runs, aggregate, measure, x, "
-                        "x_scale, x_label, y_label; a swept key names its section, e.g. "
+                        "x_scale, x_label, y_label, fit; a swept key names its section, e.g. "
                         "system.n_p)",
                         e->file, e->line, k);
     }
