@@ -159,14 +159,15 @@ static void late_values_give_mean_and_half_difference(void **state)
 
 /* Series curves: a measure evaluated in every other row (NaN in the rest) is plotted from its
    evaluated rows only, so that each curve is one connected line. */
-/* `fit = sigmoid`: late values that follow a sigmoid in C give back its midpoint and width;
-   a curve of too few points is reported as not fitted without failing the figure. */
+/* `fit = sigmoid, sqrt`: late values that follow a sigmoid in C give back its midpoint and
+   width, and fit the square root worse; a curve of too few points is reported as not fitted
+   without failing the figure. */
 static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
 {
     (void)state;
     char *fsets[] = {"sweep.system.n_p=300:600:50",
                      "sweep.runs=1",
-                     "sweep.fit=sigmoid",
+                     "sweep.fit=sigmoid, sqrt",
                      "system.lx=0.045",
                      "system.ly=0.0225",
                      "system.n_c=100",
@@ -203,7 +204,16 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
     assert_true(fabs(column(&t, "width")[0] - width) < 1e-2 * width);
     assert_true(fabs(column(&t, "low")[0] - 1.5e-3) < 1e-7);
     assert_true(fabs(column(&t, "high")[0] - 4.5e-3) < 1e-7);
+    double sigmoid_rms = column(&t, "rms")[0];
     gs_csv_table_free(&t);
+    /* Reis and Mullin's kinked square root fits a sigmoid worse, but does fit */
+    snprintf(path, sizeof path, "%s/fit_sqrt.csv", dir);
+    assert_int_equal(gs_csv_read(path, &t), GS_OK);
+    assert_true(fabs(column(&t, "converged")[0] - 1) < 1e-12);
+    assert_true(column(&t, "rms")[0] > 10 * sigmoid_rms);
+    assert_true(column(&t, "x_t")[0] > 0.2 && column(&t, "x_t")[0] < c_of_450);
+    gs_csv_table_free(&t);
+    snprintf(path, sizeof path, "%s/fit_sigmoid.csv", dir);
     free(m);
 
     /* two values only: the figure is still made, the fit is a row with converged = 0 */
@@ -219,7 +229,7 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
     assert_int_equal(access(path, R_OK), 0);
     free(m);
 
-    char *bad[] = {"sweep.fit=cubic"};
+    char *bad[] = {"sweep.fit=sigmoid, cubic"};
     assert_int_equal(gs_sweep_load("presets/fig05_msw_vs_c.ini", bad, 1, &sw), GS_ERR_INVALID);
     assert_non_null(strstr(gs_last_error(), "fit"));
     assert_non_null(strstr(gs_last_error(), "cubic"));

@@ -9,8 +9,9 @@
 /// their product, the first key varying slowest. Keys without a dot are options: `runs` (runs per
 /// value, seeds seed, seed+1, ...), `aggregate` (late, series, histogram, none), `measure` (the
 /// series.csv column aggregated), `x` (compacity, or a swept key), `x_scale`, `x_label`,
-/// `y_label`, `fit` (none, or sigmoid: a late aggregate also fits
-/// low + (high - low) / (1 + exp(-(x - x_mid) / width)) to each curve's means).
+/// `y_label`, `fit` (none, or a list of sigmoid and sqrt: a late aggregate also fits
+/// low + (high - low) / (1 + exp(-(x - x_mid) / width)), or Reis and Mullin's b below x_t and
+/// b + d sqrt(x - x_t) above, to each curve's means).
 #ifndef GRANSEG_BATCH_H
 #define GRANSEG_BATCH_H
 
@@ -45,6 +46,7 @@ typedef struct gs_sweep {
     double x_scale;
     char x_label[128], y_label[128];
     int fit_sigmoid; ///< `fit = sigmoid`: fit_sigmoid.csv and the fitted curve in the figure
+    int fit_sqrt;    ///< `fit = sqrt`: fit_sqrt.csv and the fitted curve in the figure
 } gs_sweep;
 
 /// One member: its overrides, in `--set` form, and where its products go.

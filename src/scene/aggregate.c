@@ -137,51 +137,82 @@ static const char *default_y_label(const char *measure)
     return measure;
 }
 
-enum { FIT_POINTS = 200 };
+enum { FIT_POINTS = 200, FIT_MODELS = 2 };
 
-/* `fit = sigmoid`: each curve's means fitted with low + (high - low) / (1 + e^{-(x - x_mid) /
-   width}), the paper's description of the late MSW against C ("a rapid rise", "no kink").
-   The fits go to fit_sigmoid.csv, and those that converge into `fits` (FIT_POINTS each, from
-   xy) to be drawn over the points. A curve with fewer than five points, or a fit that does not
-   converge, is a row with converged = 0 and nothing drawn. */
-static gs_status sigmoid_fits(const gs_batch_options *opt, const gs_plot_curve *cv, size_t n_curves,
-                              gs_plot_curve *fits, double *xy, char (*labels)[96], size_t *n_fits)
+/* A fitted curve over FIT_POINTS from the curve's smallest x to its largest. */
+static void fit_curve(const gs_plot_curve *data, int model, const gs_fit_sigmoid *sg,
+                      const gs_fit_sqrt *sq, double *x, double *y)
 {
-    char path[1200];
-    snprintf(path, sizeof path, "%s/fit_sigmoid.csv", opt->out_dir);
-    gs_atomic_file *f;
-    gs_status s = gs_atomic_open(path, &f);
-    if (s)
-        return s;
-    FILE *out = gs_atomic_stream(f);
-    fprintf(out, "curve,low,high,x_mid,width,low_err,high_err,x_mid_err,width_err,rms,points,"
-                 "converged\n");
-    *n_fits = 0;
-    for (size_t c = 0; c < n_curves; c++) {
-        gs_fit_sigmoid fit = {0};
-        int ok = gs_fit_sigmoid_compute(cv[c].n, cv[c].x, cv[c].y, &fit) == GS_OK;
-        fprintf(out, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%zu,%d\n", c,
-                fit.low, fit.high, fit.c_mid, fit.width, fit.low_err, fit.high_err, fit.c_mid_err,
-                fit.width_err, fit.rms, cv[c].n, ok);
-        if (!ok)
-            continue;
-        double lo = INFINITY, hi = -INFINITY;
-        for (size_t i = 0; i < cv[c].n; i++) {
-            lo = fmin(lo, cv[c].x[i]);
-            hi = fmax(hi, cv[c].x[i]);
-        }
-        double *x = xy + 2 * FIT_POINTS * *n_fits, *y = x + FIT_POINTS;
-        for (int i = 0; i < FIT_POINTS; i++) {
-            x[i] = lo + (hi - lo) * i / (FIT_POINTS - 1.0);
-            y[i] = fit.low + (fit.high - fit.low) / (1 + exp(-(x[i] - fit.c_mid) / fit.width));
-        }
-        snprintf(labels[*n_fits], sizeof labels[0], "sigmoid fit, mid %.3f +- %.3f", fit.c_mid,
-                 fit.c_mid_err);
-        fits[*n_fits] =
-            (gs_plot_curve){.label = labels[*n_fits], .n = FIT_POINTS, .x = x, .y = y, .line = 1};
-        (*n_fits)++;
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < data->n; i++) {
+        lo = fmin(lo, data->x[i]);
+        hi = fmax(hi, data->x[i]);
     }
-    return gs_atomic_commit(f);
+    for (int i = 0; i < FIT_POINTS; i++) {
+        x[i] = lo + (hi - lo) * i / (FIT_POINTS - 1.0);
+        y[i] = model == 0
+                   ? sg->low + (sg->high - sg->low) / (1 + exp(-(x[i] - sg->c_mid) / sg->width))
+                   : sq->b + (x[i] > sq->c_t ? sq->d * sqrt(x[i] - sq->c_t) : 0);
+    }
+}
+
+/* `fit = sigmoid, sqrt`: each curve's means fitted with low + (high - low) / (1 + e^{-(x -
+   x_mid) / width}), the paper's description of the late MSW against C ("a rapid rise", no
+   kink), and with Reis and Mullin's b, then b + d sqrt(x - x_t), which the paper argues
+   against; their rms tells the two apart. Fits go to fit_sigmoid.csv and fit_sqrt.csv, and
+   those that converge into `fits` (FIT_POINTS each, from xy) to be drawn over the points. A
+   curve with too few points (five, three), or a fit that does not converge, is a row with
+   converged = 0 and nothing drawn. */
+static gs_status model_fits(const gs_batch_options *opt, const gs_sweep *sw,
+                            const gs_plot_curve *cv, size_t n_curves, gs_plot_curve *fits,
+                            double *xy, char (*labels)[96], size_t *n_fits)
+{
+    *n_fits = 0;
+    for (int model = 0; model < FIT_MODELS; model++) {
+        if (!(model == 0 ? sw->fit_sigmoid : sw->fit_sqrt))
+            continue;
+        char path[1200];
+        snprintf(path, sizeof path, "%s/fit_%s.csv", opt->out_dir, model == 0 ? "sigmoid" : "sqrt");
+        gs_atomic_file *f;
+        gs_status s = gs_atomic_open(path, &f);
+        if (s)
+            return s;
+        FILE *out = gs_atomic_stream(f);
+        fprintf(out, model == 0 ? "curve,low,high,x_mid,width,low_err,high_err,x_mid_err,"
+                                  "width_err,rms,points,converged\n"
+                                : "curve,b,d,x_t,rms,points,converged\n");
+        for (size_t c = 0; c < n_curves; c++) {
+            gs_fit_sigmoid sg = {0};
+            gs_fit_sqrt sq = {0};
+            int ok;
+            if (model == 0) {
+                ok = gs_fit_sigmoid_compute(cv[c].n, cv[c].x, cv[c].y, &sg) == GS_OK;
+                fprintf(out, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%zu,%d\n",
+                        c, sg.low, sg.high, sg.c_mid, sg.width, sg.low_err, sg.high_err,
+                        sg.c_mid_err, sg.width_err, sg.rms, cv[c].n, ok);
+            } else {
+                ok = gs_fit_reis_mullin(cv[c].n, cv[c].x, cv[c].y, &sq) == GS_OK;
+                fprintf(out, "%zu,%.17g,%.17g,%.17g,%.17g,%zu,%d\n", c, sq.b, sq.d, sq.c_t, sq.rms,
+                        cv[c].n, ok);
+            }
+            if (!ok)
+                continue;
+            double *x = xy + 2 * FIT_POINTS * *n_fits, *y = x + FIT_POINTS;
+            fit_curve(&cv[c], model, &sg, &sq, x, y);
+            if (model == 0)
+                snprintf(labels[*n_fits], sizeof labels[0], "sigmoid, mid %.3f +- %.3f, rms %.2g",
+                         sg.c_mid, sg.c_mid_err, sg.rms);
+            else
+                snprintf(labels[*n_fits], sizeof labels[0], "sqrt from %.3f, rms %.2g", sq.c_t,
+                         sq.rms);
+            fits[*n_fits] = (gs_plot_curve){
+                .label = labels[*n_fits], .n = FIT_POINTS, .x = x, .y = y, .line = 1};
+            (*n_fits)++;
+        }
+        if ((s = gs_atomic_commit(f)))
+            return s;
+    }
+    return GS_OK;
 }
 
 static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
@@ -232,8 +263,8 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
     for (size_t a = 0; a < sw->n_axes; a++)
         if ((int)a != xa)
             n_curves *= sw->axes[a].n;
-    /* room for a fitted curve per curve after the curves themselves */
-    gs_plot_curve *cv = calloc(2 * n_curves, sizeof *cv);
+    /* room for each model's fitted curve per curve after the curves themselves */
+    gs_plot_curve *cv = calloc((1 + FIT_MODELS) * n_curves, sizeof *cv);
     double *px = calloc(n_groups, sizeof *px), *py = calloc(n_groups, sizeof *py);
     double *pe = calloc(n_groups, sizeof *pe);
     char(*labels)[256] = calloc(n_curves, sizeof *labels);
@@ -286,11 +317,11 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
     size_t n_fits = 0;
     double *fit_xy = NULL;
     char(*fit_labels)[96] = NULL;
-    if (!s && sw->fit_sigmoid) {
-        fit_xy = calloc(2 * FIT_POINTS * n_curves, sizeof *fit_xy);
-        fit_labels = calloc(n_curves, sizeof *fit_labels);
+    if (!s && (sw->fit_sigmoid || sw->fit_sqrt)) {
+        fit_xy = calloc(2 * FIT_POINTS * FIT_MODELS * n_curves, sizeof *fit_xy);
+        fit_labels = calloc(FIT_MODELS * n_curves, sizeof *fit_labels);
         s = fit_xy && fit_labels
-                ? sigmoid_fits(opt, cv, n_curves, cv + n_curves, fit_xy, fit_labels, &n_fits)
+                ? model_fits(opt, sw, cv, n_curves, cv + n_curves, fit_xy, fit_labels, &n_fits)
                 : gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate the fits");
     }
     if (!s) {

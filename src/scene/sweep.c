@@ -136,10 +136,21 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
         if (!copy_text(sw->y_label, sizeof sw->y_label, v))
             return too_long(e);
     } else if (strcasecmp(k, "fit") == 0) {
-        if (strcasecmp(v, "sigmoid") != 0 && strcasecmp(v, "none") != 0)
-            return gs_error(GS_ERR_INVALID, "%s:%d: [sweep] fit: '%s' is not one of none, sigmoid",
-                            e->file, e->line, v);
-        sw->fit_sigmoid = strcasecmp(v, "sigmoid") == 0;
+        sw->fit_sigmoid = sw->fit_sqrt = 0;
+        char list[256];
+        if (!copy_text(list, sizeof list, v))
+            return too_long(e);
+        for (char *save = NULL, *w = strtok_r(list, ", \t", &save); w;
+             w = strtok_r(NULL, ", \t", &save)) {
+            if (strcasecmp(w, "sigmoid") == 0)
+                sw->fit_sigmoid = 1;
+            else if (strcasecmp(w, "sqrt") == 0)
+                sw->fit_sqrt = 1;
+            else if (strcasecmp(w, "none") != 0)
+                return gs_error(GS_ERR_INVALID,
+                                "%s:%d: [sweep] fit: '%s' is not one of none, sigmoid, sqrt",
+                                e->file, e->line, w);
+        }
     } else {
         return gs_error(GS_ERR_INVALID,
                         "%s:%d: unknown [sweep] option '%s' (options: runs, aggregate, measure, x, "

@@ -87,6 +87,7 @@ awk -F, 'NR > 1 && !($4 >= 0 && $5 == 2) { exit 1 }' "$tmp/fig05_msw_vs_c/aggreg
 has_columns "$tmp/fig05_msw_vs_c/fit_sigmoid.csv" "curve,low,high,x_mid,width"
 awk -F, 'NR == 2 && $11 == 2 && $12 == 0 { ok = 1 } END { exit !ok }' \
   "$tmp/fig05_msw_vs_c/fit_sigmoid.csv" || fail "fig05: fit_sigmoid.csv"
+has_columns "$tmp/fig05_msw_vs_c/fit_sqrt.csv" "curve,b,d,x_t,rms,points,converged"
 AREA="--set sample.area_interval=0.1 --set run.sample_interval=0.1 --set sweep.runs=1"
 batch fig06_area_vs_c --set sweep.system.n_p=300,400 $AREA
 batch fig09_low_noise --set sweep.system.n_p=300,400 $AREA
