@@ -157,8 +157,6 @@ static void late_values_give_mean_and_half_difference(void **state)
     free(m);
 }
 
-/* Series curves: a measure evaluated in every other row (NaN in the rest) is plotted from its
-   evaluated rows only, so that each curve is one connected line. */
 /* `fit = sigmoid, sqrt`: late values that follow a sigmoid in C give back its midpoint and
    width, and fit the square root worse; a curve of too few points is reported as not fitted
    without failing the figure. */
@@ -235,6 +233,8 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
     assert_non_null(strstr(gs_last_error(), "cubic"));
 }
 
+/* Series curves: a measure evaluated in every other row (NaN in the rest) is plotted from its
+   evaluated rows only, so that each curve is one connected line. */
 static void series_curves_keep_only_evaluated_rows(void **state)
 {
     (void)state;
