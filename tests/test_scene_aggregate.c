@@ -330,8 +330,10 @@ static void histograms_average_runs_and_find_the_peak(void **state)
         FILE *f = fopen(path, "w");
         fprintf(f, "rho,density\n");
         for (int b = 0; b < 100; b++) {
-            double r = 0.005 + 0.01 * b, d = (r - centre[i]) / 0.05;
-            fprintf(f, "%.17g,%.17g\n", r, exp(-0.5 * d * d));
+            /* a narrow high peak of isolated c's at 0.045 (as at C = 0.74) and a broad one
+               of the clustered c's at the run's centre */
+            double r = 0.005 + 0.01 * b, d = (r - centre[i]) / 0.05, e = (r - 0.045) / 0.02;
+            fprintf(f, "%.17g,%.17g\n", r, 1.2 * exp(-0.5 * e * e) + exp(-0.5 * d * d));
         }
         fclose(f);
         snprintf(path, sizeof path, "%s/%s/.done", sub, m[i].dir);
@@ -345,11 +347,16 @@ static void histograms_average_runs_and_find_the_peak(void **state)
     gs_csv_table t = {0};
     assert_int_equal(gs_csv_read(path, &t), GS_OK);
     assert_int_equal(t.n_rows, 1);
-    /* peaks at 0.605 and 0.705: mean 0.655 +- 0.05 */
-    assert_true(fabs(column(&t, "position")[0] - 0.655) < 1e-9);
-    assert_true(fabs(column(&t, "position_err")[0] - 0.05) < 1e-9);
-    /* full width at 3/4 height of a Gaussian of sd 0.05: 2 sqrt(2 ln(4/3)) 0.05 = 0.0759 */
-    assert_true(fabs(column(&t, "width")[0] - 0.0759) < 0.011);
+    /* the highest peak is the isolated c's in both runs; it is also the leftmost */
+    assert_true(fabs(column(&t, "position")[0] - 0.045) < 1e-9);
+    assert_true(fabs(column(&t, "position_err")[0]) < 1e-12);
+    assert_true(fabs(column(&t, "left_position")[0] - 0.045) < 1e-9);
+    /* full width at 3/4 height of a Gaussian of sd s: 2 sqrt(2 ln(4/3)) s, 0.0303 for 0.02 */
+    assert_true(fabs(column(&t, "left_width")[0] - 0.0303) < 0.011);
+    /* the rightmost at 0.605 and 0.705: mean 0.655 +- 0.05, width 0.0759 for sd 0.05 */
+    assert_true(fabs(column(&t, "right_position")[0] - 0.655) < 1e-9);
+    assert_true(fabs(column(&t, "right_position_err")[0] - 0.05) < 1e-9);
+    assert_true(fabs(column(&t, "right_width")[0] - 0.0759) < 0.011);
     assert_true(fabs(column(&t, "x")[0] - 0.45) < 2e-3);
     gs_csv_table_free(&t);
     snprintf(path, sizeof path, "%s/figure_peaks.png", sub);

@@ -395,6 +395,42 @@ static gs_status aggregate_series(const gs_batch_options *opt, const gs_sweep *s
     return s;
 }
 
+/* The peaks a histogram aggregate follows, per value: the highest, and the paper's two curves
+   (figure 8), the leftmost and the rightmost peak, which are one peak where there is only one. */
+enum { PEAK_HIGHEST, PEAK_LEFT, PEAK_RIGHT, PEAK_KINDS };
+
+/* Runs' peak positions and widths (those that have one) of one value: mean and half range. */
+typedef struct peak_stats {
+    double sum, lo, hi, wsum, wlo, whi;
+    size_t n, wn;
+} peak_stats;
+
+static void peak_add(peak_stats *a, const gs_peak *p)
+{
+    if (!a->n && !a->wn)
+        a->lo = a->wlo = INFINITY, a->hi = a->whi = -INFINITY;
+    a->sum += p->position;
+    a->lo = fmin(a->lo, p->position);
+    a->hi = fmax(a->hi, p->position);
+    a->n++;
+    if (isfinite(p->width)) {
+        a->wsum += p->width;
+        a->wlo = fmin(a->wlo, p->width);
+        a->whi = fmax(a->whi, p->width);
+        a->wn++;
+    }
+}
+
+/* Writes mean, error, width, width error at [k] of the four arrays. */
+static void peak_mean(const peak_stats *a, size_t k, double *pos, double *pos_e, double *wid,
+                      double *wid_e)
+{
+    pos[k] = a->n ? a->sum / (double)a->n : NAN;
+    pos_e[k] = a->n ? 0.5 * (a->hi - a->lo) : NAN;
+    wid[k] = a->wn ? a->wsum / (double)a->wn : NAN;
+    wid_e[k] = a->wn ? 0.5 * (a->whi - a->wlo) : NAN;
+}
+
 static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep *sw,
                                      const gs_member *members, size_t n, member_data *d,
                                      const char *title)
@@ -407,9 +443,11 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
     if (!bins)
         return gs_error(GS_ERR_INVALID, "aggregate: no finished member has voronoi_hist.csv");
     double *mean = calloc(n_groups * bins, sizeof *mean), *rho = calloc(bins, sizeof *rho);
-    double *gx = calloc(n_groups, sizeof *gx), *pos = calloc(n_groups, sizeof *pos);
-    double *pos_e = calloc(n_groups, sizeof *pos_e), *wid = calloc(n_groups, sizeof *wid);
-    double *wid_e = calloc(n_groups, sizeof *wid_e);
+    /* per kind of peak (PEAK_*), one value per compacity */
+    double *gx = calloc(n_groups, sizeof *gx), *pos = calloc(PEAK_KINDS * n_groups, sizeof *pos);
+    double *pos_e = calloc(PEAK_KINDS * n_groups, sizeof *pos_e);
+    double *wid = calloc(PEAK_KINDS * n_groups, sizeof *wid);
+    double *wid_e = calloc(PEAK_KINDS * n_groups, sizeof *wid_e);
     gs_plot_curve *cv = calloc(n_groups, sizeof *cv);
     char(*labels)[64] = calloc(n_groups, sizeof *labels);
     gs_status s = GS_OK;
@@ -425,12 +463,13 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
         out = s ? NULL : gs_atomic_stream(f);
     }
     if (out)
-        fprintf(out, "x,position,position_err,width,width_err,runs\n");
+        fprintf(out, "x,position,position_err,width,width_err,runs,left_position,"
+                     "left_position_err,left_width,left_width_err,right_position,"
+                     "right_position_err,right_width,right_width_err\n");
     for (size_t g = 0; !s && g < n_groups; g++) {
         size_t runs = 0;
-        double plo = INFINITY, phi = -INFINITY, wlo = INFINITY, whi = -INFINITY, ps = 0, ws = 0,
-               xs = 0;
-        size_t wn = 0;
+        double xs = 0;
+        peak_stats ps[PEAK_KINDS] = {0};
         for (size_t i = 0; i < n; i++) {
             if (members[i].group != g || !d[i].finished)
                 continue;
@@ -445,17 +484,10 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
             gs_peak pk[2];
             size_t count = 0;
             if (gs_peaks_find(bins, r, y, pk, &count) == GS_OK && count > 0) {
-                /* the highest peak is the one the paper follows */
-                const gs_peak *best = count == 2 && pk[1].height > pk[0].height ? &pk[1] : &pk[0];
-                ps += best->position;
-                plo = fmin(plo, best->position);
-                phi = fmax(phi, best->position);
-                if (isfinite(best->width)) {
-                    ws += best->width;
-                    wlo = fmin(wlo, best->width);
-                    whi = fmax(whi, best->width);
-                    wn++;
-                }
+                peak_add(&ps[PEAK_HIGHEST],
+                         count == 2 && pk[1].height > pk[0].height ? &pk[1] : &pk[0]);
+                peak_add(&ps[PEAK_LEFT], &pk[0]);
+                peak_add(&ps[PEAK_RIGHT], &pk[count - 1]);
             }
             xs += d[i].x;
             runs++;
@@ -465,12 +497,15 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
         for (size_t b = 0; b < bins; b++)
             mean[g * bins + b] /= (double)runs;
         gx[np] = xs / (double)runs;
-        pos[np] = ps / (double)runs;
-        pos_e[np] = 0.5 * (phi - plo);
-        wid[np] = wn ? ws / (double)wn : NAN;
-        wid_e[np] = wn ? 0.5 * (whi - wlo) : NAN;
-        fprintf(out, "%.17g,%.17g,%.17g,%.17g,%.17g,%zu\n", gx[np], pos[np], pos_e[np], wid[np],
-                wid_e[np], runs);
+        fprintf(out, "%.17g", gx[np]);
+        for (int k = 0; k < PEAK_KINDS; k++) {
+            size_t at = (size_t)k * n_groups + np;
+            peak_mean(&ps[k], at, pos, pos_e, wid, wid_e);
+            fprintf(out, ",%.17g,%.17g,%.17g,%.17g", pos[at], pos_e[at], wid[at], wid_e[at]);
+            if (k == PEAK_HIGHEST)
+                fprintf(out, ",%zu", runs);
+        }
+        fprintf(out, "\n");
         snprintf(labels[nc], sizeof labels[nc], "C = %.4g", gx[np]);
         cv[nc] = (gs_plot_curve){
             .label = labels[nc], .n = bins, .x = rho, .y = mean + g * bins, .line = 1};
@@ -489,13 +524,22 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
         s = gs_plot_write(&def, cv, nc, path);
     }
     if (!s) {
-        gs_plot_curve pc[2] = {
-            {.label = "peak position", .n = np, .x = gx, .y = pos, .err = pos_e, .points = 1},
-            {.label = "width at 3/4 maximum",
+        /* the paper's figure 8: the leftmost and rightmost peaks' positions and widths */
+        const size_t l = PEAK_LEFT * n_groups, r = PEAK_RIGHT * n_groups;
+        gs_plot_curve pc[4] = {
+            {.label = "left peak", .n = np, .x = gx, .y = pos + l, .err = pos_e + l, .points = 1},
+            {.label = "right peak", .n = np, .x = gx, .y = pos + r, .err = pos_e + r, .points = 1},
+            {.label = "left peak: width at 3/4 maximum",
              .n = np,
              .x = gx,
-             .y = wid,
-             .err = wid_e,
+             .y = wid + l,
+             .err = wid_e + l,
+             .points = 1},
+            {.label = "right peak: width at 3/4 maximum",
+             .n = np,
+             .x = gx,
+             .y = wid + r,
+             .err = wid_e + r,
              .points = 1},
         };
         gs_plot_def def = gs_plot_def_default();
@@ -503,7 +547,7 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
         def.x_label = sw->x_label[0] ? sw->x_label : "compacity C [1]";
         def.y_label = "rho [1]";
         snprintf(path, sizeof path, "%s/figure_peaks", opt->out_dir);
-        s = gs_plot_write(&def, pc, 2, path);
+        s = gs_plot_write(&def, pc, 4, path);
     }
     free(mean), free(rho), free(gx), free(pos), free(pos_e), free(wid), free(wid_e);
     free(cv), free(labels);
