@@ -15,6 +15,18 @@ static void on_signal(int sig)
     gs_batch_request_stop();
 }
 
+/* Without SA_RESTART, so that a signal interrupts the wait for a member's run and the batch
+   can pass the stop on; signal() restarts the wait, and a member run by --member then never
+   heard of it. */
+static void catch_stop_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
 static void batch_usage(FILE *out)
 {
     fprintf(out,
@@ -127,8 +139,7 @@ int gs_cli_batch(int argc, char **argv)
             fprintf(stderr, "granseg batch: --member %ld: the sweep has %zu members\n", member, n);
             code = 2;
         } else {
-            signal(SIGTERM, on_signal);
-            signal(SIGINT, on_signal);
+            catch_stop_signals();
             s = gs_batch_run_member(&opt, &members[member]);
         }
     } else if (!code && slurm) {
@@ -141,11 +152,7 @@ int gs_cli_batch(int argc, char **argv)
     } else if (!code && collect) {
         s = gs_batch_aggregate(&opt, &sweep, members, n);
     } else if (!code) {
-        struct sigaction sa;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigaction(SIGINT, &sa, NULL);
-        sigaction(SIGTERM, &sa, NULL);
+        catch_stop_signals();
         gs_batch_report rep;
         s = gs_batch_run(&opt, members, n, &rep);
         if (s == GS_ERR_INTERRUPTED) {

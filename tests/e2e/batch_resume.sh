@@ -61,4 +61,18 @@ grep -q 'member m001 failed' "$tmp/err"
 grep -q 'log .*m001/log.txt' "$tmp/err"
 [ -f "$tmp/f/m000/.done" ] && [ ! -f "$tmp/f/m001/.done" ]
 [ "$(($(wc -l < "$tmp/f/aggregate.csv") - 1))" -eq 1 ]
+# --member K (a Slurm task): SIGINT to the batch process alone reaches its run, which
+# checkpoints and stops; the same command then finishes the member
+"$G" batch "$tmp/s.ini" --out "$tmp/m" --member 0 --quiet --set run.duration=30 &
+mpid=$!
+sleep 1
+kill -INT "$mpid"
+mrc=0
+wait "$mpid" || mrc=$?
+[ "$mrc" -ne 0 ] || { echo "--member finished before the signal"; exit 1; }
+[ -f "$tmp/m/m000/checkpoint.bin" ] || { echo "--member: no checkpoint after SIGINT"; exit 1; }
+[ ! -f "$tmp/m/m000/.done" ]
+if pgrep -f "run --resume $tmp/m/m000|--out $tmp/m/m000" > /dev/null; then
+  echo "--member: its run goes on after SIGINT"; exit 1
+fi
 echo "ok (killed after ${delay}s with exit $krc: $kept finished, $ckpt checkpoints)"
