@@ -82,6 +82,14 @@ static void fake_member(const gs_member *m, double y_inf, double y0, double tau,
     }
 }
 
+/* The compacity of the tests' tray (0.045 x 0.0225 m, 100 c's) with n_p p's:
+   (100 pi Rc^2 + n_p pi Rp^2) / (Lx Ly). */
+static double tray_compacity(double n_p)
+{
+    double rc = 7.5e-4, rp = 5.4e-4;
+    return (100 * M_PI * rc * rc + n_p * M_PI * rp * rp) / (0.045 * 0.0225);
+}
+
 static const double *column(const gs_csv_table *t, const char *name)
 {
     const double *c = gs_csv_table_column(t, name);
@@ -117,10 +125,8 @@ static void late_values_give_mean_and_half_difference(void **state)
     assert_int_equal(t.n_rows, 2);
     const double *x = column(&t, "x"), *mean = column(&t, "mean"), *err = column(&t, "err");
     const double *runs = column(&t, "runs");
-    /* C = (100 pi Rc^2 + N_p pi Rp^2) / (Lx Ly) */
-    double a = 0.045 * 0.0225, rc = 7.5e-4, rp = 5.4e-4;
-    assert_true(fabs(x[0] - (100 * M_PI * rc * rc + 300 * M_PI * rp * rp) / a) < 1e-12);
-    assert_true(fabs(x[1] - (100 * M_PI * rc * rc + 400 * M_PI * rp * rp) / a) < 1e-12);
+    assert_true(fabs(x[0] - tray_compacity(300)) < 1e-12);
+    assert_true(fabs(x[1] - tray_compacity(400)) < 1e-12);
     assert_true(fabs(mean[0] - 2.5e-3) < 1e-9);
     assert_true(fabs(err[0] - 0.5e-3) < 1e-9);
     assert_true(fabs(runs[0] - 2) < 1e-12);
@@ -177,11 +183,10 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
     assert_true(sw.fit_sigmoid);
     assert_int_equal(gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", fsets, 7, &m, &n), GS_OK);
     assert_int_equal(n, 7);
-    double a = 0.045 * 0.0225, rc = 7.5e-4, rp = 5.4e-4;
-    double c_of_450 = (100 * M_PI * rc * rc + 450 * M_PI * rp * rp) / a;
-    double step = 50 * M_PI * rp * rp / a, width = 0.6 * step;
+    double c_of_450 = tray_compacity(450);
+    double step = tray_compacity(350) - tray_compacity(300), width = 0.6 * step;
     for (size_t i = 0; i < n; i++) {
-        double c = (100 * M_PI * rc * rc + (300 + 50 * (double)i) * M_PI * rp * rp) / a;
+        double c = tray_compacity(300 + 50 * (double)i);
         double late = 1.5e-3 + 3.0e-3 / (1 + exp(-(c - c_of_450) / width));
         fake_member(&m[i], late, 1.0e-3, 1.0, 1);
     }

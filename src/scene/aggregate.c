@@ -407,7 +407,7 @@ typedef struct peak_stats {
 
 static void peak_add(peak_stats *a, const gs_peak *p)
 {
-    if (!a->n && !a->wn)
+    if (!a->n) /* the first run: zeroed stats have no range yet */
         a->lo = a->wlo = INFINITY, a->hi = a->whi = -INFINITY;
     a->sum += p->position;
     a->lo = fmin(a->lo, p->position);
