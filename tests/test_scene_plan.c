@@ -280,6 +280,42 @@ static void slurm_scripts_hold_the_array_and_the_collect_step(void **state)
     free(m);
 }
 
+/* The plan's collision estimate against collisions counted by full-size standard runs here
+   (figure 5's seed-2 members, 200 s): 1.15e8 at N_p = 4000 (C = 0.401) and 1.44e9 at
+   N_p = 9600 (C = 0.717). A dense member makes 12.5 times the collisions with twice the
+   particles, and costs 3.3 times the CPU: an estimate linear in the particle count (stop 5's)
+   put the dense members 1.5 times too low. */
+static void collision_estimate_follows_the_density(void **state)
+{
+    (void)state;
+    const double n_p[2] = {4000, 9600}, counted[2] = {1.15e8, 1.44e9};
+    gs_plan p[2];
+    for (int k = 0; k < 2; k++) {
+        char set[64];
+        snprintf(set, sizeof set, "system.n_p=%.0f", n_p[k]);
+        char *sets[] = {set};
+        if (gs_scene_load("presets/fig05_msw_vs_c.ini", sets, 1, &scene))
+            fail_msg("%s", gs_last_error());
+        gs_plan_make(&scene, &p[k]);
+        double ratio = p[k].n_collisions / counted[k];
+        if (ratio < 0.85 || ratio > 1.15)
+            fail_msg("N_p = %.0f: %.3g collisions estimated, %.3g counted", n_p[k],
+                     p[k].n_collisions, counted[k]);
+    }
+    /* measured: 1556 CPU s against 471 */
+    double cost_ratio = gs_plan_cost(&p[1]) / gs_plan_cost(&p[0]);
+    assert_true(cost_ratio > 2.8 && cost_ratio < 3.8);
+    /* no motion at all (no noise, no drive, no initial velocity): no collisions */
+    char *still[] = {"c.sigma_x=0", "c.sigma_y=0",      "p.sigma_x=0",
+                     "p.sigma_y=0", "tray.amplitude=0", "tray.end_wall_amplitude=0"};
+    if (gs_scene_load("presets/standard.ini", still, 6, &scene))
+        fail_msg("%s", gs_last_error());
+    gs_plan q;
+    gs_plan_make(&scene, &q);
+    assert_true(q.n_collisions == 0);
+    assert_true(gs_plan_cost(&q) > 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -295,6 +331,7 @@ int main(void)
         cmocka_unit_test(command_line_overrides_a_sweep_key),
         cmocka_unit_test(product_of_keys_varies_the_first_slowest_and_scales_sigma),
         cmocka_unit_test(linked_keys_and_lists),
+        cmocka_unit_test(collision_estimate_follows_the_density),
         cmocka_unit_test(bad_sweeps_name_the_key),
         cmocka_unit_test(slurm_scripts_hold_the_array_and_the_collect_step),
     };

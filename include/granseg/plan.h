@@ -28,6 +28,7 @@ typedef struct gs_plan {
     size_t n_frames;      ///< rendered frames (movie/frames/figure panels together)
     size_t n_traj;        ///< trajectory frames
     double n_sweeps;      ///< update sweeps of the core
+    double n_collisions;  ///< estimated collisions (Enskog-like rate, see plan.c)
     double cost_sim;      ///< estimated wall seconds of the simulation
     double cost_measures; ///< estimated wall seconds of the measures and overlays
     double cost_images;   ///< estimated wall seconds of rendering and encoding
@@ -37,7 +38,7 @@ typedef struct gs_plan {
 /// Derives the plan of a resolved scene.
 void gs_plan_make(const gs_scene *scene, gs_plan *plan);
 
-/// Total estimated wall time [s] (rough: constants measured on this project's machine).
+/// Total estimated CPU time [s] of one core (constants measured on this project's machine).
 double gs_plan_cost(const gs_plan *plan);
 
 /// Prints the plan (`granseg plan`, and the [plan] part of `granseg info`).

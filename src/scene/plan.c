@@ -1,23 +1,28 @@
 /* The scene plan: from the products a preset asks for, which measures, overlays and sinks run
    and how often. The runner consults only this, so the plan printed by `granseg plan` is what
-   a run does. The cost constants are rough per-item wall times measured on the development
-   machine (2 cores); they give an order of magnitude, which is what choosing a duration or a
-   batch size needs. */
+   a run does. The cost constants are per-item CPU times measured on the development machine
+   (2 cores); the simulation's estimate follows the collision rate, which grows much faster
+   than the particle count with density, so that dense members are not underestimated. */
 #include "granseg/plan.h"
 
 #include <math.h>
 #include <string.h>
 
-/* Wall seconds per item, measured here with build/bench and `granseg run`: */
-static const double cost_particle_second = 2.5e-4; /* core: collisions, per particle per
-                                                      simulated second (quarter tray, C = 0.67,
-                                                      with the sweeps: 0.85 s/s) */
-static const double cost_particle_update = 5.3e-8; /* core: one particle's update at a sweep
-                                                      (figure 15, where sweeps are all) */
-static const double cost_msw_pixel = 6e-8;         /* raster + blur + runs, per MSW pixel */
-static const double cost_voronoi_c = 2.5e-6;       /* qhull diagram + clipping, per c */
-static const double cost_frame_pixel = 2.5e-8;     /* draw + read back + encode, per pixel */
-static const double cost_traj_particle = 1.2e-6;   /* one %.17g XYZ line */
+/* CPU seconds per item. The core's three are a least-squares fit to sixteen 200 s runs of the
+   standard model (figures 5, 7 and 9, C = 0.40 ... 0.74, quarter and full tray, two runs at
+   once on this machine's two cores: within 4% for most, 15% at worst); the sweep's from
+   figure 15, where update sweeps are nearly all the work. */
+static const double cost_collision = 4.9e-7;       /* one collision: resolve, re-predict */
+static const double cost_particle_second = 1.7e-4; /* per particle per simulated second:
+                                                      cell crossings, calendar, samples */
+static const double cost_particle_update = 5.3e-8; /* one particle's update at a sweep */
+/* Collisions per particle per simulated second over C g(C) v / d (see collision_rate): 1.9 to
+   2.4 in those standard runs, denser ones lower. */
+static const double collision_rate_constant = 2.1;
+static const double cost_msw_pixel = 6e-8;       /* raster + blur + runs, per MSW pixel */
+static const double cost_voronoi_c = 2.5e-6;     /* qhull diagram + clipping, per c */
+static const double cost_frame_pixel = 2.5e-8;   /* draw + read back + encode, per pixel */
+static const double cost_traj_particle = 1.2e-6; /* one %.17g XYZ line */
 
 static size_t count_multiples(double interval, double duration)
 {
@@ -33,6 +38,43 @@ static size_t count_list_in(const gs_double_list *l, double duration)
         if (l->values[i] <= duration * (1 + 1e-12))
             n++;
     return n;
+}
+
+/* Collisions per particle per simulated second, in Enskog's form: proportional to the
+   compacity, to the contact value of the pair correlation (Henderson's for hard disks,
+   (1 - 7C/16) / (1 - C)^2, which is what makes a dense tray cost more per particle), and to a
+   velocity over the mean diameter. The velocity is the baths': each species' stationary
+   variance sigma^2/(m gamma) per component, plus its lag behind the tray, (A w)^2 / 2 /
+   (1 + (w tau)^2). Collective states scatter the constant: over figures 10-15 it runs from
+   0.65 (figure 11's weakest noise, whose drive-only estimate ignores the clusters' cooling) to
+   2.7 (figure 12's r = 0.1 clusters), which bounds how far this estimate can be off. */
+static double collision_rate(const gs_sim_def *d, const int drive[GS_SPECIES_COUNT])
+{
+    const long counts[GS_SPECIES_COUNT] = {d->n_c, d->n_p};
+    double n = (double)(d->n_c + d->n_p);
+    if (!(n > 0) || !(d->lx > 0) || !(d->ly > 0))
+        return 0;
+    double w = 2 * M_PI * d->tray_frequency, v2 = 0, diameter = 0;
+    for (int s = 0; s < GS_SPECIES_COUNT; s++) {
+        const gs_species_def *sp = &d->species[s];
+        double var = 0;
+        if (sp->gamma > 0 && sp->mass > 0) {
+            var = (sp->sigma_x * sp->sigma_x + sp->sigma_y * sp->sigma_y) / (sp->mass * sp->gamma);
+            double lag = w * sp->mass / sp->gamma, aw = d->tray_amplitude * w;
+            if (drive[s])
+                var += aw * aw / (2 * (1 + lag * lag));
+        } else if (d->velocity_rms > 0) {
+            /* undamped: the initial velocities persist */
+            var = 2 * d->velocity_rms * d->velocity_rms;
+        }
+        v2 += (double)counts[s] * var / n;
+        diameter += (double)counts[s] * 2 * sp->radius / n;
+    }
+    double c = gs_sim_def_compacity(d);
+    if (!(diameter > 0) || !(c > 0) || c >= 1)
+        return 0;
+    double contact = (1 - 7 * c / 16) / ((1 - c) * (1 - c));
+    return collision_rate_constant * c * contact * sqrt(v2) / diameter;
 }
 
 void gs_plan_make(const gs_scene *sc, gs_plan *p)
@@ -92,8 +134,10 @@ void gs_plan_make(const gs_scene *sc, gs_plan *p)
     p->n_sweeps = h > 0 ? T / h : 0;
 
     double n = (double)(d->n_c + d->n_p);
+    p->n_collisions = collision_rate(d, p->drive) * n * T;
     /* the sweeps dominate when tau is short (fig 15: gamma x 100 makes h 100 times smaller) */
-    p->cost_sim = cost_particle_second * n * T + cost_particle_update * n * p->n_sweeps;
+    p->cost_sim = cost_collision * p->n_collisions + cost_particle_second * n * T +
+                  cost_particle_update * n * p->n_sweeps;
     double px = sc->msw.pixel > 0 ? (d->lx / sc->msw.pixel) * (d->ly / sc->msw.pixel) : 0;
     double n_msw = (double)p->n_eval[0] + ((p->overlays & GS_NEED_DOMAINS) ? p->n_frames : 0);
     double n_vor = (double)(p->n_eval[1] + p->n_eval[2]) +
@@ -149,6 +193,7 @@ void gs_plan_print(const gs_plan *p, FILE *out)
     fprintf(out, "trajectory = %s (%zu frames)\n", yes(p->trajectory), p->n_traj);
     fprintf(out, "plot = %s\n", yes(p->plot));
     fprintf(out, "sweeps = %.6g\n", p->n_sweeps);
+    fprintf(out, "collisions = %.3g (estimated)\n", p->n_collisions);
     fprintf(out,
             "estimated cost = %.3g s (simulation %.3g s, measures %.3g s, images %.3g s, "
             "trajectory %.3g s)\n",
