@@ -3,7 +3,7 @@
 # 100 kB). The runs are reduced (quarter-size tray or smaller, seconds instead of minutes) so
 # that the gallery regenerates in a few minutes; snapshot thumbnails have two or three
 # 200 px panels, since disk images hardly compress (about 2 bytes a pixel): they show what each preset produces, not the
-# paper's converged numbers (those need the full presets; see src/scene/README-scenes.md).
+# paper's converged numbers (those need the full presets; see the Scenes section of README.md).
 set -eu
 G=${1:-build/granseg}
 out=output/gallery
