@@ -316,6 +316,45 @@ static void collision_estimate_follows_the_density(void **state)
     assert_true(gs_plan_cost(&q) > 0);
 }
 
+/* The batch's ETA: each unfinished member's plan cost times the finished members' measured
+   ratio, less what a running one has had, shared among the workers. */
+static void batch_eta_scales_each_members_estimate(void **state)
+{
+    (void)state;
+    gs_member m[4];
+    memset(m, 0, sizeof m);
+    for (int i = 0; i < 4; i++)
+        m[i].cost = 100.0 * (i + 1);
+    gs_member_state st[4] = {GS_MEMBER_FINISHED, GS_MEMBER_RUNNING, GS_MEMBER_PENDING,
+                             GS_MEMBER_PENDING};
+    double elapsed[4] = {0, 50, 0, 0};
+    /* left: 1.5 x 200 - 50, 1.5 x 300, 1.5 x 400 = 1300 s for two workers */
+    assert_true(fabs(gs_batch_eta(m, st, elapsed, 4, 2, 1.5) - 650) < 1e-9);
+    assert_true(fabs(gs_batch_eta(m, st, elapsed, 4, 4, 1.5) - 325) < 1e-9);
+    /* the last member alone on many workers: its own rest, not a share of it */
+    gs_member_state last[4] = {GS_MEMBER_FINISHED, GS_MEMBER_FINISHED, GS_MEMBER_FINISHED,
+                               GS_MEMBER_RUNNING};
+    double e2[4] = {0, 0, 0, 100};
+    assert_true(fabs(gs_batch_eta(m, last, e2, 4, 8, 1.0) - 300) < 1e-9);
+    /* a member past its estimate has nothing left, not a negative rest */
+    e2[3] = 900;
+    assert_true(gs_batch_eta(m, last, e2, 4, 2, 1.0) == 0);
+    /* the members carry their estimates, and a denser member's is larger */
+    gs_sweep sw;
+    gs_member *mm = NULL;
+    size_t n = 0;
+    if (gs_sweep_load("presets/fig05_msw_vs_c.ini", NULL, 0, &sw) ||
+        gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", NULL, 0, &mm, &n))
+        fail_msg("%s", gs_last_error());
+    assert_int_equal(n, 16);
+    for (size_t i = 2; i < n; i += 2) {
+        assert_true(mm[i].compacity > mm[i - 2].compacity);
+        assert_true(mm[i].cost > mm[i - 2].cost);
+    }
+    assert_true(fabs(mm[0].compacity - 0.4007) < 1e-4);
+    free(mm);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -332,6 +371,7 @@ int main(void)
         cmocka_unit_test(product_of_keys_varies_the_first_slowest_and_scales_sigma),
         cmocka_unit_test(linked_keys_and_lists),
         cmocka_unit_test(collision_estimate_follows_the_density),
+        cmocka_unit_test(batch_eta_scales_each_members_estimate),
         cmocka_unit_test(bad_sweeps_name_the_key),
         cmocka_unit_test(slurm_scripts_hold_the_array_and_the_collect_step),
     };

@@ -55,7 +55,9 @@ typedef struct gs_member {
     size_t value[GS_SWEEP_MAX_AXES]; ///< index of each axis' value
     size_t n_sets;
     char sets[GS_SWEEP_MAX_SETS][160];
-    char dir[32]; ///< subdirectory name, "m000" ...
+    char dir[32];     ///< subdirectory name, "m000" ...
+    double compacity; ///< the member's resolved compacity
+    double cost;      ///< the plan's estimate [CPU s of one core]
 } gs_member;
 
 /// Reads the `[sweep]` section of a preset with its overrides (`sweep.system.n_p=...` among
@@ -93,6 +95,16 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
 
 /// Runs one member in the foreground (what a Slurm array task does).
 gs_status gs_batch_run_member(const gs_batch_options *opt, const gs_member *member);
+
+/// A member's place in a running batch, for the ETA.
+typedef enum { GS_MEMBER_PENDING, GS_MEMBER_RUNNING, GS_MEMBER_FINISHED } gs_member_state;
+
+/// Seconds until the batch ends: every unfinished member's plan cost times `ratio` (what the
+/// finished members took against their estimates; 1 before any has finished), less what a
+/// running one has had (`elapsed`), shared among `jobs` workers, and never less than the
+/// longest running member's rest.
+double gs_batch_eta(const gs_member *members, const gs_member_state *state, const double *elapsed,
+                    size_t n, int jobs, double ratio);
 
 /// Set from a signal handler: gs_batch_run stops its members and returns.
 void gs_batch_request_stop(void);

@@ -57,31 +57,19 @@ int gs_cli_plan(int argc, char **argv)
                gs_sim_def_compacity(&scene.sim), scene.run.duration);
         gs_plan_print(&plan, stdout);
         if (sweep.n_axes > 0 || sweep.runs > 1) {
-            static gs_scene ms;
-            char **all = calloc(n_sets + GS_SWEEP_MAX_SETS, sizeof *all);
             double total = 0;
             printf("\n[sweep]\nmembers = %zu (%ld run%s per value), aggregate = %s\n", n,
                    sweep.runs, sweep.runs > 1 ? "s" : "",
                    (const char *[]){"late", "series", "histogram", "none"}[sweep.aggregate]);
-            for (size_t i = 0; all && i < n; i++) {
-                size_t k = 0;
-                for (size_t j = 0; j < n_sets; j++)
-                    all[k++] = sets[j];
-                for (size_t j = 0; j < members[i].n_sets; j++)
-                    all[k++] = members[i].sets[j];
-                if (gs_scene_load(preset, all, k, &ms))
-                    continue;
-                gs_plan mp;
-                gs_plan_make(&ms, &mp);
-                total += gs_plan_cost(&mp);
-                printf("%s: C = %.4f, est. %.3g s:", members[i].dir, gs_sim_def_compacity(&ms.sim),
-                       gs_plan_cost(&mp));
+            for (size_t i = 0; i < n; i++) {
+                total += members[i].cost;
+                printf("%s: C = %.4f, est. %.3g s:", members[i].dir, members[i].compacity,
+                       members[i].cost);
                 for (size_t j = 0; j < members[i].n_sets; j++)
                     printf(" %s", members[i].sets[j]);
                 printf("\n");
             }
             printf("estimated total = %.3g s of one core\n", total);
-            free(all);
         }
     }
     free(members);

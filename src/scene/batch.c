@@ -18,7 +18,6 @@
 #include "granseg/batch.h"
 #include "granseg/clock.h"
 #include "granseg/fs_util.h"
-#include "granseg/plan.h"
 
 static volatile sig_atomic_t batch_stop;
 
@@ -205,6 +204,23 @@ static void progress(const gs_batch_options *opt, size_t n, size_t done, size_t 
         fputc('\n', stderr);
 }
 
+double gs_batch_eta(const gs_member *members, const gs_member_state *state, const double *elapsed,
+                    size_t n, int jobs, double ratio)
+{
+    double sum = 0, longest = 0;
+    for (size_t i = 0; i < n; i++) {
+        double left = members[i].cost * ratio;
+        if (state[i] == GS_MEMBER_FINISHED)
+            continue;
+        if (state[i] == GS_MEMBER_RUNNING) {
+            left = fmax(0, left - elapsed[i]);
+            longest = fmax(longest, left);
+        }
+        sum += left;
+    }
+    return fmax(sum / (jobs > 0 ? jobs : 1), longest);
+}
+
 gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, size_t n,
                        gs_batch_report *rep)
 {
@@ -217,22 +233,21 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
     pid_t *pids = calloc((size_t)jobs, sizeof *pids);
     size_t *which = calloc((size_t)jobs, sizeof *which);
     double *started = calloc((size_t)jobs, sizeof *started);
-    if (!pids || !which || !started) {
+    gs_member_state *state = calloc(n ? n : 1, sizeof *state);
+    double *elapsed = calloc(n ? n : 1, sizeof *elapsed);
+    if (!pids || !which || !started || !state || !elapsed) {
         free(pids);
         free(which);
         free(started);
+        free(state);
+        free(elapsed);
         return gs_error(GS_ERR_NOMEM, "batch: cannot allocate the worker table");
     }
-    /* the first estimate of a member's wall time is the plan's; measured ones replace it */
-    static gs_scene sc;
-    double estimate = NAN;
-    if (gs_scene_load(opt->preset, opt->sets, opt->n_sets, &sc) == GS_OK) {
-        gs_plan plan;
-        gs_plan_make(&sc, &plan);
-        estimate = gs_plan_cost(&plan);
-    }
-    double wall_sum = 0;
-    size_t wall_count = 0, next = 0, running = 0;
+    /* the ETA scales each member's plan estimate by what the finished ones took against theirs:
+       a dense member costs several times a dilute one, so a mean of the finished members'
+       times would be far off early in a sweep ordered by C */
+    double wall_sum = 0, cost_sum = 0;
+    size_t next = 0, running = 0;
     double last_print = 0;
     while (!s) {
         /* fill free workers with unfinished members */
@@ -242,6 +257,7 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
             member_path(p, sizeof p, opt, m, ".done");
             if (exists(p)) {
                 rep->skipped++;
+                state[m - members] = GS_MEMBER_FINISHED;
                 continue;
             }
             int slot = 0;
@@ -255,6 +271,7 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
             }
             which[slot] = (size_t)(m - members);
             started[slot] = gs_wall_seconds();
+            state[m - members] = GS_MEMBER_RUNNING;
             running++;
         }
         if (running == 0)
@@ -277,11 +294,12 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
                 const gs_member *m = &members[which[slot]];
                 pids[slot] = 0;
                 running--;
+                state[which[slot]] = GS_MEMBER_FINISHED;
                 if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
                     mark_done(opt, m);
                     rep->done++;
                     wall_sum += gs_wall_seconds() - started[slot];
-                    wall_count++;
+                    cost_sum += m->cost;
                 } else if (batch_stop || (WIFEXITED(status) && WEXITSTATUS(status) == 130)) {
                     rep->interrupted++;
                 } else {
@@ -296,17 +314,20 @@ gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, si
         double now = gs_wall_seconds();
         if (now - last_print > 1.0 || got > 0) {
             last_print = now;
-            size_t finished = rep->done + rep->skipped;
-            size_t left = n - finished - rep->failed - rep->interrupted;
-            double per = wall_count ? wall_sum / (double)wall_count : estimate;
-            double eta = per * ceil((double)left / (double)jobs);
-            progress(opt, n, finished, running, rep->failed, eta, 0);
+            for (int k = 0; k < jobs; k++)
+                if (pids[k])
+                    elapsed[which[k]] = now - started[k];
+            double ratio = cost_sum > 0 ? wall_sum / cost_sum : 1;
+            double eta = gs_batch_eta(members, state, elapsed, n, jobs, ratio);
+            progress(opt, n, rep->done + rep->skipped, running, rep->failed, eta, 0);
         }
     }
     progress(opt, n, rep->done + rep->skipped, 0, rep->failed, 0, 1);
     free(pids);
     free(which);
     free(started);
+    free(state);
+    free(elapsed);
     if (s)
         return s;
     if (batch_stop || rep->interrupted)

@@ -8,6 +8,7 @@
 #include <strings.h>
 
 #include "granseg/batch.h"
+#include "granseg/plan.h"
 #include "granseg/preset.h"
 
 static const char *const aggregate_names[] = {"late", "series", "histogram", "none", NULL};
@@ -312,6 +313,12 @@ gs_status gs_sweep_expand(const gs_sweep *sw, const char *preset, char *const *s
             char why[1024];
             snprintf(why, sizeof why, "%s", gs_last_error());
             s = gs_error(s, "[sweep] member %s: %s", mi->dir, why);
+        }
+        if (!s) {
+            gs_plan plan;
+            gs_plan_make(&check, &plan);
+            mi->cost = gs_plan_cost(&plan);
+            mi->compacity = gs_sim_def_compacity(&check.sim);
         }
     }
     free(all);
