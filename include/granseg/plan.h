@@ -29,10 +29,10 @@ typedef struct gs_plan {
     size_t n_traj;        ///< trajectory frames
     double n_sweeps;      ///< update sweeps of the core
     double n_collisions;  ///< estimated collisions (Enskog-like rate, see plan.c)
-    double cost_sim;      ///< estimated wall seconds of the simulation
-    double cost_measures; ///< estimated wall seconds of the measures and overlays
-    double cost_images;   ///< estimated wall seconds of rendering and encoding
-    double cost_io;       ///< estimated wall seconds of trajectory output
+    double cost_sim;      ///< estimated CPU seconds (one core) of the simulation
+    double cost_measures; ///< estimated CPU seconds (one core) of the measures and overlays
+    double cost_images;   ///< estimated CPU seconds (one core) of rendering and encoding
+    double cost_io;       ///< estimated CPU seconds (one core) of trajectory output
 } gs_plan;
 
 /// Derives the plan of a resolved scene.
