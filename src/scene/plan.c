@@ -17,7 +17,7 @@ static const double cost_particle_second = 1.7e-4; /* per particle per simulated
                                                       cell crossings, calendar, samples */
 static const double cost_particle_update = 5.3e-8; /* one particle's update at a sweep */
 /* Collisions per particle per simulated second over C g(C) v / d (see collision_rate): 1.9 to
-   2.4 in those standard runs, denser ones lower. */
+   2.5 in the 41 standard full-size runs of figures 2, 3, 5, 7 and 9, denser ones lower. */
 static const double collision_rate_constant = 2.1;
 static const double cost_msw_pixel = 6e-8;       /* raster + blur + runs, per MSW pixel */
 static const double cost_voronoi_c = 2.5e-6;     /* qhull diagram + clipping, per c */
