@@ -82,6 +82,10 @@ double gs_sim_def_compacity(const gs_sim_def *def);
 /// tau = m / gamma of a species [s] (INFINITY when gamma = 0).
 double gs_sim_def_tau(const gs_sim_def *def, gs_species s);
 
+/// The bath's stationary velocity variance per component [m^2/s^2] of a species with the tray
+/// still, sigma^2 / (m gamma) (MODEL.md); 0 when gamma = 0. axis 0 is x, 1 is y.
+double gs_sim_def_bath_variance(const gs_sim_def *def, gs_species s, int axis);
+
 /// The interval between update sweeps, t_minupdate / 2 [s].
 double gs_sim_def_sweep_interval(const gs_sim_def *def);
 

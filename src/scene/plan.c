@@ -52,15 +52,16 @@ static double collision_rate(const gs_sim_def *d, const int drive[GS_SPECIES_COU
 {
     const long counts[GS_SPECIES_COUNT] = {d->n_c, d->n_p};
     double n = (double)(d->n_c + d->n_p);
-    if (!(n > 0) || !(d->lx > 0) || !(d->ly > 0))
+    if (!(n > 0))
         return 0;
-    double w = 2 * M_PI * d->tray_frequency, v2 = 0, diameter = 0;
+    double w = 2 * M_PI * d->tray_frequency, aw = d->tray_amplitude * w, v2 = 0, diameter = 0;
     for (int s = 0; s < GS_SPECIES_COUNT; s++) {
         const gs_species_def *sp = &d->species[s];
         double var = 0;
-        if (sp->gamma > 0 && sp->mass > 0) {
-            var = (sp->sigma_x * sp->sigma_x + sp->sigma_y * sp->sigma_y) / (sp->mass * sp->gamma);
-            double lag = w * sp->mass / sp->gamma, aw = d->tray_amplitude * w;
+        if (sp->gamma > 0) {
+            var = gs_sim_def_bath_variance(d, (gs_species)s, 0) +
+                  gs_sim_def_bath_variance(d, (gs_species)s, 1);
+            double lag = w * gs_sim_def_tau(d, (gs_species)s);
             if (drive[s])
                 var += aw * aw / (2 * (1 + lag * lag));
         } else if (d->velocity_rms > 0) {

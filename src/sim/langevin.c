@@ -23,8 +23,8 @@ void gs_langevin_consts(gs_sim *sim)
         c->driven = sp->driven && c->damped && sim->tray_speed != 0;
         c->tau = c->damped ? sp->mass / sp->gamma : INFINITY;
         c->inv_tau = c->damped ? sp->gamma / sp->mass : 0;
-        c->bath_var_x = c->damped ? sp->sigma_x * sp->sigma_x / (sp->mass * sp->gamma) : 0;
-        c->bath_var_y = c->damped ? sp->sigma_y * sp->sigma_y / (sp->mass * sp->gamma) : 0;
+        c->bath_var_x = gs_sim_def_bath_variance(d, (gs_species)s, 0);
+        c->bath_var_y = gs_sim_def_bath_variance(d, (gs_species)s, 1);
         c->euler_noise_x = 2 * sp->sigma_x * sp->sigma_x / (sp->mass * sp->mass);
         c->euler_noise_y = 2 * sp->sigma_y * sp->sigma_y / (sp->mass * sp->mass);
         c->bath_sd_x = sqrt(c->bath_var_x);

@@ -124,6 +124,13 @@ double gs_sim_def_tau(const gs_sim_def *d, gs_species s)
     return sp->gamma > 0 ? sp->mass / sp->gamma : INFINITY;
 }
 
+double gs_sim_def_bath_variance(const gs_sim_def *d, gs_species s, int axis)
+{
+    const gs_species_def *sp = &d->species[s];
+    double sigma = axis ? sp->sigma_y : sp->sigma_x;
+    return sp->gamma > 0 ? sigma * sigma / (sp->mass * sp->gamma) : 0;
+}
+
 double gs_sim_def_sweep_interval(const gs_sim_def *d)
 {
     double tau = fmin(d->n_c ? gs_sim_def_tau(d, GS_SPECIES_C) : INFINITY,
