@@ -87,6 +87,9 @@ static void default_ladders_cover_the_issue_knobs(void **state)
     assert_string_equal(def.knobs[0].key, "method.update_fraction");
     assert_string_equal(def.knobs[0].values[0], "0.0025");
     assert_string_equal(def.knobs[0].values[def.knobs[0].count - 1], "0.2");
+    assert_string_equal(def.knobs[1].key, "method.integrator");
+    assert_int_equal(def.knobs[1].count, 3);
+    assert_string_equal(def.knobs[1].values[2], "sweep");
     assert_string_equal(def.knobs[2].key, "method.tc");
     assert_string_equal(def.knobs[4].key, "msw.blur");
     assert_int_equal(def.knobs[4].reference, 2);

@@ -178,13 +178,19 @@ static void without_tc_inelastic_collapse_is_reported(void **state)
 }
 
 /* Two simulations of the small standard tray from one seed, for the checkpoint tests. */
-static gs_sim_def twin_sims(gs_sim **a, gs_sim **b)
+static gs_sim_def twin_sims_with(gs_sim **a, gs_sim **b, int integrator)
 {
     gs_sim_def d = standard_box(0.09, 0.045, 100, 550);
+    d.integrator = integrator;
     assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     assert_int_equal(gs_sim_create(&d, 8, a), GS_OK);
     assert_int_equal(gs_sim_create(&d, 8, b), GS_OK);
     return d;
+}
+
+static gs_sim_def twin_sims(gs_sim **a, gs_sim **b)
+{
+    return twin_sims_with(a, b, GS_INTEGRATOR_EXACT);
 }
 
 /* sim's checkpoint, loaded again; its first byte of magic (the format's digit) in *version. */
@@ -204,11 +210,10 @@ static gs_sim *reloaded(const gs_sim_def *d, const gs_sim *sim, char *version)
     return out;
 }
 
-static void checkpoint_resumes_bit_for_bit(void **state)
+static void resumes_bit_for_bit(int integrator)
 {
-    (void)state;
     gs_sim *a, *b;
-    gs_sim_def d = twin_sims(&a, &b);
+    gs_sim_def d = twin_sims_with(&a, &b, integrator);
     assert_int_equal(gs_sim_advance(a, 0.123456), GS_OK);
     char version;
     gs_sim *c = reloaded(&d, a, &version);
@@ -230,6 +235,20 @@ static void checkpoint_resumes_bit_for_bit(void **state)
     gs_sim_free(a);
     gs_sim_free(b);
     gs_sim_free(c);
+}
+
+static void checkpoint_resumes_bit_for_bit(void **state)
+{
+    (void)state;
+    resumes_bit_for_bit(GS_INTEGRATOR_EXACT);
+}
+
+/* The sweep scheme's state is the exact scheme's arrays (the last step, the last collision,
+   v_p and X_p at the last step): a checkpoint mid-interval resumes it bit for bit as well. */
+static void sweep_checkpoint_resumes_bit_for_bit(void **state)
+{
+    (void)state;
+    resumes_bit_for_bit(GS_INTEGRATOR_SWEEP);
 }
 
 /* Gives a fresh simulation the MT19937 sweep streams of granseg before taus2, seeded alike. */
@@ -288,11 +307,11 @@ static void checkpoints_keep_their_sweep_generator(void **state)
 
 /* The end of each epoch runs on several threads in fixed blocks: any thread count, and a
    checkpoint taken under one count and resumed under another, gives the same bits. */
-static void thread_count_does_not_change_results(void **state)
+static void same_bits_for_any_thread_count(int integrator)
 {
-    (void)state;
     /* N_p above the size at which the end of an epoch is threaded */
     gs_sim_def d = standard_box(0.09, 0.045, 400, 1400);
+    d.integrator = integrator;
     gs_sim *sims[3];
     long threads[3] = {1, 2, 5};
     for (int k = 0; k < 3; k++) {
@@ -329,6 +348,96 @@ static void thread_count_does_not_change_results(void **state)
     for (int k = 0; k < 3; k++)
         gs_sim_free(sims[k]);
     gs_sim_free(resumed);
+}
+
+static void thread_count_does_not_change_results(void **state)
+{
+    (void)state;
+    same_bits_for_any_thread_count(GS_INTEGRATOR_EXACT);
+}
+
+static void sweep_results_do_not_depend_on_the_thread_count(void **state)
+{
+    (void)state;
+    same_bits_for_any_thread_count(GS_INTEGRATOR_SWEEP);
+}
+
+/* The dilute elastic p gas with the tray still (the standard preset with n_c = 0, n_p = 400,
+   r_pp = r_pw = 1, tray amplitude 0, the end walls' A1 kept at 1.74e-4 m) must sit at the bath
+   variance sigma^2/(m gamma) per component. Returns <v^2>/bath - 1 over both components of
+   samples every 0.13 s from 5 s to `duration`, and the standard error of that mean. */
+static double dilute_gas_bias(int integrator, double update_fraction, double duration,
+                              double *error)
+{
+    gs_sim_def d = gs_sim_def_default();
+    d.n_c = 0;
+    d.n_p = 400;
+    d.r_pp = d.r_pw = 1;
+    d.tray_amplitude = 0;
+    d.end_wall_amplitude = 1.74e-4;
+    d.init_method = GS_INIT_RANDOM;
+    d.integrator = integrator;
+    d.update_fraction = update_fraction;
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    gs_sim *sim;
+    assert_int_equal(gs_sim_create(&d, 1, &sim), GS_OK);
+    double bath = gs_sim_def_bath_variance(&d, GS_SPECIES_P, 0);
+    /* one mean per sweep interval: the values of one interval are correlated, those of two
+       are not (they are e^{-h/tau} = e^{-5} apart at update_fraction 10) */
+    double h = gs_sim_def_sweep_interval(&d), sum = 0, sq = 0, block = 0;
+    long blocks = 0, in_block = 0;
+    long first = (long)ceil(5.0 / h), last = (long)floor(duration / h);
+    for (long e = first; e < last; e++) {
+        for (int k = 0; k < 2; k++) {
+            /* two instants inside each interval, at fixed fractions of it */
+            assert_int_equal(gs_sim_advance(sim, ((double)e + 0.25 + 0.5 * k) * h), GS_OK);
+            gs_snapshot snap;
+            gs_sim_snapshot(sim, &snap);
+            double m = 0;
+            for (size_t i = 0; i < snap.n; i++)
+                m += snap.vx[i] * snap.vx[i] + snap.vy[i] * snap.vy[i];
+            block += m / (2.0 * (double)snap.n);
+            in_block++;
+        }
+        sum += block / (double)in_block;
+        sq += (block / (double)in_block) * (block / (double)in_block);
+        block = 0;
+        in_block = 0;
+        blocks++;
+    }
+    double mean = sum / (double)blocks;
+    *error = sqrt((sq / (double)blocks - mean * mean) / (double)(blocks - 1)) / bath;
+    gs_sim_free(sim);
+    return mean / bath - 1;
+}
+
+/* Stepped only at the sweep instants, over the fixed interval, the gas cannot drift whatever the
+   interval: between sweeps elastic collisions keep the kinetic energy, and the exact step maps
+   a mean <v^2> = s^2 onto itself. */
+static void sweep_keeps_a_dilute_elastic_gas_at_the_bath_at_update_fraction_10(void **state)
+{
+    (void)state;
+    double error, bias = dilute_gas_bias(GS_INTEGRATOR_SWEEP, 10, 150, &error);
+    printf("sweep, update_fraction 10: <v^2>/bath - 1 = %+.2f %% +- %.2f %%\n", 100 * bias,
+           100 * error);
+    assert_true(error < 0.005);
+    assert_true(fabs(bias) < 0.02);
+}
+
+/* The paper's rule of when to step (at collisions, else every sweep interval) holds a fast
+   particle's velocity for a shorter time than a slow one's, so time averages weight slow
+   velocities more: with the exact step the gas sits about 11 % below the bath at
+   update_fraction 10 and at it within 1 % at 1. A property of the rule that `exact` keeps. */
+static void exact_keeps_the_paper_rule_bias_of_a_dilute_gas(void **state)
+{
+    (void)state;
+    double e10, b10 = dilute_gas_bias(GS_INTEGRATOR_EXACT, 10, 150, &e10);
+    double e1, b1 = dilute_gas_bias(GS_INTEGRATOR_EXACT, 1, 40, &e1);
+    printf("exact: <v^2>/bath - 1 = %+.2f %% +- %.2f %% at 10, %+.2f %% +- %.2f %% at 1\n",
+           100 * b10, 100 * e10, 100 * b1, 100 * e1);
+    assert_true(e10 < 0.005 && e1 < 0.005);
+    assert_true(b10 > -0.16 && b10 < -0.07);
+    assert_true(fabs(b1) < 0.015);
 }
 
 /* The engine renumbers particles in space as the run goes; snapshots keep the particles' own
@@ -402,6 +511,10 @@ int main(void)
         cmocka_unit_test(checkpoint_resumes_bit_for_bit),
         cmocka_unit_test(checkpoints_keep_their_sweep_generator),
         cmocka_unit_test(thread_count_does_not_change_results),
+        cmocka_unit_test(sweep_checkpoint_resumes_bit_for_bit),
+        cmocka_unit_test(sweep_results_do_not_depend_on_the_thread_count),
+        cmocka_unit_test(sweep_keeps_a_dilute_elastic_gas_at_the_bath_at_update_fraction_10),
+        cmocka_unit_test(exact_keeps_the_paper_rule_bias_of_a_dilute_gas),
         cmocka_unit_test(snapshots_keep_particle_numbers_across_reordering),
         cmocka_unit_test(impossible_definitions_are_refused),
     };

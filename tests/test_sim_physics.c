@@ -21,11 +21,12 @@ static gs_sim_def noiseless(void)
 
 /* x(t) - mean = a cos wt + b sin wt over whole periods; amplitude and lag behind the tray's
    displacement -A cos wt. */
-static void fit_oscillation(int species, double *amplitude, double *lag, double *expected_amp,
-                            double *expected_lag, int integrator)
+static void fit_oscillation_at(int species, double *amplitude, double *lag, double *expected_amp,
+                               double *expected_lag, int integrator, double update_fraction)
 {
     gs_sim_def d = noiseless();
     d.integrator = integrator;
+    d.update_fraction = update_fraction;
     double w = 2 * M_PI * d.tray_frequency;
     double tau = d.species[species].mass / d.species[species].gamma;
     double U = d.tray_amplitude * w;
@@ -65,11 +66,18 @@ static void fit_oscillation(int species, double *amplitude, double *lag, double 
     gs_sim_free(sim);
 }
 
+static void fit_oscillation(int species, double *amplitude, double *lag, double *expected_amp,
+                            double *expected_lag, int integrator)
+{
+    fit_oscillation_at(species, amplitude, lag, expected_amp, expected_lag, integrator,
+                       gs_sim_def_default().update_fraction);
+}
+
 static void lone_particles_oscillate_with_the_predicted_amplitude_and_lag(void **state)
 {
     (void)state;
     int ok = 1;
-    for (int integrator = 0; integrator < 2; integrator++)
+    for (int integrator = 0; integrator < GS_INTEGRATOR_COUNT; integrator++)
         for (int s = 0; s < GS_SPECIES_COUNT; s++) {
             double amp, lag, eamp, elag;
             fit_oscillation(s, &amp, &lag, &eamp, &elag, integrator);
@@ -77,7 +85,7 @@ static void lone_particles_oscillate_with_the_predicted_amplitude_and_lag(void *
                    integrator, amp, eamp, lag, elag);
             /* the paper's Euler step with the tray velocity of the interval's start lags by about
                w h / 2 per step: a real, small error of that scheme, bounded here */
-            double lag_tol = integrator == GS_INTEGRATOR_EXACT ? 0.002 : 0.05;
+            double lag_tol = integrator == GS_INTEGRATOR_PAPER ? 0.05 : 0.002;
             ok = ok && fabs(amp / eamp - 1) < 0.01 && fabs(lag - elag) < lag_tol;
         }
     assert_true(ok);
@@ -87,6 +95,33 @@ static void lone_particles_oscillate_with_the_predicted_amplitude_and_lag(void *
     assert_true(fabs(amp - 6.00e-6) < 0.01 * 6.00e-6);
     fit_oscillation(GS_SPECIES_P, &amp, &lag, &eamp, &elag, GS_INTEGRATOR_EXACT);
     assert_true(fabs(amp - 4.30e-4) < 0.01 * 4.30e-4);
+}
+
+/* A lone particle never collides, so the sweep scheme steps it exactly when `exact` does and
+   by the same exact step: its response is as close to A/sqrt(1+w^2 tau^2) as exact's at every
+   interval (to rounding), and at the paper's interval within 1 % of it. Positions sampled
+   between sweeps fly straight, so both carry the same error growing as (interval x w)^2 at
+   coarse intervals. */
+static void sweep_lone_response_is_as_close_to_the_analytic_amplitude_as_exact(void **state)
+{
+    (void)state;
+    const double fractions[] = {0.01, 0.05, 0.2};
+    for (int f = 0; f < 3; f++)
+        for (int s = 0; s < GS_SPECIES_COUNT; s++) {
+            double amp[2], lag[2], eamp, elag;
+            fit_oscillation_at(s, &amp[0], &lag[0], &eamp, &elag, GS_INTEGRATOR_EXACT,
+                               fractions[f]);
+            fit_oscillation_at(s, &amp[1], &lag[1], &eamp, &elag, GS_INTEGRATOR_SWEEP,
+                               fractions[f]);
+            double err_exact = fabs(amp[0] / eamp - 1), err_sweep = fabs(amp[1] / eamp - 1);
+            printf("species %d, update_fraction %g: amplitude / analytic - 1: exact %.3e, "
+                   "sweep %.3e\n",
+                   s, fractions[f], amp[0] / eamp - 1, amp[1] / eamp - 1);
+            assert_true(err_sweep <= err_exact + 1e-9);
+            assert_true(fabs(lag[1] - lag[0]) < 1e-9);
+            if (fractions[f] <= 0.01)
+                assert_true(err_sweep < 0.01);
+        }
 }
 
 static void noiseless_stopping_distance_is_v0_m_over_gamma(void **state)
@@ -112,6 +147,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lone_particles_oscillate_with_the_predicted_amplitude_and_lag),
+        cmocka_unit_test(sweep_lone_response_is_as_close_to_the_analytic_amplitude_as_exact),
         cmocka_unit_test(noiseless_stopping_distance_is_v0_m_over_gamma),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -12,7 +12,7 @@
 #include "granseg/status.h"
 
 #define GS_TRADEOFF_MAX_KNOBS 16
-#define GS_TRADEOFF_MAX_VALUES 16
+#define GS_TRADEOFF_MAX_VALUES 32
 #define GS_TRADEOFF_TEXT 96
 
 /// One knob: a preset key and the ladder of values it takes.
@@ -42,7 +42,7 @@ gs_tradeoff_def gs_tradeoff_def_default(void);
 gs_status gs_tradeoff_knob_parse(const char *text, gs_tradeoff_knob *out);
 
 /// The default ladders for a scene: method.update_fraction 0.0025 .. 0.2, method.integrator
-/// exact/paper, method.tc 1e-6 .. 1e-3, msw.pixel, msw.blur, render.supersample when the
+/// exact/paper/sweep, method.tc 1e-6 .. 1e-3, msw.pixel, msw.blur, render.supersample when the
 /// scene makes images, and video.crf and video.preset when it makes a movie with a lossy codec.
 void gs_tradeoff_default_knobs(const gs_scene *scene, gs_tradeoff_def *def);
 

@@ -23,7 +23,8 @@ static void usage(FILE *out)
             "error against the reference with seed-to-seed error bars: temperatures / bath,\n"
             "collision rate, late MSW and available area, their series (RMS), lone-particle\n"
             "amplitudes (also against A/sqrt(1+w^2 tau^2)). Without --knob: update_fraction\n"
-            "0.0025..0.2, integrator, tc 1e-6..1e-3, msw.pixel, msw.blur,\n"
+            "0.0025..0.2, integrator (exact, paper, sweep), tc 1e-6..1e-3, msw.pixel,\n"
+            "msw.blur,\n"
             "render.supersample for image scenes, and video.crf and video.preset for movies\n"
             "(frames encoded, decoded back and compared: PSNR, bytes per frame).\n"
             "Writes DIR/tradeoff.csv and\n"
@@ -31,7 +32,9 @@ static void usage(FILE *out)
             "setting of each knob whose every error is within --tol. --measures picks the\n"
             "measures that count for the worst error, the Pareto front and --tol (default all:\n"
             "temp_c, temp_p, collision_rate, msw_late, area_late, msw_rms, area_rms,\n"
-            "amplitude_c, amplitude_p, image).\n");
+            "amplitude_c, amplitude_p, image). A compound knob sets several keys per value\n"
+            "against one reference, e.g. --knob \"method.integrator+method.update_fraction=\n"
+            "exact+0.0025*,paper+0.01,sweep+0.05\".\n");
 }
 
 static int parse_number(const char *text, double *out, int percent_ok)

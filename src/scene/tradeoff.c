@@ -106,7 +106,7 @@ void gs_tradeoff_default_knobs(const gs_scene *scene, gs_tradeoff_def *def)
 {
     def->knob_count = 0;
     add_knob(def, "method.update_fraction=0.0025,0.005,0.01,0.02,0.05,0.1,0.2");
-    add_knob(def, "method.integrator=exact,paper");
+    add_knob(def, "method.integrator=exact,paper,sweep");
     add_knob(def, "method.tc=1e-6,1e-5,5e-5,1e-4,1e-3");
     add_knob(def, "msw.pixel=2.5e-4,5e-4,7.5e-4,1.5e-3");
     /* blur is part of the measure's definition, not a discretisation: the preset's default

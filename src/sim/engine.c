@@ -176,9 +176,7 @@ gs_status gs_engine_start(gs_sim *sim)
     set_epoch_phase(sim); /* the drive below is taken at the phase of t = 0 */
     for (size_t i = 0; i < sim->n; i++) {
         sim->t_collide[i] = -INFINITY;
-        sim->drive_last[i] = sim->def.integrator == GS_INTEGRATOR_EXACT
-                                 ? gs_drive_velocity(sim, sim->species[i], 0)
-                                 : 0;
+        sim->drive_last[i] = sim->scheme->drive_vp ? gs_drive_velocity(sim, sim->species[i], 0) : 0;
         sim->drive_path[i] = gs_drive_path(sim, sim->species[i], 0);
     }
     /* the sweep's generators are seeded from the main one, so one seed fixes them all */
@@ -392,7 +390,9 @@ static gs_status end_epoch(gs_sim *sim)
     sim->now = 0;
     sim->epoch_collisions = 0;
     set_epoch_phase(sim);
-    gs_workers_run(sim->workers, STAGES, GS_SWEEP_BLOCKS, end_epoch_block, sim);
+    /* an observer sees the steps in order, on this thread */
+    gs_workers_run(sim->on_step ? NULL : sim->workers, STAGES, GS_SWEEP_BLOCKS, end_epoch_block,
+                   sim);
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
         sim->stats.velocity_updates += sim->block_ctx[b].updates;
         sim->block_ctx[b].updates = 0;
@@ -402,6 +402,12 @@ static gs_status end_epoch(gs_sim *sim)
         return s;
     gs_calendar_rebuild(&sim->cal, sim->events, sim->n, sim->epoch_length);
     return GS_OK;
+}
+
+void gs_engine_observe_steps(gs_sim *sim, gs_step_observer fn, void *arg)
+{
+    sim->on_step = fn;
+    sim->on_step_arg = arg;
 }
 
 double gs_sim_time(const gs_sim *sim)

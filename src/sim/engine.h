@@ -121,11 +121,11 @@ static inline size_t gs_cache_lines(size_t bytes)
 /* What velocity updates draw from and count into. Collisions use one context; the sweep uses
    one per block of particles, so that the blocks may run on any core in any order and still
    draw the same numbers. */
-typedef struct gs_langevin_ctx {
+struct gs_langevin_ctx {
     _Alignas(GS_CACHE_LINE) gsl_rng *rng; ///< a sweep context's: from gs_sweep_rng_alloc
     uint64_t updates;
     gs_step_factors factors[GS_SPECIES_COUNT];
-} gs_langevin_ctx;
+};
 
 /* The sweep's generators draw four of every five normals of a driven run. L'Ecuyer's
    maximally equidistributed Tausworthe generator gives GSL's ziggurat a normal in 9 ns where
@@ -165,8 +165,26 @@ typedef struct gs_species_consts {
     int noisy, damped, driven;
 } gs_species_consts;
 
+typedef void (*gs_step_observer)(void *arg, const struct gs_sim *sim, uint32_t i, double d,
+                                 double vx_held, double vy_held);
+
+/* One velocity-update scheme (langevin.c): REBOUND's pattern of interchangeable integrators as
+   a const table of function pointers, each with its documentation. */
+typedef struct gs_langevin_ctx gs_langevin_ctx;
+typedef struct gs_integrator_scheme {
+    const char *name; ///< the preset's value of method.integrator
+    const char *doc;
+    /// steps particle i's velocity over d = t - t_update[i] to epoch-local time t
+    void (*step)(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t);
+    int at_collisions; ///< also steps a particle before each of its collisions
+    int mean_path;     ///< a sweep moves positions onto the exact mean path
+    int drive_vp;      ///< drive_last holds v_p (else the tray velocity u)
+} gs_integrator_scheme;
+extern const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT];
+
 struct gs_sim {
     gs_sim_def def;
+    const gs_integrator_scheme *scheme; ///< gs_integrator_schemes[def.integrator]
     size_t n;
     /* particle state; positions are valid at epoch-local time p[i].t */
     gs_particle *p;
@@ -205,6 +223,11 @@ struct gs_sim {
     gs_workers *workers; ///< threads for the end of an epoch (NULL: this thread alone)
     gs_offers offers[GS_SWEEP_BLOCKS]; ///< the sweep's pair events, per block
     gs_sim_stats stats;
+    /* Diagnostics: when set, called after every velocity step with the velocity held before it
+       and the time d it was held; the stepped velocity is in p[i]. Never saved; the engine
+       runs on one thread while it is set. */
+    gs_step_observer on_step;
+    void *on_step_arg;
 
     /* snapshot buffers */
     gs_frame view;
@@ -267,6 +290,7 @@ gs_status gs_spatial_order(gs_sim *sim, double at);
 gs_status gs_init_positions(gs_sim *sim, uint64_t seed);
 
 /* engine.c */
+void gs_engine_observe_steps(gs_sim *sim, gs_step_observer fn, void *arg);
 gs_status gs_engine_alloc(gs_sim *sim, const gs_sim_def *def, size_t n);
 gs_status gs_engine_prepare(gs_sim *sim);
 gs_status gs_engine_start(gs_sim *sim);

@@ -15,6 +15,7 @@ void gs_langevin_consts(gs_sim *sim)
     sim->tray_speed = d->tray_amplitude * sim->omega;
     sim->wall_speed = d->end_wall_amplitude * sim->omega;
     sim->needs_update = 0;
+    sim->scheme = &gs_integrator_schemes[d->integrator];
     for (int s = 0; s < GS_SPECIES_COUNT; s++) {
         const gs_species_def *sp = &d->species[s];
         gs_species_consts *c = &sim->sc[s];
@@ -186,23 +187,68 @@ static void paper_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     sim->drive_last[i] = tray_velocity(sim, sim->species[i], t);
 }
 
-/* Brings particle i to epoch-local time t and applies damping, drive and noise accumulated
-   since its last update, drawing from ctx's generator. */
-static void update(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t)
+/* The sweep scheme's step is the exact one, over the fixed interval between two sweeps: every
+   particle's velocity is stepped at every sweep instant and at no other time, so the step
+   lengths do not depend on the velocities (see the scheme's doc string). */
+static void sweep_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t)
+{
+    exact_step(sim, ctx, i, d, t);
+}
+
+/* The schemes, indexed by gs_integrator. `at_collisions`: the velocity is stepped before each
+   collision as well as at the sweeps (the paper's rule: at a sweep, only the particles not
+   stepped in the last sweep interval are stepped); `mean_path`: the sweep moves positions
+   onto the exact mean path of the last flight; `drive_vp`: drive_last holds v_p (else the
+   tray velocity u, for the paper's Euler step). */
+const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT] = {
+    [GS_INTEGRATOR_PAPER] = {"paper",
+                             "the paper's rule: a particle is stepped at each of its collisions "
+                             "and at a sweep when not stepped in the last sweep interval; the "
+                             "step is Euler-Maruyama over the time since its last step, the tray "
+                             "velocity taken at the start",
+                             paper_step, 1, 0, 0},
+    [GS_INTEGRATOR_EXACT] = {"exact",
+                             "the paper's rule of when to step, with the exact Ornstein-Uhlenbeck "
+                             "step and periodic drive over the time since the last step, and "
+                             "positions moved onto the exact mean path at sweeps",
+                             exact_step, 1, 1, 1},
+    [GS_INTEGRATOR_SWEEP] = {"sweep",
+                             "every particle stepped at every sweep instant and only then: the "
+                             "exact Ornstein-Uhlenbeck step with the periodic drive over the sweep "
+                             "interval, positions moved onto the exact mean path of the last "
+                             "flight; collisions change velocities only by the collision rule",
+                             sweep_step, 0, 1, 1},
+};
+
+const char *gs_integrator_name(gs_integrator integrator)
+{
+    return (unsigned)integrator < GS_INTEGRATOR_COUNT ? gs_integrator_schemes[integrator].name
+                                                      : NULL;
+}
+
+const char *gs_integrator_doc(gs_integrator integrator)
+{
+    return (unsigned)integrator < GS_INTEGRATOR_COUNT ? gs_integrator_schemes[integrator].doc
+                                                      : NULL;
+}
+
+/* Brings particle i to epoch-local time t and, when `step`, applies damping, drive and noise
+   accumulated since its last update, drawing from ctx's generator. */
+static void update(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, int step)
 {
     sim->p[i].x += sim->p[i].vx * (t - sim->p[i].t);
     sim->p[i].y += sim->p[i].vy * (t - sim->p[i].t);
     sim->p[i].t = t;
-    if (!sim->needs_update)
+    if (!sim->needs_update || !step)
         return;
     double d = t - sim->t_update[i];
     const gs_species_consts *c = &sim->sc[sim->species[i]];
     if (d <= 0 || (!c->damped && !c->noisy))
         return;
-    if (sim->def.integrator == GS_INTEGRATOR_EXACT)
-        exact_step(sim, ctx, i, d, t);
-    else
-        paper_step(sim, ctx, i, d, t);
+    double vx_held = sim->p[i].vx, vy_held = sim->p[i].vy;
+    sim->scheme->step(sim, ctx, i, d, t);
+    if (sim->on_step)
+        sim->on_step(sim->on_step_arg, sim, i, d, vx_held, vy_held);
     sim->t_update[i] = t;
     sim->counter[i]++;
     ctx->updates++;
@@ -210,7 +256,7 @@ static void update(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t)
 
 void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
 {
-    update(sim, &sim->events_ctx, i, t);
+    update(sim, &sim->events_ctx, i, t, sim->scheme->at_collisions);
     sim->stats.velocity_updates += sim->events_ctx.updates;
     sim->events_ctx.updates = 0;
 }
@@ -222,11 +268,13 @@ void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
         ctx->factors[s].d = NAN;
 }
 
-/* A sweep update that also returns, for the exact integrator, how far the straight flight
-   since the last update missed the exact mean path: starting from v0 at t0, the mean
-   displacement over d is X_p(t) - X_p(t0) + (v0 - v_p(t0)) tau (1 - e^{-d/tau}), not v0 d.
-   Adding it makes mean paths (stopping distances, drive amplitudes, diffusion) exact
-   whatever the update interval. Returns 0 when there is nothing to add. */
+/* A sweep update that also returns, for the schemes with `mean_path`, how far the straight
+   flight since the last velocity change missed the exact mean path: starting from v0 at t0,
+   the mean displacement over d is X_p(t) - X_p(t0) + (v0 - v_p(t0)) tau (1 - e^{-d/tau}), not
+   v0 d. Adding it makes mean paths (stopping distances, drive amplitudes, diffusion) exact
+   whatever the update interval. For `exact` the last change is the last step (a collision
+   steps first); for `sweep` it is the later of the last sweep and the last collision, whose
+   v_p and X_p are evaluated here. Returns 0 when there is nothing to add. */
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
                       double *dy)
 {
@@ -234,17 +282,27 @@ int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, d
     const gs_species_consts *c = &sim->sc[species];
     double d = t - sim->t_update[i];
     *dx = *dy = 0;
-    int exact = sim->def.integrator == GS_INTEGRATOR_EXACT && c->damped && d > 0;
+    int exact = sim->scheme->mean_path && c->damped && d > 0;
     double v0x = sim->p[i].vx, v0y = sim->p[i].vy;
     double vp0 = sim->drive_last[i], xp0 = sim->drive_path[i];
-    update(sim, ctx, i, t);
-    if (exact) {
+    double relax = 0;
+    if (exact && !sim->scheme->at_collisions && sim->t_collide[i] > sim->t_update[i]) {
+        /* the flight since the particle's last collision, at t0 inside the interval */
+        double t0 = sim->t_collide[i], flight = t - t0;
+        drive_at(sim, species, t0, &vp0, &xp0);
+        relax = c->tau * -expm1_neg(flight * c->inv_tau);
+        d = flight;
+    } else if (exact) {
+        relax = step_factors(ctx, c, species, d)->relax;
+    }
+    update(sim, ctx, i, t, 1);
+    if (exact && d > 0) {
         /* the update has set drive_path to X_p(t) */
-        double relax = step_factors(ctx, c, species, d)->relax;
         *dx = sim->drive_path[i] - xp0 + (v0x - vp0) * relax - v0x * d;
         *dy = v0y * relax - v0y * d;
+        return 1;
     }
-    return exact;
+    return 0;
 }
 
 /* A generator in cache lines of its own: gsl_rng_alloc's two small blocks (the handle and
