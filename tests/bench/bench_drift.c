@@ -226,7 +226,9 @@ static int gas(const char *preset, const double *fr, size_t nf, double duration,
                 printf("| gas | %s | %g | %+.2f %% | %+.2f %% | %.2f %% | %+.2f %% | %+.2f %% | "
                        "%+.2f %% | %+.2f %% | %.1f |\n",
                        schemes[k], fr[f], 100 * bx, 100 * by, 100 * err, 100 * (H / S - 1),
-                       100 * (S / b - 1), 100 * (F / b - 1), 100 * (E - 1), r.cpu);
+                       100 * (S / b - 1), 100 * (F / b - 1),
+                       /* the prediction holds for the exact step only */
+                       k == GS_INTEGRATOR_EXACT ? 100 * (E - 1) : NAN, r.cpu);
             else
                 printf("| gas | %s | %g | %+.2f %% | %+.2f %% | %.2f %% | - | - | - | - | %.1f "
                        "|\n",
@@ -236,7 +238,9 @@ static int gas(const char *preset, const double *fr, size_t nf, double duration,
                     r.has_holds ? F / b - 1 : NAN, r.cpu);
             fflush(stdout);
             double lx = log10(fr[f]);
-            push(&total[k], lx, 100 * ((bx + by) / 2), 100 * err / sqrt(2));
+            /* the paper's Euler step at update_fraction 1 (+38 %) would flatten the rest */
+            if (k != GS_INTEGRATOR_PAPER || fr[f] <= 0.2)
+                push(&total[k], lx, 100 * ((bx + by) / 2), 100 * err / sqrt(2));
             if (k == GS_INTEGRATOR_EXACT) {
                 push(&weight, lx, 100 * (H / S - 1), 0);
                 push(&rest, lx, 100 * (S / b - 1), 0);
@@ -244,7 +248,7 @@ static int gas(const char *preset, const double *fr, size_t nf, double duration,
         }
     char stem[1024];
     snprintf(stem, sizeof stem, "%s/drift_gas", dir);
-    return plot(stem, "dilute elastic p gas, tray still: <v^2> / bath - 1",
+    return plot(stem, "dilute elastic p gas, tray still: <v^2> / bath - 1 (paper to 0.2)",
                 "bias of <v^2> [%] (x, y mean)", total, &weight, &rest);
 }
 
