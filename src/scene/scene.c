@@ -153,6 +153,7 @@ void gs_scene_print_info(const gs_scene *scene, FILE *out)
     double h = gs_sim_def_sweep_interval(d);
     fprintf(out, "t_minupdate = %.6g s\nsweep_interval = %.6g s\n", 2 * h, h);
     fprintf(out, "sweeps = %.6g over the run\n", scene->run.duration / h);
+    fprintf(out, "integrator_rule = %s\n", gs_integrator_doc((gs_integrator)d->integrator));
     fprintf(out, "\n");
     gs_plan plan;
     gs_plan_make(scene, &plan);
