@@ -316,6 +316,66 @@ static int tray(const char *preset, const double *fr, size_t nf, double t0, doub
     return 1;
 }
 
+/* Cost on the standard quarter tray: each setting runs `span` simulated seconds after 0.3 s,
+   the settings interleaved and repeated `rounds` times, so that a machine shared with other
+   work slows them alike; the least CPU time of each counts. Speed is relative to the paper's
+   setting (`paper` at 0.01). */
+static int speed(const char *preset, double span, int rounds)
+{
+    static const char *const settings[][2] = {
+        {"paper", "0.01"}, {"exact", "0.01"}, {"exact", "0.02"}, {"sweep", "0.01"},
+        {"sweep", "0.02"}, {"sweep", "0.05"}, {"sweep", "0.1"},  {"sweep", "0.2"},
+        {"sweep", "1"},    {"exact", "1"}};
+    enum { N = sizeof settings / sizeof settings[0] };
+    double best[N], collisions[N], updates[N];
+    for (int k = 0; k < N; k++)
+        best[k] = INFINITY;
+    for (int round = 0; round < rounds; round++)
+        for (int k = 0; k < N; k++) {
+            char o[6][96];
+            char *ov[6];
+            snprintf(o[0], 96, "system.lx=0.09");
+            snprintf(o[1], 96, "system.ly=0.045");
+            snprintf(o[2], 96, "system.n_c=400");
+            snprintf(o[3], 96, "system.n_p=2200");
+            snprintf(o[4], 96, "method.integrator=%s", settings[k][0]);
+            snprintf(o[5], 96, "method.update_fraction=%s", settings[k][1]);
+            for (int j = 0; j < 6; j++)
+                ov[j] = o[j];
+            gs_scene scene;
+            gs_sim *sim;
+            if (gs_scene_load(preset, ov, 6, &scene) ||
+                gs_sim_create(&scene.sim, (uint64_t)scene.run.seed, &sim)) {
+                fprintf(stderr, "bench_drift: %s\n", gs_last_error());
+                return 0;
+            }
+            int ok = gs_sim_advance(sim, 0.3) == GS_OK;
+            gs_sim_stats s0 = gs_sim_stats_get(sim);
+            double c0 = gs_cpu_seconds();
+            ok = ok && gs_sim_advance(sim, 0.3 + span) == GS_OK;
+            double cpu = gs_cpu_seconds() - c0;
+            gs_sim_stats s1 = gs_sim_stats_get(sim);
+            gs_sim_free(sim);
+            if (!ok) {
+                fprintf(stderr, "bench_drift: %s\n", gs_last_error());
+                return 0;
+            }
+            best[k] = fmin(best[k], cpu);
+            collisions[k] = (double)(s1.pair_collisions + s1.wall_collisions - s0.pair_collisions -
+                                     s0.wall_collisions) /
+                            span;
+            updates[k] = (double)(s1.velocity_updates - s0.velocity_updates) / span;
+        }
+    printf(
+        "\n| integrator | update_fraction | CPU s per simulated s (least of %d) | speed vs paper "
+        "0.01 | collisions / s | velocity steps / s |\n|---|---|---|---|---|---|\n",
+        rounds);
+    for (int k = 0; k < N; k++)
+        printf("| %s | %s | %.3f | %.2fx | %.3g | %.3g |\n", settings[k][0], settings[k][1],
+               best[k] / span, best[0] / best[k], collisions[k], updates[k]);
+    return 1;
+}
+
 int main(int argc, char **argv)
 {
     int full = 0;
@@ -331,8 +391,9 @@ int main(int argc, char **argv)
         else if (strcmp(argv[a], "--tray-duration") == 0 && a + 1 < argc)
             tray_end = atof(argv[++a]);
         else {
-            fprintf(stderr, "usage: bench_drift [--full] [--case gas|tray] [--tray-duration T] "
-                            "[--out DIR]\n");
+            fprintf(stderr,
+                    "usage: bench_drift [--full] [--case gas|tray|speed] [--tray-duration T] "
+                    "[--out DIR]\n");
             return 2;
         }
     }
@@ -357,6 +418,8 @@ int main(int argc, char **argv)
     if (!only || strcmp(only, "gas") == 0)
         ok = full ? gas(preset, gas_full, 10, 60, dir, csv)
                   : gas(preset, gas_quick, 2, 15, dir, csv);
+    if (ok && only && strcmp(only, "speed") == 0)
+        ok = speed(preset, full ? 1.0 : 0.05, full ? 5 : 1);
     if (ok && (!only || strcmp(only, "tray") == 0))
         ok = full ? tray(preset, tray_full, 7, 0.5, 0.5 + tray_end, dir, csv)
                   : tray(preset, tray_quick, 2, 0.1, 0.2, dir, csv);
