@@ -49,6 +49,19 @@ typedef struct gs_sweep {
     int fit_sqrt;    ///< `fit = sqrt`: fit_sqrt.csv and the fitted curve in the figure
 } gs_sweep;
 
+/// One option of `[sweep]` (a key without a dot), for the key reference: its default is the
+/// text gs_sweep_load applies before the preset's own.
+typedef struct gs_sweep_option {
+    const char *key;
+    const char *type;
+    const char *default_value;
+    const char *range;
+    const char *doc;
+} gs_sweep_option;
+
+extern const gs_sweep_option gs_sweep_options[];
+extern const size_t gs_sweep_option_count;
+
 /// One member: its overrides, in `--set` form, and where its products go.
 typedef struct gs_member {
     size_t index, group, run;        ///< member number; index / runs; run within the group

@@ -34,11 +34,32 @@ typedef struct gs_scene {
     gs_output_def output;
 } gs_scene;
 
+/// The values a preset that sets nothing resolves from, before the system is resolved (n_p,
+/// end-wall amplitude): the modules' defaults, with no [sample] measures and series.csv as the
+/// only product.
+void gs_scene_defaults(gs_scene *scene);
+
+/// Fills `groups` (room for GS_SCENE_MAX_GROUPS) with every key table a preset reaches and the
+/// fields of `scene` they fill, the free-form [sweep] last; returns their number.
+#define GS_SCENE_MAX_GROUPS 8
+size_t gs_scene_param_groups(gs_scene *scene, gs_param_group *groups);
+
+/// Every key a preset accepts: one `section.key` a line, or (markdown != 0) a Markdown
+/// reference of every section and key with its type, default, range or values, unit and
+/// meaning. GS_ERR_IO if the stream reports an error.
+gs_status gs_scene_write_keys(FILE *out, int markdown);
+
 /// Loads a preset (NULL: the built-in defaults, the paper's standard system) and its
 /// overrides ("section.key=value") into a resolved scene. Errors name
 /// the file, line and key.
 gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overrides,
                         gs_scene *scene);
+
+/// As gs_scene_load, but a system that does not resolve (a compacity that does not fit, say) is
+/// not an error: the base of a sweep, whose members each replace the swept keys and are checked
+/// one by one. Unknown keys and malformed values are errors as in gs_scene_load.
+gs_status gs_scene_load_base(const char *path, char *const *overrides, size_t n_overrides,
+                             gs_scene *scene);
 
 /// Writes every resolved value as INI (params.ini), readable again by gs_scene_load.
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path);

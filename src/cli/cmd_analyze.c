@@ -14,17 +14,31 @@
 #include "granseg/sim.h"
 #include "granseg/trajectory.h"
 
-static void usage(FILE *out)
-{
-    fprintf(out,
-            "usage: granseg analyze TRAJ.xyz [--preset FILE.ini] [--set section.key=value]...\n"
-            "                       [--out DIR]\n\n"
-            "Computes the measures named by [sample] measures (msw, available_area, voronoi,\n"
-            "temperature) on every frame of a saved trajectory, at the [sample] intervals, and\n"
-            "writes DIR/series.csv (time and one column per value) and, with voronoi,\n"
-            "DIR/voronoi_hist.csv. Radii and masses come from the preset's species [c], [p].\n"
-            "DIR defaults to the trajectory's directory.\n");
-}
+static const gs_cli_option analyze_options[] = {
+    {"--preset", NULL, "FILE.ini",
+     "the preset whose [sample] measures, [msw] keys and species radii and masses apply\n"
+     "(default: the built-in defaults)"},
+};
+
+const gs_cli_command gs_cli_analyze_command = {
+    .name = "analyze",
+    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
+    .description =
+        "Computes the measures named by [sample] measures (msw, available_area, voronoi,\n"
+        "temperature; msw and available_area when the preset names none) on the frames of a\n"
+        "saved trajectory, at the [sample] intervals, and writes DIR/series.csv (t and one\n"
+        "column per value) and, with voronoi, DIR/voronoi_hist.csv. Radii and masses come\n"
+        "from the preset's species [c], [p] where the file does not give them.",
+    .options = analyze_options,
+    .n_options = sizeof analyze_options / sizeof analyze_options[0],
+    .set_help = "overrides one preset key after --preset (repeatable)",
+    .out_help = "where series.csv goes (default: the trajectory's directory)",
+    .quiet_help = "no closing message on stderr; errors are still printed",
+    .min_positional = 1,
+    .max_positional = 1,
+    .exit_codes =
+        GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE " (a malformed trajectory included)",
+};
 
 static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, size_t *frames)
 {
@@ -91,10 +105,15 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
 int gs_cli_analyze(int argc, char **argv)
 {
     static gs_scene g;
-    const char *traj = NULL, *out = NULL;
-    int code = gs_cli_trajectory_args("analyze", argc, argv, usage, &g, &traj, &out);
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_analyze_command, argc, argv, &args);
+    if (!code)
+        code = gs_cli_trajectory_scene("analyze", &args, &g);
+    const char *traj = args.n_positional ? args.positional[0] : NULL, *out = args.out;
+    int quiet = args.quiet;
+    gs_cli_args_free(&args);
     if (code)
-        return code < 0 ? 0 : code;
+        return code < 0 ? GS_EXIT_OK : code;
     /* a preset that names no measure (one written for images, say) gets the paper's two */
     if (!g.sample.measures)
         g.sample.measures = GS_MEASURE_MSW | GS_MEASURE_AVAILABLE_AREA;
@@ -108,8 +127,10 @@ int gs_cli_analyze(int argc, char **argv)
     gs_status s = analyze(traj, &g, out, &frames);
     if (s) {
         fprintf(stderr, "granseg analyze: %s: %s\n", gs_status_name(s), gs_last_error());
-        return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? 2 : 1;
+        return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
-    fprintf(stderr, "granseg analyze: %zu frames of %s into %s/series.csv\n", frames, traj, out);
-    return 0;
+    if (!quiet)
+        fprintf(stderr, "granseg analyze: %zu frames of %s into %s/series.csv\n", frames, traj,
+                out);
+    return GS_EXIT_OK;
 }

@@ -27,79 +27,89 @@ static void catch_stop_signals(void)
     sigaction(SIGTERM, &sa, NULL);
 }
 
-static void batch_usage(FILE *out)
-{
-    fprintf(out,
-            "usage: granseg batch PRESET [--set section.key=value ...] [-j N] [--out DIR] "
-            "[--quiet]\n"
-            "       granseg batch PRESET ... --slurm [--submit]   write (and submit) sbatch "
-            "scripts\n"
-            "       granseg batch PRESET ... --collect            aggregate the finished "
-            "members\n"
-            "       granseg batch PRESET ... --member K           run member K (a Slurm task)\n"
-            "       granseg batch PRESET ... --list               print the members\n");
-}
+enum { B_JOBS, B_SLURM, B_SUBMIT, B_COLLECT, B_MEMBER, B_LIST };
+static const gs_cli_option batch_options[] = {
+    {"--jobs", "-j", "N",
+     "members run at once on this computer, 1 to 4096 (default: one per core)"},
+    {"--slurm", NULL, NULL,
+     "write DIR/batch.sbatch (a job array, one task per member) and DIR/aggregate.sbatch\n"
+     "instead of running"},
+    {"--submit", NULL, NULL,
+     "as --slurm, and submit both with sbatch (the aggregate after the array)"},
+    {"--collect", NULL, NULL, "aggregate the finished members into the figure; run nothing"},
+    {"--member", NULL, "K", "run member K only (0-based, as --list numbers them; a Slurm task)"},
+    {"--list", NULL, NULL, "print each member's directory and overrides; run nothing"},
+};
+
+const gs_cli_command gs_cli_batch_command = {
+    .name = "batch",
+    .synopsis = "PRESET [--set section.key=value]... [-j N] [--out DIR] [--quiet]\n"
+                "PRESET ... --slurm [--submit]\n"
+                "PRESET ... --collect\n"
+                "PRESET ... --member K\n"
+                "PRESET ... --list",
+    .description =
+        "Expands a preset's [sweep] into members (one run each, in DIR/m000, DIR/m001, ...),\n"
+        "runs them on local workers or as a Slurm job array, and aggregates their results\n"
+        "into the sweep's figure and table in DIR. Every member is checked before any runs.\n"
+        "A member that was interrupted resumes from its checkpoint; a finished one is kept.",
+    .options = batch_options,
+    .n_options = sizeof batch_options / sizeof batch_options[0],
+    .set_help = "overrides one preset key in every member (repeatable);\n"
+                "sweep.section.key=START:STOP:STEP or sweep.section.key=V1,V2 changes the sweep",
+    .out_help = "the batch directory (default output/<preset name>)",
+    .quiet_help = "no progress lines and no closing message on stderr; errors are still printed",
+    .min_positional = 1,
+    .max_positional = 1,
+    .exit_codes = GS_CLI_EXIT_OK
+    "1    a member failed (the figure is still made from the members that finished),\n"
+    "     or the aggregation or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
+        GS_CLI_EXIT_INTERRUPTED " (each running member saves its checkpoint)",
+};
 
 int gs_cli_batch(int argc, char **argv)
 {
-    const char *preset = NULL, *out_dir = NULL;
-    char **sets = calloc((size_t)argc + 1, sizeof *sets);
-    size_t n_sets = 0;
-    int code = 0, jobs = 0, slurm = 0, do_submit = 0, collect = 0, list = 0, quiet = 0;
-    long member = -1;
-    for (int i = 1; i < argc && !code; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--set") == 0 && i + 1 < argc)
-            sets[n_sets++] = argv[++i];
-        else if (strncmp(a, "--set=", 6) == 0)
-            sets[n_sets++] = argv[i] + 6;
-        else if ((strcmp(a, "-j") == 0 || strcmp(a, "--jobs") == 0) && i + 1 < argc)
-            jobs = atoi(argv[++i]);
-        else if (strncmp(a, "-j", 2) == 0 && a[2])
-            jobs = atoi(a + 2);
-        else if (strcmp(a, "--out") == 0 && i + 1 < argc)
-            out_dir = argv[++i];
-        else if (strcmp(a, "--member") == 0 && i + 1 < argc)
-            member = atol(argv[++i]);
-        else if (strcmp(a, "--slurm") == 0)
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_batch_command, argc, argv, &args);
+    const char *preset = code ? NULL : args.positional[0], *out_dir = args.out;
+    char **sets = args.sets;
+    size_t n_sets = args.n_sets;
+    int quiet = args.quiet, slurm = 0, do_submit = 0, collect = 0, list = 0;
+    long jobs = 0, member = -1;
+    for (size_t i = 0; !code && i < args.n_matches; i++) {
+        const gs_cli_match *m = &args.matches[i];
+        switch (m->option) {
+        case B_JOBS:
+            if (!gs_cli_parse_long("batch", "-j", m->value, 1, 4096, &jobs))
+                code = GS_EXIT_USAGE;
+            break;
+        case B_SLURM:
             slurm = 1;
-        else if (strcmp(a, "--submit") == 0)
+            break;
+        case B_SUBMIT:
             do_submit = slurm = 1;
-        else if (strcmp(a, "--collect") == 0)
+            break;
+        case B_COLLECT:
             collect = 1;
-        else if (strcmp(a, "--list") == 0)
+            break;
+        case B_MEMBER:
+            if (!gs_cli_parse_long("batch", "--member", m->value, 0, 1000000000L, &member))
+                code = GS_EXIT_USAGE;
+            break;
+        default:
             list = 1;
-        else if (strcmp(a, "--quiet") == 0)
-            quiet = 1;
-        else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            batch_usage(stdout);
-            free(sets);
-            return 0;
-        } else if (a[0] != '-' && !preset)
-            preset = a;
-        else {
-            fprintf(stderr, "granseg batch: unexpected argument '%s'\n", a);
-            batch_usage(stderr);
-            code = 2;
         }
-    }
-    if (!code && !preset) {
-        batch_usage(stderr);
-        code = 2;
-    }
-    if (!code && jobs < 0) {
-        fprintf(stderr, "granseg batch: -j needs a positive number\n");
-        code = 2;
     }
     gs_sweep sweep;
     gs_member *members = NULL;
     size_t n = 0;
     static gs_scene scene;
-    if (!code && (gs_scene_load(preset, sets, n_sets, &scene) ||
-                  gs_sweep_load(preset, sets, n_sets, &sweep) ||
-                  gs_sweep_expand(&sweep, preset, sets, n_sets, &members, &n))) {
+    /* the members are checked, each a valid scene; the base only names the batch */
+    if (!code && (gs_sweep_load(preset, sets, n_sets, &sweep) ||
+                  gs_sweep_expand(&sweep, preset, sets, n_sets, &members, &n) ||
+                  gs_scene_load_base(preset, sets, n_sets, &scene))) {
         fprintf(stderr, "granseg batch: %s\n", gs_last_error());
-        code = 1;
+        code = GS_EXIT_USAGE;
     }
     static char dir[600], exe[4096];
     if (!code) {
@@ -124,7 +134,7 @@ int gs_cli_batch(int argc, char **argv)
                             .n_sets = n_sets,
                             .out_dir = out_dir,
                             .exe = exe,
-                            .jobs = jobs,
+                            .jobs = (int)jobs,
                             .quiet = quiet};
     gs_status s = GS_OK;
     if (!code && list) {
@@ -178,6 +188,6 @@ int gs_cli_batch(int argc, char **argv)
         fprintf(stderr, "granseg batch: %s\n", gs_last_error());
     }
     free(members);
-    free(sets);
-    return code;
+    gs_cli_args_free(&args);
+    return code < 0 ? GS_EXIT_OK : code;
 }

@@ -8,54 +8,61 @@
 #include "granseg/batch.h"
 #include "granseg/plan.h"
 
-static void plan_usage(FILE *out)
-{
-    fprintf(out, "usage: granseg plan PRESET [--set section.key=value ...]\n");
-}
+const gs_cli_command gs_cli_plan_command = {
+    .name = "plan",
+    .synopsis = "PRESET [--set section.key=value]... [--out DIR] [--quiet]",
+    .description =
+        "Prints, without running anything, what a preset computes: the measures, layers and\n"
+        "sinks its products need, how often each is evaluated, and the estimated cost in\n"
+        "CPU seconds of one core; for a preset with a [sweep], also every member (its\n"
+        "directory, compacity, overrides and cost) and their total.",
+    .options = NULL,
+    .n_options = 0,
+    .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",
+    .out_help = "the directory to report, as `granseg run` or `granseg batch` would use it\n"
+                "(default output/<preset name>); nothing is written",
+    .quiet_help = "accepted for uniformity; plan prints only its result, which --quiet keeps",
+    .min_positional = 1,
+    .max_positional = 1,
+    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,
+};
 
 int gs_cli_plan(int argc, char **argv)
 {
-    const char *preset = NULL;
-    char **sets = calloc((size_t)argc + 1, sizeof *sets);
-    size_t n_sets = 0;
-    int code = 0;
-    for (int i = 1; i < argc && !code; i++) {
-        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc)
-            sets[n_sets++] = argv[++i];
-        else if (strncmp(argv[i], "--set=", 6) == 0)
-            sets[n_sets++] = argv[i] + 6;
-        else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            plan_usage(stdout);
-            free(sets);
-            return 0;
-        } else if (argv[i][0] != '-' && !preset)
-            preset = argv[i];
-        else {
-            fprintf(stderr, "granseg plan: unexpected argument '%s'\n", argv[i]);
-            code = 2;
-        }
-    }
-    if (!code && !preset) {
-        plan_usage(stderr);
-        code = 2;
-    }
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_plan_command, argc, argv, &args);
+    const char *preset = code ? NULL : args.positional[0];
+    char **sets = args.sets;
+    size_t n_sets = args.n_sets;
     static gs_scene scene;
     gs_sweep sweep;
     gs_member *members = NULL;
     size_t n = 0;
-    if (!code && (gs_scene_load(preset, sets, n_sets, &scene) ||
-                  gs_sweep_load(preset, sets, n_sets, &sweep) ||
-                  gs_sweep_expand(&sweep, preset, sets, n_sets, &members, &n))) {
+    if (!code && (gs_sweep_load(preset, sets, n_sets, &sweep) ||
+                  gs_sweep_expand(&sweep, preset, sets, n_sets, &members, &n) ||
+                  gs_scene_load_base(preset, sets, n_sets, &scene))) {
         fprintf(stderr, "granseg plan: %s\n", gs_last_error());
-        code = 1;
+        code = GS_EXIT_USAGE;
     }
     if (!code) {
-        gs_plan plan;
-        gs_plan_make(&scene, &plan);
-        printf("preset %s: N = %ld (n_c %ld, n_p %ld), C = %.6f, duration %.6g s\n", scene.name,
-               scene.sim.n_c + scene.sim.n_p, scene.sim.n_c, scene.sim.n_p,
-               gs_sim_def_compacity(&scene.sim), scene.run.duration);
-        gs_plan_print(&plan, stdout);
+        if (args.out)
+            printf("output %s/\n", args.out);
+        else
+            printf("output output/%s/\n", scene.name);
+        static gs_scene checked;
+        if (gs_scene_load(preset, sets, n_sets, &checked) == GS_OK) {
+            gs_plan plan;
+            gs_plan_make(&checked, &plan);
+            printf("preset %s: N = %ld (n_c %ld, n_p %ld), C = %.6f, duration %.6g s\n",
+                   checked.name, checked.sim.n_c + checked.sim.n_p, checked.sim.n_c,
+                   checked.sim.n_p, gs_sim_def_compacity(&checked.sim), checked.run.duration);
+            gs_plan_print(&plan, stdout);
+        } else {
+            /* a sweep's base need not be a scene by itself: its members replace the swept keys */
+            printf("preset %s: the unswept base is not a scene by itself (%s); every member "
+                   "below is\n",
+                   scene.name, gs_last_error());
+        }
         if (sweep.n_axes > 0 || sweep.runs > 1) {
             double total = 0;
             printf("\n[sweep]\nmembers = %zu (%ld run%s per value), aggregate = %s\n", n,
@@ -73,6 +80,6 @@ int gs_cli_plan(int argc, char **argv)
         }
     }
     free(members);
-    free(sets);
-    return code;
+    gs_cli_args_free(&args);
+    return code < 0 ? GS_EXIT_OK : code;
 }

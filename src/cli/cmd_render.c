@@ -20,18 +20,33 @@ static void on_signal(int sig)
     render_stop = 1;
 }
 
-static void usage(FILE *out)
-{
-    fprintf(out, "usage: granseg render TRAJ.xyz [--preset FILE.ini] [--set section.key=value]...\n"
-                 "                      [--out DIR]\n\n"
-                 "Renders every frame of a saved trajectory with the [render] layers into the\n"
-                 "[output] products (default: movie): DIR/movie.mp4 (.webm, .mkv by codec),\n"
-                 "DIR/frames/frame_000000.png, DIR/figure.png. Radii and masses come from the\n"
-                 "preset's species; the Voronoi and domain overlays are computed as the run\n"
-                 "command computes them ([msw] keys).\n");
-}
+static const gs_cli_option render_options[] = {
+    {"--preset", NULL, "FILE.ini",
+     "the preset whose [render], [video], [output], [msw] keys and species apply\n"
+     "(default: the built-in defaults)"},
+};
 
-static gs_status render_all(const char *traj, const gs_scene *g, const char *out_dir)
+const gs_cli_command gs_cli_render_command = {
+    .name = "render",
+    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
+    .description =
+        "Renders every frame of a saved trajectory with the [render] layers into the\n"
+        "[output] products (a movie when the preset names no image product): DIR/movie.mp4\n"
+        "(.webm, .mkv by codec), DIR/frames/frame_000000.png, DIR/figure.png. Radii and\n"
+        "masses come from the preset's species; the Voronoi and domain overlays are\n"
+        "computed as the run command computes them ([msw] keys).",
+    .options = render_options,
+    .n_options = sizeof render_options / sizeof render_options[0],
+    .set_help = "overrides one preset key after --preset (repeatable)",
+    .out_help = "where the images go (default output/render)",
+    .quiet_help = "no closing message on stderr; errors are still printed",
+    .min_positional = 1,
+    .max_positional = 1,
+    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE GS_CLI_EXIT_INTERRUPTED
+    " (the movie so far is finalised)",
+};
+
+static gs_status render_all(const char *traj, const gs_scene *g, const char *out_dir, int quiet)
 {
     gs_traj_reader *reader = NULL;
     gs_status s = gs_traj_reader_open(traj, &reader);
@@ -85,7 +100,7 @@ static gs_status render_all(const char *traj, const gs_scene *g, const char *out
             s = gs_visuals_finish(vis);
         }
     }
-    if (!s)
+    if (!s && !quiet)
         fprintf(stderr, "granseg render: %zu frames from %s into %s\n", frames, traj, out_dir);
     gs_visuals_free(vis);
     gs_msw_workspace_free(msw);
@@ -98,19 +113,25 @@ static gs_status render_all(const char *traj, const gs_scene *g, const char *out
 int gs_cli_render(int argc, char **argv)
 {
     static gs_scene g;
-    const char *traj = NULL, *out_dir = "output/render";
-    int code = gs_cli_trajectory_args("render", argc, argv, usage, &g, &traj, &out_dir);
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_render_command, argc, argv, &args);
+    if (!code)
+        code = gs_cli_trajectory_scene("render", &args, &g);
+    const char *traj = args.n_positional ? args.positional[0] : NULL;
+    const char *out_dir = args.out ? args.out : "output/render";
+    int quiet = args.quiet;
+    gs_cli_args_free(&args);
     if (code)
-        return code < 0 ? 0 : code;
+        return code < 0 ? GS_EXIT_OK : code;
     /* A preset written for `run` may name no image product; render is asked for images. */
     if (!(g.output.products & GS_PRODUCTS_IMAGE))
         g.output.products |= GS_PRODUCT_MOVIE;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    gs_status s = render_all(traj, &g, out_dir);
+    gs_status s = render_all(traj, &g, out_dir, quiet);
     if (s) {
         fprintf(stderr, "granseg render: %s\n", gs_last_error());
-        return s == GS_ERR_INTERRUPTED ? 130 : 1;
+        return s == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED : GS_EXIT_FAILED;
     }
-    return 0;
+    return GS_EXIT_OK;
 }

@@ -13,68 +13,88 @@ static void on_signal(int sig)
     gs_scene_request_stop();
 }
 
-static void run_usage(FILE *out)
+enum { RUN_SEED, RUN_RESUME };
+static const gs_cli_option run_options[] = {
+    {"--seed", NULL, "N", "random seed, the same as --set run.seed=N (0 to 4294967295)"},
+    {"--resume", NULL, "DIR",
+     "continue the interrupted run in DIR from DIR/checkpoint.bin, with DIR/params.ini\n"
+     "as its preset; the products come out byte for byte as an uninterrupted run's"},
+};
+
+const gs_cli_command gs_cli_run_command = {
+    .name = "run",
+    .synopsis = "PRESET [--seed N] [--set section.key=value]... [--out DIR] [--quiet]\n"
+                "--resume DIR [--quiet]",
+    .description =
+        "Runs the simulation a preset describes and writes into DIR what its [output]\n"
+        "products name: params.ini (every resolved value), series.csv, traj.xyz, frames,\n"
+        "movie, figure, plots. SIGINT or SIGTERM saves DIR/checkpoint.bin and exits 130;\n"
+        "--resume continues from it.",
+    .options = run_options,
+    .n_options = sizeof run_options / sizeof run_options[0],
+    .set_help = "overrides one preset key after the preset and its base (repeatable);\n"
+                "`granseg keys` lists the keys",
+    .out_help = "the run directory (default output/<preset name>)",
+    .quiet_help = "no progress line and no closing message on stderr; errors are still printed",
+    .min_positional = 0,
+    .max_positional = 1,
+    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE GS_CLI_EXIT_INTERRUPTED
+    " (a checkpoint is saved: resume with --resume DIR)",
+};
+
+enum { INFO_SEED };
+static const gs_cli_option info_options[] = {
+    {"--seed", NULL, "N", "random seed, the same as --set run.seed=N (0 to 4294967295)"},
+};
+
+const gs_cli_command gs_cli_info_command = {
+    .name = "info",
+    .synopsis = "PRESET [--seed N] [--set section.key=value]... [--out DIR] [--quiet]",
+    .description =
+        "Prints, without running anything, where `granseg run` would write, the preset's\n"
+        "derived numbers (N, compacity, relaxation times, lone-particle amplitudes, the\n"
+        "update interval), what the run computes and its estimated cost, and every\n"
+        "resolved key in the INI form of params.ini.",
+    .options = info_options,
+    .n_options = sizeof info_options / sizeof info_options[0],
+    .set_help = "overrides one preset key after the preset and its base (repeatable)",
+    .out_help = "the run directory to report, as `granseg run --out DIR` would use it\n"
+                "(default output/<preset name>); nothing is written",
+    .quiet_help = "accepted for uniformity; info prints only its result, which --quiet keeps",
+    .min_positional = 1,
+    .max_positional = 1,
+    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,
+};
+
+int gs_cli_check_seed(const char *command, const char *text)
 {
-    fprintf(out, "usage: granseg run PRESET [--set section.key=value ...] [--out DIR] [--seed N] "
-                 "[--quiet]\n"
-                 "       granseg run --resume DIR [--quiet]\n");
+    long seed;
+    return gs_cli_parse_long(command, "--seed", text, 0, 4294967295L, &seed);
 }
 
-/* Shared by run and info: PRESET, --set, --seed. Returns 0 on success, else an exit code. */
-int gs_cli_load_scene(int argc, char **argv, gs_scene *scene, const char **out_dir, int *resume,
-                      int *quiet)
+int gs_cli_load_preset(const char *command, const char *preset, const gs_cli_args *args,
+                       const char *seed, gs_scene *scene)
 {
-    const char *preset = NULL, *resume_dir = NULL, *seed = NULL;
-    char **sets = calloc((size_t)argc + 2, sizeof *sets);
-    size_t n_sets = 0;
-    int code = 0;
-    for (int i = 1; i < argc && !code; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--set") == 0 && i + 1 < argc)
-            sets[n_sets++] = argv[++i];
-        else if (strncmp(a, "--set=", 6) == 0)
-            sets[n_sets++] = argv[i] + 6;
-        else if (strcmp(a, "--out") == 0 && i + 1 < argc && out_dir)
-            *out_dir = argv[++i];
-        else if (strcmp(a, "--seed") == 0 && i + 1 < argc)
-            seed = argv[++i];
-        else if (strcmp(a, "--resume") == 0 && i + 1 < argc && resume)
-            resume_dir = argv[++i];
-        else if (strcmp(a, "--quiet") == 0 && quiet)
-            *quiet = 1;
-        else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            run_usage(stdout);
-            code = -1;
-        } else if (a[0] != '-' && !preset)
-            preset = a;
-        else {
-            fprintf(stderr, "granseg %s: unexpected argument '%s'\n", argv[0], a);
-            run_usage(stderr);
-            code = 2;
+    static char seed_set[64];
+    char **sets = calloc(args->n_sets + 1, sizeof *sets);
+    if (!sets) {
+        fprintf(stderr, "granseg %s: out of memory\n", command);
+        return GS_EXIT_FAILED;
+    }
+    size_t n = args->n_sets;
+    memcpy(sets, args->sets, n * sizeof *sets);
+    if (seed) {
+        if (!gs_cli_check_seed(command, seed)) {
+            free(sets);
+            return GS_EXIT_USAGE;
         }
-    }
-    static char resume_preset[1100], seed_set[64];
-    if (!code && resume_dir) {
-        if (preset) {
-            fprintf(stderr, "granseg run: give a PRESET or --resume DIR, not both\n");
-            code = 2;
-        }
-        snprintf(resume_preset, sizeof resume_preset, "%s/params.ini", resume_dir);
-        preset = resume_preset;
-        *out_dir = resume_dir;
-        *resume = 1;
-    }
-    if (!code && !preset) {
-        run_usage(stderr);
-        code = 2;
-    }
-    if (!code && seed) {
         snprintf(seed_set, sizeof seed_set, "run.seed=%s", seed);
-        sets[n_sets++] = seed_set;
+        sets[n++] = seed_set;
     }
-    if (!code && gs_scene_load(preset, sets, n_sets, scene) != GS_OK) {
-        fprintf(stderr, "granseg: %s\n", gs_last_error());
-        code = 1;
+    int code = GS_EXIT_OK;
+    if (gs_scene_load(preset, sets, n, scene) != GS_OK) {
+        fprintf(stderr, "granseg %s: %s\n", command, gs_last_error());
+        code = GS_EXIT_USAGE;
     }
     free(sets);
     return code;
@@ -88,38 +108,76 @@ int gs_cli_run(int argc, char **argv)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_run_command, argc, argv, &args);
+    const char *seed = NULL, *resume_dir = NULL;
+    for (size_t i = 0; !code && i < args.n_matches; i++) {
+        if (args.matches[i].option == RUN_SEED)
+            seed = args.matches[i].value;
+        else
+            resume_dir = args.matches[i].value;
+    }
+    static char resume_preset[4200];
+    const char *preset = args.n_positional ? args.positional[0] : NULL;
+    const char *out_dir = args.out;
+    if (!code && resume_dir) {
+        if (preset || args.out) {
+            fprintf(stderr, "granseg run: --resume DIR continues the run in DIR: give no PRESET "
+                            "or --out with it\n");
+            code = GS_EXIT_USAGE;
+        }
+        snprintf(resume_preset, sizeof resume_preset, "%s/params.ini", resume_dir);
+        preset = resume_preset;
+        out_dir = resume_dir;
+    } else if (!code && !preset) {
+        fprintf(stderr, "granseg run: give a PRESET, or --resume DIR\n");
+        gs_cli_print_usage(&gs_cli_run_command, stderr);
+        code = GS_EXIT_USAGE;
+    }
     static gs_scene scene;
-    const char *out_dir = NULL;
-    int resume = 0, quiet = 0;
-    int code = gs_cli_load_scene(argc, argv, &scene, &out_dir, &resume, &quiet);
+    if (!code)
+        code = gs_cli_load_preset("run", preset, &args, seed, &scene);
+    int quiet = args.quiet;
+    gs_cli_args_free(&args);
     if (code)
-        return code < 0 ? 0 : code;
+        return code < 0 ? GS_EXIT_OK : code;
     static char default_dir[512];
     if (!out_dir) {
         snprintf(default_dir, sizeof default_dir, "output/%s", scene.name);
         out_dir = default_dir;
     }
-    gs_run_options opt = {.out_dir = out_dir, .resume = resume, .quiet = quiet};
+    gs_run_options opt = {.out_dir = out_dir, .resume = resume_dir != NULL, .quiet = quiet};
     gs_status s = gs_scene_run(&scene, &opt);
     if (s == GS_ERR_INTERRUPTED) {
         fprintf(stderr, "\ngranseg run: %s\n", gs_last_error());
-        return 130;
+        return GS_EXIT_INTERRUPTED;
     }
     if (s) {
         fprintf(stderr, "\ngranseg run: %s\n", gs_last_error());
-        return 1;
+        return GS_EXIT_FAILED;
     }
     if (!quiet)
         fprintf(stderr, "granseg run: wrote %s/\n", out_dir);
-    return 0;
+    return GS_EXIT_OK;
 }
 
 int gs_cli_info(int argc, char **argv)
 {
     static gs_scene scene;
-    int code = gs_cli_load_scene(argc, argv, &scene, NULL, NULL, NULL);
-    if (code)
-        return code < 0 ? 0 : code;
-    gs_scene_print_info(&scene, stdout);
-    return 0;
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_info_command, argc, argv, &args);
+    const char *seed = NULL;
+    for (size_t i = 0; !code && i < args.n_matches; i++)
+        seed = args.matches[i].value;
+    if (!code)
+        code = gs_cli_load_preset("info", args.positional[0], &args, seed, &scene);
+    if (!code) {
+        if (args.out)
+            printf("output %s/\n", args.out);
+        else
+            printf("output output/%s/\n", scene.name);
+        gs_scene_print_info(&scene, stdout);
+    }
+    gs_cli_args_free(&args);
+    return code < 0 ? GS_EXIT_OK : code;
 }

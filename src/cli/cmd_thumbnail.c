@@ -9,48 +9,57 @@
 #include "granseg/png_writer.h"
 #include "granseg/render.h"
 
-static void thumbnail_usage(FILE *out)
-{
-    fprintf(out, "usage: granseg thumbnail IN.png OUT.png [--width W]\n"
-                 "  W: the thumbnail's width in pixels (default 800); the height keeps the\n"
-                 "  aspect ratio. An image no wider than W is written unchanged.\n");
-}
+static const gs_cli_option thumbnail_options[] = {
+    {"--width", NULL, "W",
+     "the thumbnail's width in pixels, 1 to 16384 (default 800); the height keeps the\n"
+     "aspect ratio, and an image no wider than W is copied unchanged"},
+};
 
-static int parse_width(const char *text, long *w)
-{
-    char *end;
-    *w = strtol(text, &end, 10);
-    return *end == '\0' && end != text && *w >= 1 && *w <= 16384;
-}
+const gs_cli_command gs_cli_thumbnail_command = {
+    .name = "thumbnail",
+    .synopsis = "IN.png OUT.png [--width W] [--quiet]\n"
+                "IN.png --out OUT.png [--width W] [--quiet]",
+    .description =
+        "Writes a smaller copy of a PNG (a figure or a frame) for galleries, each pixel\n"
+        "the area average of the pixels it covers, so that disk pictures keep their "
+        "look.",
+    .options = thumbnail_options,
+    .n_options = sizeof thumbnail_options / sizeof thumbnail_options[0],
+    .set_help = NULL,
+    .no_set = "refused: thumbnail reads no preset",
+    .out_help = "the thumbnail's file, instead of the second argument",
+    .out_value = "OUT.png",
+    .quiet_help = "no note on stderr when the image is copied unchanged; errors are still printed",
+    .min_positional = 1,
+    .max_positional = 2,
+    .exit_codes = GS_CLI_EXIT_OK "1    IN.png cannot be read or OUT.png cannot be written\n"
+                                 "2    bad command line",
+};
 
 int gs_cli_thumbnail(int argc, char **argv)
 {
-    const char *in = NULL, *out = NULL;
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_thumbnail_command, argc, argv, &args);
     long width = 800;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            thumbnail_usage(stdout);
-            return 0;
-        } else if (strcmp(argv[i], "--width") == 0 && i + 1 < argc) {
-            if (!parse_width(argv[++i], &width)) {
-                fprintf(stderr, "granseg thumbnail: --width %s: not a width from 1 to 16384\n",
-                        argv[i]);
-                return 2;
-            }
-        } else if (argv[i][0] != '-' && !in)
-            in = argv[i];
-        else if (argv[i][0] != '-' && !out)
-            out = argv[i];
-        else {
-            fprintf(stderr, "granseg thumbnail: unexpected argument '%s'\n", argv[i]);
-            thumbnail_usage(stderr);
-            return 2;
-        }
+    for (size_t i = 0; !code && i < args.n_matches; i++)
+        if (!gs_cli_parse_long("thumbnail", "--width", args.matches[i].value, 1, 16384, &width))
+            code = GS_EXIT_USAGE;
+    const char *in = args.n_positional > 0 ? args.positional[0] : NULL;
+    const char *out = args.n_positional > 1 ? args.positional[1] : NULL;
+    int quiet = args.quiet;
+    if (!code && out && args.out) {
+        fprintf(stderr, "granseg thumbnail: give OUT.png or --out OUT.png, not both\n");
+        code = GS_EXIT_USAGE;
+    } else if (!code && !out && !args.out) {
+        fprintf(stderr, "granseg thumbnail: missing OUT.png\n");
+        gs_cli_print_usage(&gs_cli_thumbnail_command, stderr);
+        code = GS_EXIT_USAGE;
     }
-    if (!in || !out) {
-        thumbnail_usage(stderr);
-        return 2;
-    }
+    if (!out)
+        out = args.out;
+    gs_cli_args_free(&args);
+    if (code)
+        return code < 0 ? GS_EXIT_OK : code;
     gs_image src = {0}, dst = {0};
     gs_status s = gs_png_read(in, &src);
     const gs_image *written = &src;
@@ -59,7 +68,7 @@ int gs_cli_thumbnail(int argc, char **argv)
         long height = (src.height * width + src.width / 2) / src.width;
         s = gs_image_scale(&src, (int)width, height > 0 ? (int)height : 1, &dst);
         written = &dst;
-    } else if (!s)
+    } else if (!s && !quiet)
         fprintf(stderr,
                 "granseg thumbnail: %s is %d px wide, not wider than %ld: copied as it is\n", in,
                 src.width, width);
@@ -69,5 +78,5 @@ int gs_cli_thumbnail(int argc, char **argv)
         fprintf(stderr, "granseg thumbnail: %s\n", gs_last_error());
     gs_image_free(&src);
     gs_image_free(&dst);
-    return s ? 1 : 0;
+    return s ? GS_EXIT_FAILED : GS_EXIT_OK;
 }

@@ -1,5 +1,4 @@
 /* granseg tradeoff: cost and error of each setting of each knob, on the user's own scene. */
-#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,114 +7,114 @@
 #include "granseg/fs_util.h"
 #include "granseg/tradeoff.h"
 
-static void usage(FILE *out)
-{
-    fprintf(out,
-            "usage: granseg tradeoff PRESET [--knob section.key=V1,V2,...]... [--seeds N]\n"
-            "                        [--duration T] [--tol 1%%] [--measures M1,M2,...]\n"
-            "                        [--sample-interval S]\n"
-            "                        [--set section.key=value]... [--out DIR] [--quiet]\n\n"
-            "Runs the scene at every value of each knob (a value ending in '*' is the\n"
-            "reference; otherwise the most accurate one: finest update_fraction, tc and pixel,\n"
-            "the exact integrator, the most supersampling, the lowest video.crf, the slowest\n"
-            "video.preset) with N seeds (default 3) of T\n"
-            "simulated seconds (default 1), and prints cost (wall and CPU s, events/s) and\n"
-            "error against the reference with seed-to-seed error bars: temperatures / bath,\n"
-            "collision rate, late MSW and available area, their series (RMS), lone-particle\n"
-            "amplitudes (also against A/sqrt(1+w^2 tau^2)). Without --knob: update_fraction\n"
-            "0.0025..0.2, integrator, tc 1e-6..1e-3, msw.pixel, msw.blur,\n"
-            "render.supersample for image scenes, and video.crf and video.preset for movies\n"
-            "(frames encoded, decoded back and compared: PSNR, bytes per frame).\n"
-            "Writes DIR/tradeoff.csv and\n"
-            "DIR/tradeoff.png (default output/<preset>-tradeoff) and prints the cheapest\n"
-            "setting of each knob whose every error is within --tol. --measures picks the\n"
-            "measures that count for the worst error, the Pareto front and --tol (default all:\n"
-            "temp_c, temp_p, collision_rate, msw_late, area_late, msw_rms, area_rms,\n"
-            "amplitude_c, amplitude_p, image).\n");
-}
+enum { T_KNOB, T_SEEDS, T_DURATION, T_TOL, T_MEASURES, T_SAMPLE_INTERVAL };
+static const gs_cli_option tradeoff_options[] = {
+    {"--knob", NULL, "section.key=V1,V2,...",
+     "a knob and its values (repeatable); a value ending in '*' is the reference, otherwise\n"
+     "the most accurate one is. Keys joined by '+' move together:\n"
+     "method.integrator+method.update_fraction=exact+0.01*,paper+0.01"},
+    {"--seeds", NULL, "N", "seeds per setting, 1 to 1000 (default 3): the error bars"},
+    {"--duration", NULL, "T", "simulated seconds per run (default 1)"},
+    {"--tol", NULL, "X",
+     "the error within which a setting counts as good enough, a fraction or\n"
+     "a percentage (default 1%)"},
+    {"--measures", NULL, "M1,M2,...",
+     "the measures that count for the worst error, the Pareto front and --tol (default all:\n"
+     "temp_c, temp_p, collision_rate, msw_late, area_late, msw_rms, area_rms,\n"
+     "amplitude_c, amplitude_p, image)"},
+    {"--sample-interval", NULL, "S",
+     "simulated seconds between the samples compared (default: T / 40)"},
+};
 
-static int parse_number(const char *text, double *out, int percent_ok)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(text, &end);
-    if (end == text || errno)
-        return 0;
-    if (percent_ok && *end == '%') {
-        v /= 100;
-        end++;
-    }
-    if (*end)
-        return 0;
-    *out = v;
-    return 1;
-}
+const gs_cli_command gs_cli_tradeoff_command = {
+    .name = "tradeoff",
+    .synopsis = "PRESET [--knob section.key=V1,V2,...]... [--seeds N] [--duration T] [--tol X]\n"
+                "PRESET ... [--measures M1,M2,...] [--sample-interval S]\n"
+                "PRESET ... [--set section.key=value]... [--out DIR] [--quiet]",
+    .description =
+        "Runs the scene at every value of each knob with N seeds of T simulated seconds, and\n"
+        "prints the cost (wall and CPU s, events/s) and the error against the reference with\n"
+        "seed-to-seed error bars: temperatures / bath (temp_c, temp_p: fluctuation kinetic\n"
+        "energy per particle over the bath's), collision rate, late MSW and available area,\n"
+        "their series (RMS), lone-particle amplitudes (also against A/sqrt(1+w^2 tau^2)).\n"
+        "Without --knob: update_fraction 0.0025..0.2, integrator, tc 1e-6..1e-3, msw.pixel,\n"
+        "msw.blur, render.supersample for image scenes, and video.crf and video.preset for\n"
+        "movies (frames encoded, decoded back and compared: PSNR, bytes per frame). Writes\n"
+        "DIR/tradeoff.csv and DIR/tradeoff.png and prints the cheapest setting of each knob\n"
+        "whose every error is within --tol.",
+    .options = tradeoff_options,
+    .n_options = sizeof tradeoff_options / sizeof tradeoff_options[0],
+    .set_help = "overrides one preset key in every run (repeatable)",
+    .out_help = "where tradeoff.csv and tradeoff.png go (default output/<preset name>-tradeoff)",
+    .quiet_help = "no progress lines on stderr; the table on stdout and errors are still printed",
+    .min_positional = 1,
+    .max_positional = 1,
+    .exit_codes =
+        GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE " (a bad --knob or --measures "
+                                                            "included)",
+};
 
 int gs_cli_tradeoff(int argc, char **argv)
 {
     gs_tradeoff_def def = gs_tradeoff_def_default();
-    const char *preset = NULL, *out = NULL;
-    char **overrides = calloc((size_t)argc, sizeof *overrides);
-    size_t n_ov = 0;
-    int rc = 2;
-    if (!overrides)
-        return 1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
-        double v;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            rc = 0;
-            goto done;
-        } else if (strcmp(a, "--knob") == 0 && next) {
+    gs_cli_args args;
+    int rc = gs_cli_parse(&gs_cli_tradeoff_command, argc, argv, &args);
+    const char *preset = rc ? NULL : args.positional[0], *out = args.out;
+    double v;
+    for (size_t i = 0; !rc && i < args.n_matches; i++) {
+        const gs_cli_match *m = &args.matches[i];
+        const char *name = gs_cli_tradeoff_command.options[m->option].name;
+        rc = GS_EXIT_USAGE;
+        switch (m->option) {
+        case T_KNOB:
             if (def.knob_count == GS_TRADEOFF_MAX_KNOBS) {
                 fprintf(stderr, "granseg tradeoff: at most %d knobs\n", GS_TRADEOFF_MAX_KNOBS);
-                goto done;
+                break;
             }
-            if (gs_tradeoff_knob_parse(next, &def.knobs[def.knob_count]) != GS_OK) {
+            if (gs_tradeoff_knob_parse(m->value, &def.knobs[def.knob_count]) != GS_OK) {
                 fprintf(stderr, "granseg tradeoff: %s\n", gs_last_error());
-                goto done;
+                break;
             }
             def.knob_count++;
-            i++;
-        } else if (strcmp(a, "--seeds") == 0 && next && parse_number(next, &v, 0) && v >= 1 &&
-                   v <= 1000) {
-            def.seeds = (long)v;
-            i++;
-        } else if (strcmp(a, "--duration") == 0 && next && parse_number(next, &v, 0) && v > 0) {
-            def.duration = v;
-            i++;
-        } else if (strcmp(a, "--sample-interval") == 0 && next && parse_number(next, &v, 0) &&
-                   v > 0) {
-            def.sample_interval = v;
-            i++;
-        } else if (strcmp(a, "--tol") == 0 && next && parse_number(next, &v, 1) && v >= 0) {
-            def.tol = v;
-            i++;
-        } else if (strcmp(a, "--measures") == 0 && next) {
-            if (gs_tradeoff_measures_parse(next, &def.measures) != GS_OK) {
-                fprintf(stderr, "granseg tradeoff: %s\n", gs_last_error());
-                goto done;
+            rc = 0;
+            break;
+        case T_SEEDS: {
+            long seeds;
+            if (gs_cli_parse_long("tradeoff", name, m->value, 1, 1000, &seeds)) {
+                def.seeds = seeds;
+                rc = 0;
             }
-            i++;
-        } else if (strcmp(a, "--set") == 0 && next) {
-            overrides[n_ov++] = argv[++i];
-        } else if (strcmp(a, "--out") == 0 && next) {
-            out = argv[++i];
-        } else if (strcmp(a, "--quiet") == 0) {
-            def.progress = 0;
-        } else if (a[0] != '-' && !preset) {
-            preset = a;
-        } else {
-            fprintf(stderr, "granseg tradeoff: unexpected or invalid argument '%s'\n", a);
-            usage(stderr);
-            goto done;
+            break;
+        }
+        case T_DURATION:
+            if (gs_cli_parse_double("tradeoff", name, m->value, 1e-9, 1e9, 0, &v)) {
+                def.duration = v;
+                rc = 0;
+            }
+            break;
+        case T_TOL:
+            if (gs_cli_parse_double("tradeoff", name, m->value, 0, 1e9, 1, &v)) {
+                def.tol = v;
+                rc = 0;
+            }
+            break;
+        case T_MEASURES:
+            if (gs_tradeoff_measures_parse(m->value, &def.measures) != GS_OK)
+                fprintf(stderr, "granseg tradeoff: %s\n", gs_last_error());
+            else
+                rc = 0;
+            break;
+        default:
+            if (gs_cli_parse_double("tradeoff", name, m->value, 1e-9, 1e9, 0, &v)) {
+                def.sample_interval = v;
+                rc = 0;
+            }
         }
     }
-    if (!preset) {
-        usage(stderr);
+    if (args.quiet)
+        def.progress = 0;
+    if (rc)
         goto done;
-    }
     char dir[4096], path[4200];
     if (!out) {
         const char *base = strrchr(preset, '/');
@@ -127,10 +126,10 @@ int gs_cli_tradeoff(int argc, char **argv)
         out = dir;
     }
     gs_tradeoff_result res;
-    gs_status s = gs_tradeoff_run(preset, overrides, n_ov, &def, &res);
+    gs_status s = gs_tradeoff_run(preset, args.sets, args.n_sets, &def, &res);
     if (s) {
         fprintf(stderr, "granseg tradeoff: %s: %s\n", gs_status_name(s), gs_last_error());
-        rc = s == GS_ERR_INVALID || s == GS_ERR_PARSE ? 2 : 1;
+        rc = s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
         goto done;
     }
     gs_tradeoff_print(&res, stdout);
@@ -146,12 +145,13 @@ int gs_cli_tradeoff(int argc, char **argv)
     gs_tradeoff_result_free(&res);
     if (s) {
         fprintf(stderr, "granseg tradeoff: %s: %s\n", gs_status_name(s), gs_last_error());
-        rc = 1;
+        rc = GS_EXIT_FAILED;
         goto done;
     }
-    fprintf(stderr, "granseg tradeoff: wrote %s/tradeoff.csv and %s/tradeoff.png\n", out, out);
-    rc = 0;
+    if (!args.quiet)
+        fprintf(stderr, "granseg tradeoff: wrote %s/tradeoff.csv and %s/tradeoff.png\n", out, out);
+    rc = GS_EXIT_OK;
 done:
-    free(overrides);
-    return rc;
+    gs_cli_args_free(&args);
+    return rc < 0 ? GS_EXIT_OK : rc;
 }

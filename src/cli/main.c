@@ -12,29 +12,32 @@ const char *__lsan_default_suppressions(void)
     return "leak:libOSMesa.so\nleak:libfontconfig.so\nleak:libltdl.so\nleak:libplplot.so\n";
 }
 
-typedef struct command {
-    const char *name;
-    int (*run)(int argc, char **argv);
-    const char *summary;
-} command;
-
-static const command commands[] = {
-    {"run", gs_cli_run, "run a preset: series.csv, trajectory, images, movie"},
-    {"info", gs_cli_info, "print a preset's resolved parameters and derived numbers"},
-    {"analyze", gs_cli_analyze, "compute the measures of a saved trajectory"},
-    {"render", gs_cli_render, "render a saved trajectory to frames, movie, figure"},
-    {"plan", gs_cli_plan, "print what a preset computes, how often, and its estimated cost"},
-    {"batch", gs_cli_batch, "run a preset's [sweep] on all cores or Slurm, then aggregate"},
-    {"tradeoff", gs_cli_tradeoff, "measure the speed/accuracy trade of each knob on a scene"},
-    {"thumbnail", gs_cli_thumbnail, "a smaller, area-averaged copy of a PNG (galleries)"},
+const gs_cli_entry gs_cli_commands[] = {
+    {&gs_cli_run_command, "run a preset: series.csv, trajectory, images, movie", gs_cli_run},
+    {&gs_cli_info_command, "print a preset's resolved parameters and derived numbers", gs_cli_info},
+    {&gs_cli_analyze_command, "compute the measures of a saved trajectory", gs_cli_analyze},
+    {&gs_cli_render_command, "render a saved trajectory to frames, movie, figure", gs_cli_render},
+    {&gs_cli_plan_command, "print what a preset computes, how often, and its estimated cost",
+     gs_cli_plan},
+    {&gs_cli_batch_command, "run a preset's [sweep] on all cores or Slurm, then aggregate",
+     gs_cli_batch},
+    {&gs_cli_tradeoff_command, "measure the speed/accuracy trade of each knob on a scene",
+     gs_cli_tradeoff},
+    {&gs_cli_thumbnail_command, "a smaller, area-averaged copy of a PNG (galleries)",
+     gs_cli_thumbnail},
+    {&gs_cli_keys_command, "list every preset key, or print the key reference (--markdown)",
+     gs_cli_keys},
 };
+const size_t gs_cli_command_count = sizeof gs_cli_commands / sizeof gs_cli_commands[0];
 
 static void usage(FILE *out)
 {
     fprintf(out, "usage: granseg COMMAND [options]\n\ncommands:\n");
-    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        fprintf(out, "  %-9s %s\n", commands[i].name, commands[i].summary);
-    fprintf(out, "\n'granseg COMMAND --help' describes one command.\n");
+    for (size_t i = 0; i < gs_cli_command_count; i++)
+        fprintf(out, "  %-9s %s\n", gs_cli_commands[i].cmd->name, gs_cli_commands[i].summary);
+    fprintf(out, "\nEvery command takes --set section.key=value, --out, --quiet and --help as\n"
+                 "its help describes. 'granseg COMMAND --help' describes one command, its\n"
+                 "options and its exit codes.\n");
 }
 
 int main(int argc, char **argv)
@@ -43,9 +46,9 @@ int main(int argc, char **argv)
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
     }
-    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (strcmp(argv[1], commands[i].name) == 0)
-            return commands[i].run(argc - 1, argv + 1);
+    for (size_t i = 0; i < gs_cli_command_count; i++)
+        if (strcmp(argv[1], gs_cli_commands[i].cmd->name) == 0)
+            return gs_cli_commands[i].run(argc - 1, argv + 1);
     fprintf(stderr, "granseg: unknown command '%s'\n", argv[1]);
     usage(stderr);
     return 2;

@@ -8,6 +8,8 @@
 #include "granseg/plan.h"
 #include "granseg/scene.h"
 
+static size_t scene_groups(gs_scene *s, gs_param_group *g);
+
 gs_run_def gs_run_def_default(void)
 {
     gs_run_def d = {.duration = 10.0,
@@ -32,6 +34,25 @@ const gs_param gs_run_params[] = {
      "time from which the [sample] measures are evaluated [s] (steady state; 0: from the start)"},
 };
 const size_t gs_run_param_count = sizeof gs_run_params / sizeof gs_run_params[0];
+
+void gs_scene_defaults(gs_scene *scene)
+{
+    memset(scene, 0, sizeof *scene);
+    scene->sim = gs_sim_def_default();
+    scene->run = gs_run_def_default();
+    scene->sample = gs_sample_def_default();
+    scene->sample.measures = 0; /* nothing is measured unless the preset names it */
+    scene->msw = gs_msw_def_default();
+    scene->render = gs_render_def_default();
+    scene->video = gs_video_def_default();
+    scene->output = gs_output_def_default();
+    scene->output.products = GS_PRODUCT_SERIES;
+}
+
+size_t gs_scene_param_groups(gs_scene *s, gs_param_group *g)
+{
+    return scene_groups(s, g);
+}
 
 static size_t scene_groups(gs_scene *s, gs_param_group *g)
 {
@@ -63,19 +84,10 @@ static int last_of(const gs_preset *p, const char *section, const char *a, const
     return which;
 }
 
-gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overrides,
-                        gs_scene *scene)
+static gs_status scene_load(const char *path, char *const *overrides, size_t n_overrides,
+                            gs_scene *scene, int check)
 {
-    memset(scene, 0, sizeof *scene);
-    scene->sim = gs_sim_def_default();
-    scene->run = gs_run_def_default();
-    scene->sample = gs_sample_def_default();
-    scene->sample.measures = 0; /* nothing is measured unless the preset names it */
-    scene->msw = gs_msw_def_default();
-    scene->render = gs_render_def_default();
-    scene->video = gs_video_def_default();
-    scene->output = gs_output_def_default();
-    scene->output.products = GS_PRODUCT_SERIES;
+    gs_scene_defaults(scene);
     gs_preset *preset = NULL;
     gs_status s =
         path ? gs_preset_load(path, &preset) : gs_preset_create_empty("defaults", &preset);
@@ -92,6 +104,8 @@ gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overr
         if (which == 2)
             scene->sim.n_p = -1;
         s = gs_sim_def_resolve(&scene->sim);
+        if (s && !check)
+            s = GS_OK;
         if (s) {
             char why[1024];
             snprintf(why, sizeof why, "%s", gs_last_error());
@@ -105,6 +119,18 @@ gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overr
         scene->run.trajectory_interval = scene->run.sample_interval;
     gs_preset_free(preset);
     return s;
+}
+
+gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overrides,
+                        gs_scene *scene)
+{
+    return scene_load(path, overrides, n_overrides, scene, 1);
+}
+
+gs_status gs_scene_load_base(const char *path, char *const *overrides, size_t n_overrides,
+                             gs_scene *scene)
+{
+    return scene_load(path, overrides, n_overrides, scene, 0);
 }
 
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path)

@@ -13,6 +13,25 @@
 
 static const char *const aggregate_names[] = {"late", "series", "histogram", "none", NULL};
 
+/* The options of [sweep] (keys without a dot). Their defaults are applied by parsing these very
+   texts, so that the reference `granseg keys` prints cannot differ from what a sweep gets. */
+const gs_sweep_option gs_sweep_options[] = {
+    {"runs", "integer", "1", "1 .. 1000", "runs per swept value, with seeds seed, seed+1, ..."},
+    {"aggregate", "choice", "late", "late, series, histogram, none",
+     "what the batch makes of its members: the late-time value of `measure` against x, the "
+     "series against t, the Voronoi histogram and its peaks, or nothing"},
+    {"measure", "string", "msw", "a series.csv column", "the series.csv column aggregated"},
+    {"x", "string", "compacity", "compacity, or a swept key",
+     "the abscissa of a late or histogram aggregate"},
+    {"x_scale", "number", "1", "non-zero", "factor applied to x in the figure and the table"},
+    {"x_label", "string", "", "", "the figure's x label (empty: from x)"},
+    {"y_label", "string", "", "", "the figure's y label (empty: from measure)"},
+    {"fit", "name list", "none", "none, sigmoid, sqrt",
+     "fits of a late aggregate: low + (high - low) / (1 + exp(-(x - x_mid) / width)), or b "
+     "below x_t and b + d sqrt(x - x_t) above; written to fit_sigmoid.csv, fit_sqrt.csv"},
+};
+const size_t gs_sweep_option_count = sizeof gs_sweep_options / sizeof gs_sweep_options[0];
+
 static char *trim(char *s)
 {
     while (isspace((unsigned char)*s))
@@ -153,11 +172,14 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
                                 e->file, e->line, w);
         }
     } else {
+        char names[256] = "";
+        for (size_t i = 0; i < gs_sweep_option_count; i++)
+            snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", i ? ", " : "",
+                     gs_sweep_options[i].key);
         return gs_error(GS_ERR_INVALID,
-                        "%s:%d: unknown [sweep] option '%s' (options: runs, aggregate, measure, x, "
-                        "x_scale, x_label, y_label, fit; a swept key names its section, e.g. "
-                        "system.n_p)",
-                        e->file, e->line, k);
+                        "%s:%d: unknown [sweep] option '%s' (options: %s; a swept key names its "
+                        "section, e.g. system.n_p)",
+                        e->file, e->line, k, names);
     }
     return GS_OK;
 }
@@ -165,13 +187,16 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
 gs_status gs_sweep_load(const char *path, char *const *sets, size_t n_sets, gs_sweep *sw)
 {
     memset(sw, 0, sizeof *sw);
-    sw->runs = 1;
-    sw->aggregate = GS_AGGREGATE_LATE;
-    sw->x_scale = 1;
-    snprintf(sw->measure, sizeof sw->measure, "msw");
-    snprintf(sw->x, sizeof sw->x, "compacity");
+    gs_status s = GS_OK;
+    for (size_t i = 0; !s && i < gs_sweep_option_count; i++) {
+        gs_preset_entry e = {.section = "sweep", .file = "(default)"};
+        snprintf(e.key, sizeof e.key, "%s", gs_sweep_options[i].key);
+        snprintf(e.value, sizeof e.value, "%s", gs_sweep_options[i].default_value);
+        s = parse_option(&e, sw);
+    }
     gs_preset *p = NULL;
-    gs_status s = gs_preset_load(path, &p);
+    if (!s)
+        s = gs_preset_load(path, &p);
     for (size_t i = 0; !s && i < n_sets; i++)
         s = gs_preset_override(p, sets[i]);
     for (size_t i = 0; !s && i < gs_preset_count(p); i++) {
@@ -265,7 +290,10 @@ gs_status gs_sweep_expand(const gs_sweep *sw, const char *preset, char *const *s
     *out = NULL;
     *n_out = 0;
     static gs_scene base, check;
-    gs_status s = gs_scene_load(preset, sets, n_sets, &base);
+    /* The swept keys replace the base's own values in every member, so it is the members that
+       must be valid scenes, each checked below; the unswept base need not be one. */
+    gs_status s = sw->n_axes ? gs_scene_load_base(preset, sets, n_sets, &base)
+                             : gs_scene_load(preset, sets, n_sets, &base);
     if (s)
         return s;
     size_t groups = 1;

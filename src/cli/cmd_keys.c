@@ -1,0 +1,63 @@
+/* granseg keys: every preset key the program accepts, as a list or as the Markdown reference. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli/commands.h"
+#include "granseg/atomic_file.h"
+
+static const gs_cli_option keys_options[] = {
+    {"--markdown", NULL, NULL,
+     "print the Markdown reference instead: every section with a one-line description and\n"
+     "every key with its type, default, range or values, unit and meaning\n"
+     "(src/scene/KEYS.md is this output)"},
+};
+
+const gs_cli_command gs_cli_keys_command = {
+    .name = "keys",
+    .synopsis = "[--markdown] [--out FILE] [--quiet]",
+    .description = "Lists every key a preset accepts, one section.key a line, from the tables the\n"
+                   "preset reader applies ([sweep] options included; any section.key can be\n"
+                   "swept as sweep.section.key).",
+    .options = keys_options,
+    .n_options = sizeof keys_options / sizeof keys_options[0],
+    .set_help = NULL,
+    .no_set = "refused: the reference shows the program's defaults, which no preset changes",
+    .out_help = "write the list or reference to FILE (replaced whole, only once complete)\n"
+                "instead of stdout",
+    .out_value = "FILE",
+    .quiet_help = "accepted for uniformity; keys prints only its result, which --quiet keeps",
+    .min_positional = 0,
+    .max_positional = 0,
+    .exit_codes = GS_CLI_EXIT_OK "1    FILE cannot be written\n"
+                                 "2    bad command line",
+};
+
+int gs_cli_keys(int argc, char **argv)
+{
+    gs_cli_args args;
+    int code = gs_cli_parse(&gs_cli_keys_command, argc, argv, &args);
+    int markdown = !code && args.n_matches > 0;
+    const char *path = args.out;
+    gs_cli_args_free(&args);
+    if (code)
+        return code < 0 ? GS_EXIT_OK : code;
+    gs_status s;
+    if (path) {
+        gs_atomic_file *f;
+        s = gs_atomic_open(path, &f);
+        if (!s) {
+            s = gs_scene_write_keys(gs_atomic_stream(f), markdown);
+            if (s)
+                gs_atomic_abort(f);
+            else
+                s = gs_atomic_commit(f);
+        }
+    } else {
+        s = gs_scene_write_keys(stdout, markdown);
+    }
+    if (s) {
+        fprintf(stderr, "granseg keys: %s\n", gs_last_error());
+        return GS_EXIT_FAILED;
+    }
+    return GS_EXIT_OK;
+}
