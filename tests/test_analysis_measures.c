@@ -21,16 +21,16 @@ static void columns_follow_the_named_measures(void **state)
     d.measures = GS_MEASURE_AVAILABLE_AREA | GS_MEASURE_TEMPERATURE;
     gs_measure_set *set;
     assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_OK);
-    assert_int_equal(gs_measure_set_column_count(set), 9);
+    assert_int_equal(gs_measure_set_column_count(set), 7);
     assert_string_equal(gs_measure_set_column_name(set, 0), "available_area");
-    assert_string_equal(gs_measure_set_column_name(set, 3), "temp_c");
-    assert_string_equal(gs_measure_set_column_name(set, 8), "temp_p_y");
-    assert_null(gs_measure_set_column_name(set, 9));
+    assert_string_equal(gs_measure_set_column_name(set, 1), "temp_c");
+    assert_string_equal(gs_measure_set_column_name(set, 6), "temp_p_y");
+    assert_null(gs_measure_set_column_name(set, 7));
     gs_measure_set_free(set);
     d.measures =
         GS_MEASURE_MSW | GS_MEASURE_AVAILABLE_AREA | GS_MEASURE_VORONOI | GS_MEASURE_TEMPERATURE;
     assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_OK);
-    assert_int_equal(gs_measure_set_column_count(set), 13);
+    assert_int_equal(gs_measure_set_column_count(set), 11);
     assert_string_equal(gs_measure_set_column_name(set, 0), "msw");
     assert_string_equal(gs_measure_set_column_name(set, 2), "rho_mean");
     gs_measure_set_free(set);
@@ -118,7 +118,7 @@ static void values_equal_the_direct_computations(void **state)
     fx_random_mix(&f, 0.045, 0.03, 150, 300, 11);
     for (size_t i = 0; i < f.snap.n; i++)
         f.vx[i] = 0.01 * (double)(i % 7) - 0.03;
-    double row[13];
+    double row[11];
     assert_int_equal(gs_measure_set_evaluate(set, &f.snap, row), GS_OK);
     gs_voronoi *v;
     assert_int_equal(gs_voronoi_create(&v), GS_OK);
@@ -136,9 +136,8 @@ static void values_equal_the_direct_computations(void **state)
     const gs_voronoi_cells *cells = gs_measure_set_voronoi(set);
     assert_non_null(cells);
     assert_int_equal(cells->n_cells, st.cells);
-    for (int k = 5; k < 13; k++)
+    for (int k = 5; k < 11; k++)
         assert_true(isfinite(row[k]));
-    assert_true(row[5] > row[7]); /* c KE includes the drift */
     char path[] = "/tmp/gs_measures_histXXXXXX";
     int fd = mkstemp(path);
     close(fd);
@@ -150,6 +149,39 @@ static void values_equal_the_direct_computations(void **state)
     fclose(fp);
     remove(path);
     gs_voronoi_free(v);
+    gs_measure_set_free(set);
+    gs_frame_free(&f);
+}
+
+/* The temperature columns, with velocities whose answer is known by hand: two c's of mass m
+   at (1, 0.5) and (3, -0.5) m/s drift at (2, 0) and fluctuate by (+-1, +-0.5), so temp_c =
+   m (1 + 0.25) / 2 per particle, temp_c_x = m / 2, temp_c_y = m / 8; a single p has no
+   fluctuation at all, whatever its speed. The drift's energy (2 m per c) is in none of them. */
+static void temperature_columns_are_fluctuations_per_particle(void **state)
+{
+    (void)state;
+    gs_sample_def d = gs_sample_def_default();
+    d.measures = GS_MEASURE_TEMPERATURE;
+    d.temperature_interval = 0;
+    gs_measure_set *set;
+    assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_OK);
+    const char *names[] = {"temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y"};
+    assert_int_equal(gs_measure_set_column_count(set), 6);
+    for (size_t k = 0; k < 6; k++)
+        assert_string_equal(gs_measure_set_column_name(set, k), names[k]);
+    gs_frame f = {0};
+    fx_begin(&f, 0.02, 0.01);
+    fx_add(&f, 0.004, 0.005, GS_SPECIES_C);
+    fx_add(&f, 0.010, 0.005, GS_SPECIES_C);
+    fx_add(&f, 0.016, 0.005, GS_SPECIES_P);
+    f.vx[0] = 1, f.vy[0] = 0.5, f.vx[1] = 3, f.vy[1] = -0.5, f.vx[2] = 4, f.vy[2] = 3;
+    double row[6], m = FX_MC;
+    assert_int_equal(gs_measure_set_evaluate(set, &f.snap, row), GS_OK);
+    assert_true(fabs(row[0] - 0.625 * m) < 1e-15 * m);
+    assert_true(row[1] == 0.0);
+    assert_true(fabs(row[2] - 0.5 * m) < 1e-15 * m);
+    assert_true(fabs(row[3] - 0.125 * m) < 1e-15 * m);
+    assert_true(row[4] == 0.0 && row[5] == 0.0);
     gs_measure_set_free(set);
     gs_frame_free(&f);
 }
@@ -192,6 +224,7 @@ int main(void)
         cmocka_unit_test(preset_keys_parse_into_the_defs),
         cmocka_unit_test(intervals_schedule_and_mask_the_measures),
         cmocka_unit_test(values_equal_the_direct_computations),
+        cmocka_unit_test(temperature_columns_are_fluctuations_per_particle),
         cmocka_unit_test(bad_definitions_and_snapshots_are_rejected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

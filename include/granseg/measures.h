@@ -43,8 +43,10 @@ gs_status gs_measure_set_create(const gs_sample_def *sample, const gs_msw_def *m
                                 gs_measure_set **out);
 
 /// Columns the set fills, in order: "msw"; "available_area"; "rho_mean", "rho_std", "rho_cells";
-/// "ke_c", "ke_p", "temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y" (only
-/// those of named measures).
+/// "temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y" (only those of named
+/// measures). temp_s is the mean kinetic energy per particle of species s's velocity
+/// fluctuations about its mass-weighted mean velocity [J]; temp_s_x and temp_s_y are its x and
+/// y parts (temp_s = temp_s_x + temp_s_y).
 size_t gs_measure_set_column_count(const gs_measure_set *set);
 const char *gs_measure_set_column_name(const gs_measure_set *set, size_t k);
 

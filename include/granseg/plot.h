@@ -52,7 +52,7 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
 
 /// Plots every measure column of a series.csv against t: `dir`/plot_<column>.{png,pdf,csv}.
 /// Columns of the series contract (collisions, energies, pressure) are plotted only when no
-/// measure column exists, as plot_temp_c etc.
+/// measure column exists, as plot_ke_mean_c and plot_ke_mean_p.
 gs_status gs_plot_series_file(const char *series_csv, const char *dir, const char *title);
 
 #endif

@@ -15,10 +15,13 @@ enum { M_MSW, M_AREA, M_VORONOI, M_TEMP, M_COUNT };
 static const char *const msw_cols[] = {"msw"};
 static const char *const area_cols[] = {"available_area"};
 static const char *const vor_cols[] = {"rho_mean", "rho_std", "rho_cells"};
-static const char *const temp_cols[] = {"ke_c",     "ke_p",     "temp_c",   "temp_p",
-                                        "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y"};
+/* temp_*: mean kinetic energy of the fluctuations about the species' mass-weighted mean
+   velocity, per particle [J]; the runner's base columns carry the total and mean kinetic
+   energies, so a column name means the same with or without this measure. */
+static const char *const temp_cols[] = {"temp_c",   "temp_p",   "temp_c_x",
+                                        "temp_c_y", "temp_p_x", "temp_p_y"};
 static const char *const *const cols_of[M_COUNT] = {msw_cols, area_cols, vor_cols, temp_cols};
-static const size_t ncols_of[M_COUNT] = {1, 1, 3, 8};
+static const size_t ncols_of[M_COUNT] = {1, 1, 3, 6};
 
 struct gs_measure_set {
     unsigned measures;
@@ -201,9 +204,8 @@ gs_status gs_measure_set_evaluate(gs_measure_set *set, const gs_snapshot *snap, 
             return s;
         double *o = row + set->first_col[M_TEMP];
         const gs_temperature *c = &tp[GS_SPECIES_C], *p = &tp[GS_SPECIES_P];
-        const double v[8] = {c->ke,      p->ke,      c->fluct,   p->fluct,
-                             c->fluct_x, c->fluct_y, p->fluct_x, p->fluct_y};
-        for (int k = 0; k < 8; k++)
+        const double v[6] = {c->fluct, p->fluct, c->fluct_x, c->fluct_y, p->fluct_x, p->fluct_y};
+        for (int k = 0; k < 6; k++)
             o[k] = v[k];
     }
     return GS_OK;

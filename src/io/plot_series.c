@@ -16,8 +16,14 @@ static const char *column_label(const char *name)
         {"available_area", "area available to p's [fraction]"},
         {"rho_mean", "mean local density of c's [1]"},
         {"rho_std", "sd of local density of c's [1]"},
-        {"temp_c", "kinetic energy per c [J]"},
-        {"temp_p", "kinetic energy per p [J]"},
+        {"ke_mean_c", "mean kinetic energy per c [J]"},
+        {"ke_mean_p", "mean kinetic energy per p [J]"},
+        {"temp_c", "fluctuation kinetic energy per c [J]"},
+        {"temp_p", "fluctuation kinetic energy per p [J]"},
+        {"temp_c_x", "fluctuation kinetic energy per c, x part [J]"},
+        {"temp_c_y", "fluctuation kinetic energy per c, y part [J]"},
+        {"temp_p_x", "fluctuation kinetic energy per p, x part [J]"},
+        {"temp_p_y", "fluctuation kinetic energy per p, y part [J]"},
         {"pressure", "pressure [N/m]"},
     };
     for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
@@ -28,8 +34,8 @@ static const char *column_label(const char *name)
 
 static int is_contract(const char *name)
 {
-    static const char *const base[] = {"t",      "collisions", "ke_c",    "ke_p",
-                                       "temp_c", "temp_p",     "pressure"};
+    static const char *const base[] = {"t",         "collisions", "ke_c",    "ke_p",
+                                       "ke_mean_c", "ke_mean_p",  "pressure"};
     for (size_t i = 0; i < sizeof base / sizeof base[0]; i++)
         if (strcmp(base[i], name) == 0)
             return 1;
@@ -53,7 +59,7 @@ gs_status gs_plot_series_file(const char *series_csv, const char *dir, const cha
     for (size_t c = 0; !s && c < tab.n_columns; c++) {
         const char *name = tab.names[c];
         int want = measures ? !is_contract(name) && strcmp(name, "rho_cells") != 0
-                            : strcmp(name, "temp_c") == 0 || strcmp(name, "temp_p") == 0;
+                            : strcmp(name, "ke_mean_c") == 0 || strcmp(name, "ke_mean_p") == 0;
         if (!want)
             continue;
         gs_plot_def def = gs_plot_def_default();

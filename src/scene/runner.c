@@ -28,8 +28,11 @@ void gs_scene_request_stop(void)
 }
 
 enum { BASE_COLUMNS = 7 };
-static const char *const base_names[BASE_COLUMNS] = {"t",      "collisions", "ke_c",    "ke_p",
-                                                     "temp_c", "temp_p",     "pressure"};
+/* Written by every run, whatever the measures: time [s], cumulative collisions, total kinetic
+   energy of each species [J], mean kinetic energy per particle of each species [J], pressure
+   [N/m]. */
+static const char *const base_names[BASE_COLUMNS] = {
+    "t", "collisions", "ke_c", "ke_p", "ke_mean_c", "ke_mean_p", "pressure"};
 
 /* What the runner saves next to the simulation state so that a resumed run writes exactly the
    bytes the uninterrupted one would. */
@@ -61,8 +64,6 @@ typedef struct runner {
     FILE *traj;
     size_t n_columns;
     gs_csv_column columns[64];
-    int base_temps; /* whether ke/temp base columns are written (not when the measure set has them)
-                     */
     double *row;
     run_marks marks;
     double t_end;
@@ -112,12 +113,10 @@ static gs_status write_series_row(runner *r, const gs_snapshot *snap)
     size_t k = 0;
     row[k++] = snap->time;
     row[k++] = (double)snap->collisions;
-    if (r->base_temps) {
-        row[k++] = ke[0];
-        row[k++] = ke[1];
-        row[k++] = count[0] ? ke[0] / (double)count[0] : NAN;
-        row[k++] = count[1] ? ke[1] / (double)count[1] : NAN;
-    }
+    row[k++] = ke[0];
+    row[k++] = ke[1];
+    row[k++] = count[0] ? ke[0] / (double)count[0] : NAN;
+    row[k++] = count[1] ? ke[1] / (double)count[1] : NAN;
     row[k++] = pressure;
     if (r->measures) {
         for (size_t c = 0; c < gs_measure_set_column_count(r->measures); c++)
@@ -260,16 +259,9 @@ static gs_status open_outputs(runner *r)
     if (s)
         return s;
     r->msw_col = r->rho_col = -1;
-    r->base_temps = 1;
-    for (size_t c = 0; r->measures && c < gs_measure_set_column_count(r->measures); c++)
-        if (strcmp(gs_measure_set_column_name(r->measures, c), "temp_c") == 0)
-            r->base_temps = 0;
     size_t k = 0;
-    for (size_t c = 0; c < BASE_COLUMNS; c++) {
-        if (!r->base_temps && c >= 2 && c <= 5)
-            continue;
+    for (size_t c = 0; c < BASE_COLUMNS; c++)
         r->columns[k++] = (gs_csv_column){base_names[c], c == 1};
-    }
     size_t base = k;
     for (size_t c = 0; r->measures && c < gs_measure_set_column_count(r->measures) && k < 64; c++) {
         const char *name = gs_measure_set_column_name(r->measures, c);

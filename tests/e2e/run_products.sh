@@ -10,7 +10,7 @@ trap 'rm -rf "$tmp"' EXIT
 "$G" run tests/data/small.ini --out "$tmp/b" --quiet
 cmp "$tmp/a/series.csv" "$tmp/b/series.csv"
 cmp "$tmp/a/traj.xyz" "$tmp/b/traj.xyz"
-head -n 1 "$tmp/a/series.csv" | grep -q '^t,collisions,ke_c,ke_p,temp_c,temp_p,pressure'
+head -n 1 "$tmp/a/series.csv" | grep -q '^t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure'
 rows=$(($(wc -l < "$tmp/a/series.csv") - 1))
 [ "$rows" -eq 21 ] || { echo "expected 21 rows, got $rows"; exit 1; }
 frames=$(grep -c '^500$' "$tmp/a/traj.xyz")

@@ -36,7 +36,7 @@ for f in fig01_coarsening fig13_no_drive_cold_c fig14_no_drive_end_walls fig15_t
   has_columns "$tmp/$f/series.csv" "t,collisions,.*msw"
   [ "$(rows "$tmp/$f/series.csv")" -eq 9 ] || fail "$f: $(rows "$tmp/$f/series.csv") rows"
 done
-has_columns "$tmp/fig15_temperature/series.csv" "t,collisions,pressure,msw,ke_c,ke_p,temp_c,temp_p,temp_c_x"
+has_columns "$tmp/fig15_temperature/series.csv" "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure,msw,temp_c,temp_p,temp_c_x,temp_c_y,temp_p_x,temp_p_y$"
 set -- $(png_size "$tmp/fig01_coarsening/plot_msw.png")
 [ "$1" -eq 800 ] && [ "$2" -eq 560 ] || fail "fig01 plot is $1 x $2"
 is_pdf "$tmp/fig01_coarsening/plot_msw.pdf"
@@ -68,10 +68,10 @@ done
 # figures 3 and 4: time series, one curve per compacity
 batch fig03_msw_time --set sweep.system.n_p=300,400
 [ "$(rows "$tmp/fig03_msw_time/figure_msw.csv")" -eq 40 ] || fail "fig03 plot data"
-has_columns "$tmp/fig03_msw_time/m000/series.csv" "t,collisions,ke_c,ke_p,temp_c,temp_p,pressure,msw$"
+has_columns "$tmp/fig03_msw_time/m000/series.csv" "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure,msw$"
 batch fig04_area_time --set sweep.system.n_p=300,400 --set sample.area_interval=0.1 \
   --set run.sample_interval=0.1
-has_columns "$tmp/fig04_area_time/m000/series.csv" "t,collisions,ke_c,ke_p,temp_c,temp_p,pressure,available_area$"
+has_columns "$tmp/fig04_area_time/m000/series.csv" "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure,available_area$"
 [ "$(rows "$tmp/fig04_area_time/figure_available_area.csv")" -eq 10 ] || fail "fig04 plot data"
 for f in fig03_msw_time/figure_msw fig04_area_time/figure_available_area; do
   set -- $(png_size "$tmp/$f.png"); [ "$1" -eq 800 ] || fail "$f.png is $1 wide"
