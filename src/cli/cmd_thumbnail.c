@@ -12,7 +12,7 @@
 static const gs_cli_option thumbnail_options[] = {
     {"--width", NULL, "W",
      "the thumbnail's width in pixels, 1 to 16384 (default 800); the height keeps the\n"
-     "aspect ratio, and an image no wider than W is copied unchanged"},
+     "aspect ratio, and an image no wider than W keeps its size"},
 };
 
 const gs_cli_command gs_cli_thumbnail_command = {
@@ -29,7 +29,7 @@ const gs_cli_command gs_cli_thumbnail_command = {
     .no_set = "refused: thumbnail reads no preset",
     .out_help = "the thumbnail's file, instead of the second argument",
     .out_value = "OUT.png",
-    .quiet_help = "no note on stderr when the image is copied unchanged; errors are still printed",
+    .quiet_help = "no note on stderr when the image keeps its size; errors are still printed",
     .min_positional = 1,
     .max_positional = 2,
     .exit_codes = GS_CLI_EXIT_OK "1    IN.png cannot be read or OUT.png cannot be written\n"
@@ -69,9 +69,10 @@ int gs_cli_thumbnail(int argc, char **argv)
         s = gs_image_scale(&src, (int)width, height > 0 ? (int)height : 1, &dst);
         written = &dst;
     } else if (!s && !quiet)
-        fprintf(stderr,
-                "granseg thumbnail: %s is %d px wide, not wider than %ld: copied as it is\n", in,
-                src.width, width);
+        fprintf(
+            stderr,
+            "granseg thumbnail: %s is %d px wide, not wider than %ld: written at its own size\n",
+            in, src.width, width);
     if (!s)
         s = gs_png_write(out, written, GS_PNG_SMALL);
     if (s)

@@ -167,13 +167,13 @@ int gs_cli_parse(const gs_cli_command *cmd, int argc, char **argv, gs_cli_args *
                 return usage_error(cmd);
             }
         }
-        const char *shown = common ? common : cmd->options[k].name;
         if (missing) {
             const char *v =
                 common ? (strcmp(common, "--set") == 0 ? "section.key=value"
                                                        : (cmd->out_value ? cmd->out_value : "DIR"))
                        : cmd->options[k].value;
-            fprintf(stderr, "granseg %s: %s needs a value (%s %s)\n", cmd->name, shown, shown, v);
+            /* as typed: -j or --jobs */
+            fprintf(stderr, "granseg %s: %s needs a value (%s %s)\n", cmd->name, a, a, v);
             return usage_error(cmd);
         }
         if (!common) {
