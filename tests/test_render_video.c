@@ -177,6 +177,7 @@ static void h264_at_default_crf_decodes_to_the_source(void **state)
     assert_int_equal(d.height, H);
     assert_int_equal(d.format, AV_PIX_FMT_YUV420P);
     assert_true(d.pts_ok);
+    print_message("h264 crf %ld: min PSNR %.2f dB\n", (long)v.crf, d.min_psnr);
     assert_true(d.min_psnr > 35.0);
     for (int k = 0; k < NFRAMES; k++)
         gs_image_free(&frames[k]);

@@ -280,10 +280,10 @@ static void slurm_scripts_hold_the_array_and_the_collect_step(void **state)
     free(m);
 }
 
-/* The plan's collision estimate against collisions counted by full-size standard runs here
+/* The plan's collision estimate against collisions counted by full-size standard runs
    (figure 5's seed-2 members, 200 s): 1.15e8 at N_p = 4000 (C = 0.401) and 1.44e9 at
    N_p = 9600 (C = 0.717). A dense member makes 12.5 times the collisions with twice the
-   particles, and costs 3.3 times the CPU: an estimate linear in the particle count (stop 5's)
+   particles, and costs 3.3 times the CPU: an estimate linear in the particle count would
    put the dense members 1.5 times too low. */
 static void collision_estimate_follows_the_density(void **state)
 {

@@ -1,4 +1,4 @@
-/* The simulation against analytic results of MODEL.md. */
+/* The simulation against analytic results of the model (src/sim/README.md). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>

@@ -2,8 +2,8 @@
    (no NaN, no overlap beyond 1e-9 R, events per simulated second and energy bounded) or
    required to fail with a clear status. The reduced form runs in CI; GRANSEG_STRESS=full (make
    stress) runs the long and large cases too. Cases the core gets wrong today carry a
-   known_issue string: they are printed, never asserted, so CI stays green while the lead
-   decides. */
+   known_issue string: they are printed, never asserted, so that CI stays green while they
+   are open. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>

@@ -26,8 +26,8 @@ double gs_histogram_centre(const gs_histogram *h, size_t k);
 /// count / (total * bin width): integrates to 1 over the range (0 when empty).
 double gs_histogram_density(const gs_histogram *h, size_t k);
 
-/// Writes the counts (bins, range, in-range and outside totals) to `out` in this machine's
-/// binary layout, for a checkpoint.
+/// Writes the counts (bins, range, in-range and outside totals) to `out` in the host's
+/// native binary layout (byte order, double format), for a checkpoint.
 gs_status gs_histogram_save(const gs_histogram *h, FILE *out);
 
 /// Replaces the counts of `h` by those written by gs_histogram_save; a histogram of other bins or

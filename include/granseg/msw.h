@@ -18,7 +18,7 @@ typedef struct gs_msw_def {
 } gs_msw_def;
 
 /// pixel = R_c = 7.5e-4 m, blur = R_c = 7.5e-4 m, threshold = 0.45 (half the hexagonal
-/// packing fraction pi/(2 sqrt 3)); see src/analysis/README-analysis.md for why.
+/// packing fraction pi/(2 sqrt 3)); see src/analysis/README.md for why.
 gs_msw_def gs_msw_def_default(void);
 
 /// Preset keys of section "msw": pixel, blur, threshold.

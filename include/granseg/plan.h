@@ -38,7 +38,7 @@ typedef struct gs_plan {
 /// Derives the plan of a resolved scene.
 void gs_plan_make(const gs_scene *scene, gs_plan *plan);
 
-/// Total estimated CPU time [s] of one core (constants measured on this project's machine).
+/// Total estimated CPU time [s] of one core (constants fitted to full-size runs, see plan.c).
 double gs_plan_cost(const gs_plan *plan);
 
 /// Prints the plan (`granseg plan`, and the [plan] part of `granseg info`).

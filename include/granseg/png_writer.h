@@ -1,4 +1,4 @@
-/// PNG files through libpng's simplified API, and PNG sequences written on a worker thread.
+/// PNG files through libpng's regular API, and PNG sequences written on a worker thread.
 #ifndef GRANSEG_PNG_WRITER_H
 #define GRANSEG_PNG_WRITER_H
 

@@ -94,8 +94,8 @@ enum {
     GS_PRODUCT_PLOT = 1u << 4,
     GS_PRODUCT_TRAJECTORY = 1u << 5,
 };
-/// libpng's simplified API offers two settings: no filters and zlib level 3, or adaptive
-/// filters and zlib level 6.
+/// PNG compression, both through libpng's regular API: fast is no filter at zlib level 1 (the
+/// cheapest to write, for frame sequences), small is adaptive filters at zlib level 6.
 typedef enum gs_png_compression { GS_PNG_FAST = 0, GS_PNG_SMALL } gs_png_compression;
 
 /// Products that need the renderer (and so a GL context).
@@ -103,7 +103,7 @@ typedef enum gs_png_compression { GS_PNG_FAST = 0, GS_PNG_SMALL } gs_png_compres
 
 typedef struct gs_output_def {
     unsigned products;           ///< GS_PRODUCT_* bits
-    long png_compression;        ///< zlib level 0..9 for frames and figures
+    long png_compression;        ///< gs_png_compression of frames and figures
     long figure_columns;         ///< panels per row of the figure
     gs_double_list figure_times; ///< panel times [s]; empty: the render frame_times
 } gs_output_def;

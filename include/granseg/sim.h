@@ -1,6 +1,6 @@
 /// The event-driven simulation core: inelastic hard disks of two species on a sinusoidally
-/// driven tray with Langevin friction and noise between collisions (MODEL.md). It includes no
-/// file-format or graphics header; the rest of the program sees it through gs_snapshot.
+/// driven tray with Langevin friction and noise between collisions (src/sim/README.md). It includes
+/// no file-format or graphics header; the rest of the program sees it through gs_snapshot.
 #ifndef GRANSEG_SIM_H
 #define GRANSEG_SIM_H
 
@@ -29,7 +29,7 @@ typedef enum gs_mass_scaling {
     GS_MASS_VOLUME = 2,   ///< m ~ R^3 (spheres)
 } gs_mass_scaling;
 
-/// One species' parameters (MODEL.md table).
+/// One species' parameters (the table in src/sim/README.md).
 typedef struct gs_species_def {
     double mass;       ///< [kg]
     double radius;     ///< [m]
@@ -65,7 +65,7 @@ typedef struct gs_sim_def {
                              ///< count as inelastic collapse
 } gs_sim_def;
 
-/// The paper's standard full-size system (MODEL.md) with N_p = 4800 (C = 0.446).
+/// The paper's standard full-size system (src/sim/README.md) with N_p = 4800 (C = 0.446).
 gs_sim_def gs_sim_def_default(void);
 
 /// Preset keys of [system], [c], [p], [restitution], [tray], [method], [init].
@@ -83,7 +83,7 @@ double gs_sim_def_compacity(const gs_sim_def *def);
 double gs_sim_def_tau(const gs_sim_def *def, gs_species s);
 
 /// The bath's stationary velocity variance per component [m^2/s^2] of a species with the tray
-/// still, sigma^2 / (m gamma) (MODEL.md); 0 when gamma = 0. axis 0 is x, 1 is y.
+/// still, sigma^2 / (m gamma) (src/sim/README.md); 0 when gamma = 0. axis 0 is x, 1 is y.
 double gs_sim_def_bath_variance(const gs_sim_def *def, gs_species s, int axis);
 
 /// The interval between update sweeps, t_minupdate / 2 [s].

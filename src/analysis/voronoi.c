@@ -327,8 +327,8 @@ static gs_status part_triangles(const gs_voronoi *v, gs_vor_part *pt, size_t *n_
         f++;
     }
     /* qh_ALL returns every facet and set to qhull's free lists and keeps its buffers for the
-     * next call (qh_init_B sets the allocator up only once); freeing the buffers instead made
-     * each call fault in ~150 fresh pages, a third of qhull's time on this VM. */
+     * next call (qh_init_B sets the allocator up only once); freeing the buffers instead
+     * would make each call fault in ~150 fresh pages, a third of qhull's time. */
     qh_freeqhull(qh, qh_ALL);
     *n_facets = nf;
     return s;

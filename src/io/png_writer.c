@@ -28,11 +28,11 @@ static void on_png_warning(png_structp png, png_const_charp msg)
 }
 
 /* The regular libpng API rather than the simplified one: it takes gs_image's BGRA rows as they
- * are (png_set_bgr, png_set_filler strips the alpha byte), where the simplified API needed a
+ * are (png_set_bgr, png_set_filler strips the alpha byte), where the simplified API needs a
  * BGR copy of the frame, and it lets "fast" choose zlib level 1 (the simplified API's fast
- * flag means level 3). Measured on a 1920x960 frame of 11,200 disks: no filter at level 1
- * took 43 ms / 956 kB against 52 ms / 883 kB before; SUB or UP filters, with or without
- * Z_RLE, were both slower and larger, as the antialiased rims defeat them. "small" keeps the
+ * flag means level 3). On a 1920x960 frame of 11,200 disks no filter at level 1 takes 43 ms
+ * and 956 kB, level 3 52 ms and 883 kB; SUB or UP filters, with or without Z_RLE, are both
+ * slower and larger, as the antialiased rims defeat them. "small" keeps the
  * simplified API's defaults (adaptive filters, level 6). Every setting is fixed, so equal
  * input gives equal bytes. */
 static int write_rows(FILE *f, const gs_image *img, int compression, png_failure *fail)

@@ -164,7 +164,8 @@ static gs_status disks_as_points(gs_renderer *r, const gs_snapshot *snap)
     if (s)
         return s;
     /* Coloured by species (the paper look included), a disk takes one of two values: converted
-     * once per frame instead of once per disk, they no longer dominate this loop (perf). */
+     * once per frame instead of once per disk, so that the conversion does not dominate this
+     * loop. */
     int per_species = colour_is_per_species(r);
     uint8_t species_rgba[2][4];
     for (int p = 0; p < 2; p++) {

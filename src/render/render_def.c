@@ -84,9 +84,10 @@ gs_video_def gs_video_def_default(void)
 {
     gs_video_def d = {0};
     d.codec = GS_CODEC_H264;
-    /* Measured on 1920x960 tray frames (README-render.md): crf 23 gives > 40 dB PSNR. */
+    /* crf 23 keeps every decoded frame above 35 dB PSNR against the source, which
+       tests/test_render_video.c asserts on tray frames (37.7 dB at 320x160). */
     d.crf = 23;
-    /* "": x264 veryfast, libvpx cpu-used 5, svt-av1 preset 10 (README-render.md). */
+    /* "": x264 veryfast, libvpx cpu-used 5, svt-av1 preset 10 (src/render/README.md). */
     d.preset[0] = '\0';
     d.fps = 25.0;
     d.queue = 8;
@@ -101,10 +102,11 @@ const gs_param gs_video_params[] = {
     V("codec", GS_PARAM_CHOICE, codec, 1, 0, codec_names,
       "h264 (mp4), vp9 (webm), av1 (webm), "
       "ffv1 (mkv, lossless)"),
-    V("crf", GS_PARAM_INT, crf, 0, 63, NULL, "constant rate factor; lower is better"),
+    V("crf", GS_PARAM_INT, crf, 0, 63, NULL,
+      "constant rate factor, lower is better (23: decoded frames above 35 dB PSNR)"),
     V("preset", GS_PARAM_STRING, preset, 1, 0, NULL,
       "x264 preset (ultrafast..veryslow) or svt-av1 preset 0..13; empty: codec default"),
-    V("fps", GS_PARAM_DOUBLE, fps, 1, 240, NULL, "playback frames per second"),
+    V("fps", GS_PARAM_DOUBLE, fps, 1, 240, NULL, "playback frame rate [1/s]"),
     V("queue", GS_PARAM_INT, queue, 1, 256, NULL, "frames the encoder thread may lag behind"),
 };
 #undef V
@@ -141,7 +143,7 @@ const gs_param gs_output_params[] = {
     O("products", GS_PARAM_NAME_LIST, products, 1, 0, gs_output_product_names,
       "what is written: movie, frames, figure, series, plot, trajectory"),
     O("png_compression", GS_PARAM_CHOICE, png_compression, 1, 0, png_names,
-      "PNG compression: fast (zlib 3, no filter) or small (zlib 6, adaptive filters)"),
+      "PNG compression: fast (no filter, zlib level 1) or small (adaptive filters, zlib level 6)"),
     O("figure_columns", GS_PARAM_INT, figure_columns, 1, 16, NULL, "panels per figure row"),
     O("figure_times", GS_PARAM_DOUBLE_LIST, figure_times, 0, 1e9, NULL,
       "figure panel times [s]; empty: [render] frame_times"),

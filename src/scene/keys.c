@@ -22,7 +22,8 @@ static const section_doc sections[] = {
     {"restitution", "Normal coefficients of restitution of each pair of species and of each "
                     "species with the walls."},
     {"tray",
-     "The sinusoidal drive u(t) = A w cos(w t) of the tray and the end walls' oscillation."},
+     "The tray's sinusoidal velocity u(t) = A w sin(w t) that drags the driven species, and the "
+     "end walls' oscillation."},
     {"method", "How the dynamics is integrated: the velocity update between events, its "
                "interval, the tc model, neighbour lists, threads, the collapse guard."},
     {"init", "The initial condition: how the disks are placed and with which velocities."},
@@ -124,8 +125,13 @@ static void format_range(const gs_param *p, char *out, size_t n)
         return;
     }
     char lo[32], hi[32];
-    format_bound(p->min, lo, sizeof lo);
-    format_bound(p->max, hi, sizeof hi);
+    if (p->type == GS_PARAM_INT) {
+        snprintf(lo, sizeof lo, "%.0f", p->min);
+        snprintf(hi, sizeof hi, "%.0f", p->max);
+    } else {
+        format_bound(p->min, lo, sizeof lo);
+        format_bound(p->max, hi, sizeof hi);
+    }
     const char *each = p->type == GS_PARAM_DOUBLE_LIST ? "each " : "";
     if (p->min == 1e-300 && p->max >= 1e299)
         snprintf(out, n, "%s> 0", each);
@@ -236,6 +242,10 @@ gs_status gs_scene_write_keys(FILE *out, int markdown)
                 format_default(p, groups[g].base, deflt, sizeof deflt);
                 format_range(p, range, sizeof range);
                 split_doc(p->doc, meaning, sizeof meaning, unit, sizeof unit);
+                /* a number whose doc names no unit is a count or a ratio */
+                if (!unit[0] && p->type != GS_PARAM_BOOL && p->type != GS_PARAM_STRING &&
+                    p->type != GS_PARAM_CHOICE && p->type != GS_PARAM_NAME_LIST)
+                    snprintf(unit, sizeof unit, "1");
                 row(out, p->section, p->key, type_name(p->type), deflt, range, unit, meaning);
             }
         }

@@ -1,7 +1,7 @@
 /* The scene plan: from the products a preset asks for, which measures, overlays and sinks run
    and how often. The runner consults only this, so the plan printed by `granseg plan` is what
-   a run does. The cost constants are per-item CPU times measured on the development machine
-   (2 cores); the simulation's estimate follows the collision rate, which grows much faster
+   a run does. The cost constants are per-item CPU times fitted to full-size
+   runs (below); the simulation's estimate follows the collision rate, which grows much faster
    than the particle count with density, so that dense members are not underestimated. */
 #include "granseg/plan.h"
 
@@ -10,7 +10,7 @@
 
 /* CPU seconds per item. The core's three are a least-squares fit to sixteen 200 s runs of the
    standard model (figures 5, 7 and 9, C = 0.40 ... 0.74, quarter and full tray, two runs at
-   once on this machine's two cores: within 4% for most, 15% at worst); the sweep's from
+   a time on two cores: within 4% for most, 15% at worst); the sweep's from
    figure 15, where update sweeps are nearly all the work. */
 static const double cost_collision = 4.9e-7;       /* one collision: resolve, re-predict */
 static const double cost_particle_second = 1.7e-4; /* per particle per simulated second:

@@ -31,8 +31,8 @@ enum { BASE_COLUMNS = 7 };
 /* Written by every run, whatever the measures: time [s], cumulative collisions, total kinetic
    energy of each species [J], mean kinetic energy per particle of each species [J], pressure
    [N/m]. */
-static const char *const base_names[BASE_COLUMNS] = {
-    "t", "collisions", "ke_c", "ke_p", "ke_mean_c", "ke_mean_p", "pressure"};
+static const char *const base_names[BASE_COLUMNS] = {"t",         "collisions", "ke_c",    "ke_p",
+                                                     "ke_mean_c", "ke_mean_p",  "pressure"};
 
 /* What the runner saves next to the simulation state so that a resumed run writes exactly the
    bytes the uninterrupted one would. */

@@ -29,7 +29,7 @@ const gs_param gs_run_params[] = {
     {"run", "trajectory_interval", GS_PARAM_DOUBLE, R(trajectory_interval), 0, 1e9, NULL,
      "traj.xyz frame interval [s] (0: none)"},
     {"run", "checkpoint_interval", GS_PARAM_DOUBLE, R(checkpoint_interval), 0, 1e9, NULL,
-     "simulated seconds between checkpoints (0: only on SIGINT/SIGTERM)"},
+     "simulated time between checkpoints [s] (0: only on SIGINT/SIGTERM)"},
     {"run", "measure_start", GS_PARAM_DOUBLE, R(measure_start), 0, 1e9, NULL,
      "time from which the [sample] measures are evaluated [s] (steady state; 0: from the start)"},
 };

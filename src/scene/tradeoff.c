@@ -258,7 +258,7 @@ static double lone_amplitude(const gs_sim_def *scene_def, int s)
     return amp;
 }
 
-/* Analytic lone amplitude A / sqrt(1 + w^2 tau^2) (MODEL.md). */
+/* Analytic lone amplitude A / sqrt(1 + w^2 tau^2) (src/sim/README.md). */
 static double lone_amplitude_exact(const gs_sim_def *d, int s)
 {
     const gs_species_def *sp = &d->species[s];

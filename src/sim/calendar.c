@@ -131,8 +131,8 @@ gs_status gs_calendar_init(gs_calendar *cal, size_t n)
     size_t m = n ? n : 1;
     /* Room for 32 buckets per particle; each rebuild uses as many as the events need. A pure
        hard-disk epoch spans some hundred collisions per particle while the calendar holds only
-       the next one of each: with 4 per particle, as first, 18 events shared each current
-       heap, and elastic disks ran 4-11% slower than now. */
+       the next one of each: with 4 per particle, 18 events share each current heap, and
+       elastic disks run 4-11% slower. */
     uint32_t buckets = 16;
     while (buckets < 32 * m && buckets < (1u << 24))
         buckets *= 2;

@@ -129,8 +129,8 @@ typedef struct gs_langevin_ctx {
 
 /* The sweep's generators draw four of every five normals of a driven run. L'Ecuyer's
    maximally equidistributed Tausworthe generator gives GSL's ziggurat a normal in 9 ns where
-   MT19937 took 14.5 (a quarter of a quarter-tray run's time went to them). The collisions'
-   generator stays MT19937: it also builds the initial condition. */
+   MT19937 takes 14.5 (with MT19937 a quarter of a quarter-tray run's time goes to them). The
+   collisions' generator stays MT19937: it also builds the initial condition. */
 #define GS_SWEEP_RNG gsl_rng_taus2
 
 /* The sweep's particles are cut into this many fixed blocks, whatever the thread count. */

@@ -253,9 +253,9 @@ static double growth_room(size_t n, const double *x, const double *y, const doub
 }
 
 /* Runs until `goal` pair collisions have happened. Each step is sized from the collision rate
-   so far to land near the goal: a fixed step of ten epochs overshot it 10 to 40 times in the
-   compression rounds, and that overshoot was most of the paper start's cost. The steps depend
-   only on the simulation's own counts, so the stopping times, like the trajectory, are the
+   so far to land near the goal: a fixed step of ten epochs would overshoot it 10 to 40 times
+   in the compression rounds, and that overshoot would be most of the paper start's cost. The steps
+   depend only on the simulation's own counts, so the stopping times, like the trajectory, are the
    same on every run. */
 static gs_status run_collisions(gs_sim *sub, double goal)
 {
@@ -324,11 +324,11 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
     disk_grid grid = {0};
     /* A round whose overlaps cannot be pushed apart has met a jam: disks caged in a
        configuration that cannot reach the target density, common in small reduced systems
-       (the ninth tray's is 12 disks in a box 4 by 2 c diameters). Runs up to 25 times longer
-       at that density were tried and free too few of them; instead the radii shrink by a
-       factor 1.3, which opens every contact, and the compression goes on from there with
-       runs twice as long, at most four times before the start is refused. With this, seeds
-       1 to 200 of the ninth tray all start (before: 7 of seeds 1 to 100 were refused). */
+       (the ninth tray's is 12 disks in a box 4 by 2 c diameters). Longer runs at that
+       density free too few of them, even 25 times longer; so the radii shrink by a factor
+       1.3, which opens every contact, and the compression goes on from there with runs twice
+       as long, at most four times before the start is refused. With this, seeds 1 to 200 of
+       the ninth tray all start. */
     int jams = 0;
     double patience = 1;
     double *saved = malloc(sizeof(double) * 2 * n);

@@ -1,5 +1,5 @@
 /* Velocity updates between collisions: m dv = -gamma (v - u(t)) dt + sqrt(2) sigma dW with
-   u(t) = U sin(w t) on driven species (MODEL.md). Positions move in straight lines between
+   u(t) = U sin(w t) on driven species (src/sim/README.md). Positions move in straight lines between
    events; velocities change only here and in collisions. */
 #include <gsl/gsl_randist.h>
 #include <math.h>

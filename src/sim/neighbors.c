@@ -74,7 +74,8 @@ static gs_status grow_cells(gs_neighbors *nb)
 
 /* A cell keeps its members' references next to their indices, so that scanning the nine
    cells around a particle reads a few contiguous lines instead of chasing a linked list
-   through the particle arrays: a re-list was spent mostly waiting for those loads. */
+   through the particle arrays, where a re-list would spend most of its time waiting for those
+   loads. */
 static gs_status cell_insert(gs_neighbors *nb, uint32_t i, int c)
 {
     if (nb->cell_count[c] == nb->cell_cap) {
@@ -283,7 +284,7 @@ static gs_status update_partners(gs_neighbors *nb, size_t n, uint32_t i, const u
 
 /* Re-lists i alone at (x, y). A move of half a skin keeps most neighbours, so only the rows of
    those lost and those gained are touched: each other row is a cache line of its own, and
-   rewriting them all was most of a re-list's cost. */
+   rewriting them all would be most of a re-list's cost. */
 gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, double x, double y)
 {
     /* on the stack in all but crowds far beyond what a skin holds */
@@ -386,7 +387,7 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
         for (uint32_t k = 0; ok && k < nb->count[i]; k++)
             ok = nb->list[i * nb->cap + k] < n;
     }
-    /* checkpoints written before rows were kept sorted hold them unsorted; the sweep needs them
+    /* a checkpoint of the older layout may hold the rows unsorted; the sweep needs them
        sorted */
     if (ok)
         gs_neighbors_sort_rows(nb, n);

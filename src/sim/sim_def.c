@@ -61,8 +61,22 @@ gs_sim_def gs_sim_def_default(void)
     {name, "mass", GS_PARAM_DOUBLE, SP(sp, mass), 1e-300, 1e300, NULL, "mass [kg]"},               \
         {name, "radius", GS_PARAM_DOUBLE, SP(sp, radius), 1e-300, 1e300, NULL, "radius [m]"},      \
         {name, "gamma", GS_PARAM_DOUBLE, SP(sp, gamma), 0, 1e300, NULL, "damping [kg/s]"},         \
-        {name, "sigma_x", GS_PARAM_DOUBLE, SP(sp, sigma_x), 0, 1e300, NULL, "noise x"},            \
-        {name, "sigma_y", GS_PARAM_DOUBLE, SP(sp, sigma_y), 0, 1e300, NULL, "noise y"},            \
+        {name,                                                                                     \
+         "sigma_x",                                                                                \
+         GS_PARAM_DOUBLE,                                                                          \
+         SP(sp, sigma_x),                                                                          \
+         0,                                                                                        \
+         1e300,                                                                                    \
+         NULL,                                                                                     \
+         "noise amplitude in x [kg m s^-3/2]"},                                                    \
+        {name,                                                                                     \
+         "sigma_y",                                                                                \
+         GS_PARAM_DOUBLE,                                                                          \
+         SP(sp, sigma_y),                                                                          \
+         0,                                                                                        \
+         1e300,                                                                                    \
+         NULL,                                                                                     \
+         "noise amplitude in y [kg m s^-3/2]"},                                                    \
         {name, "driven", GS_PARAM_BOOL, SP(sp, driven), 1, 0, NULL, "dragged by the tray"},        \
         {name, "polydispersity",           GS_PARAM_DOUBLE, SP(sp, poly_width), 0, 0.3,            \
          NULL, "relative sd of the radius"},                                                       \
@@ -99,8 +113,8 @@ const gs_param gs_sim_params[] = {
     {"method", "skin", GS_PARAM_DOUBLE, F(skin), 1e-3, 10, NULL,
      "neighbour-list skin / smallest radius"},
     {"method", "threads", GS_PARAM_INT, F(threads), 0, 64, NULL,
-     "threads for the update sweep and predictions (0: all cores; same results for any; 1 was "
-     "fastest here)"},
+     "threads for the update sweep and predictions (0: all cores); the results are the same "
+     "for any count"},
     {"method", "stall_collisions", GS_PARAM_DOUBLE, F(stall_collisions), 1, 1e12, NULL,
      "collisions per particle per sweep that count as inelastic collapse"},
     {"init", "method", GS_PARAM_CHOICE, F(init_method), 1, 0, init_methods, "initial condition"},

@@ -4,8 +4,8 @@
    share), so a particle's cache lines stay on one core through the sweep, the shift
    decisions, the shifts and the predictions. An owner that is late loses its blocks: nobody
    waits for a thread that is not running (a busy machine, a batch on every core), the others
-   claim and run them. Barriers made every epoch wait for the slowest thread to be
-   scheduled, which on a loaded machine cost more than the second core gave.
+   claim and run them. Barriers would make every epoch wait for the slowest thread to
+   be scheduled, which on a loaded machine costs more than the second core gives.
    Which thread runs a block changes nothing in the results: each block draws from its own
    generator and writes only its own particles. */
 #include <pthread.h>
@@ -81,8 +81,8 @@ static void run_tickets(gs_workers *w, job j, int self)
 }
 
 /* How long a helper keeps looking for the next job before it sleeps. Epochs end every
-   millisecond or so; waking a sleeping thread took a tenth of that here (a virtual machine's
-   idle core), more than the blocks it would then run, so a helper stays awake across the
+   millisecond or so; waking a sleeping thread can take a tenth of that (on a virtual
+   machine's idle core), more than the blocks it would then run, so a helper stays awake across the
    event loop between two sweeps, yielding its core to anything else that wants it. */
 #define HELPER_SPIN_SECONDS 5e-3
 
