@@ -57,26 +57,15 @@ gs_sim_def gs_sim_def_default(void)
 #define SP(sp, field)                                                                              \
     (offsetof(gs_sim_def, species) + (sp) * sizeof(gs_species_def) +                               \
      offsetof(gs_species_def, field))
+/* clang-format off */
 #define SPECIES_KEYS(name, sp)                                                                     \
     {name, "mass", GS_PARAM_DOUBLE, SP(sp, mass), 1e-300, 1e300, NULL, "mass [kg]"},               \
         {name, "radius", GS_PARAM_DOUBLE, SP(sp, radius), 1e-300, 1e300, NULL, "radius [m]"},      \
         {name, "gamma", GS_PARAM_DOUBLE, SP(sp, gamma), 0, 1e300, NULL, "damping [kg/s]"},         \
-        {name,                                                                                     \
-         "sigma_x",                                                                                \
-         GS_PARAM_DOUBLE,                                                                          \
-         SP(sp, sigma_x),                                                                          \
-         0,                                                                                        \
-         1e300,                                                                                    \
-         NULL,                                                                                     \
-         "noise amplitude in x [kg m s^-3/2]"},                                                    \
-        {name,                                                                                     \
-         "sigma_y",                                                                                \
-         GS_PARAM_DOUBLE,                                                                          \
-         SP(sp, sigma_y),                                                                          \
-         0,                                                                                        \
-         1e300,                                                                                    \
-         NULL,                                                                                     \
-         "noise amplitude in y [kg m s^-3/2]"},                                                    \
+        {name, "sigma_x", GS_PARAM_DOUBLE, SP(sp, sigma_x), 0, 1e300, NULL,                        \
+         "noise amplitude x [kg m s^-3/2]"},                                                       \
+        {name, "sigma_y", GS_PARAM_DOUBLE, SP(sp, sigma_y), 0, 1e300, NULL,                        \
+         "noise amplitude y [kg m s^-3/2]"},                                                       \
         {name, "driven", GS_PARAM_BOOL, SP(sp, driven), 1, 0, NULL, "dragged by the tray"},        \
         {name, "polydispersity",           GS_PARAM_DOUBLE, SP(sp, poly_width), 0, 0.3,            \
          NULL, "relative sd of the radius"},                                                       \
@@ -84,6 +73,7 @@ gs_sim_def gs_sim_def_default(void)
         name, "poly_mass", GS_PARAM_CHOICE, SP(sp, poly_mass), 1, 0, mass_scalings,                \
             "how mass scales with a polydisperse radius"                                           \
     }
+/* clang-format on */
 
 #define F(field) offsetof(gs_sim_def, field)
 const gs_param gs_sim_params[] = {
