@@ -54,7 +54,7 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full
+.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full keys
 
 all: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
@@ -130,6 +130,11 @@ gallery: all
 # The full-size runs' plots, where those runs exist under output/ (src/scene/gallery_full.sh).
 gallery-full: all
 	sh src/scene/gallery_full.sh $(BUILD)/granseg
+
+# The key reference, generated from the program's key tables (tests/e2e/keys_reference.sh
+# checks that the committed file is this output).
+keys: all
+	$(BUILD)/granseg keys --markdown --out src/scene/KEYS.md
 
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/granseg/presets

@@ -46,6 +46,11 @@ enum { N_SECTIONS = sizeof sections / sizeof sections[0] };
 /* The shortest %g text that reads back as v. */
 static void format_double(double v, char *out, size_t n)
 {
+    /* whole numbers below a million as they are: 240, not 2.4e+02 */
+    if (v == floor(v) && fabs(v) < 1e6) {
+        snprintf(out, n, "%.0f", v);
+        return;
+    }
     for (int digits = 1; digits <= 17; digits++) {
         snprintf(out, n, "%.*g", digits, v);
         if (strtod(out, NULL) == v)
