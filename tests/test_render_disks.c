@@ -4,9 +4,12 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
+#include "granseg/image.h"
+#include "granseg/png_writer.h"
 #include "render/gl_private.h"
 #include "test_render_util.h"
 
@@ -51,6 +54,50 @@ static void disk_centre_and_background_have_their_colours(void **state)
         assert_int_equal(test_px(&img, 200, 190, c), 0xff);
     }
     gs_image_free(&img);
+    gs_frame_free(&f);
+}
+
+/* Luma (Rec. 709 weights on the stored 8-bit values) of pixel (x, y). */
+static double luma(const gs_image *img, int x, int y)
+{
+    return 0.2126 * test_px(img, x, y, 2) + 0.7152 * test_px(img, x, y, 1) +
+           0.0722 * test_px(img, x, y, 0);
+}
+
+/* The paper look's defaults make the two species and the tray stand apart at a glance: a frame
+   of the default look, written as a PNG and decoded, has c's, p's and the tray at least 80 of
+   255 apart in luma, pairwise (the c's tone on the tray and the p's on the c's alike). */
+static void paper_look_species_stand_out_from_the_tray(void **state)
+{
+    (void)state;
+    gs_render_def d = gs_render_def_default();
+    d.width = 400;
+    d.height = 200;
+    d.layers = GS_LAYER_DISKS;
+    gs_frame f;
+    test_frame(&f, 2, LX, LY);
+    test_put(&f, 0, 0.01, 0.01, 7.5e-4, GS_SPECIES_C);
+    test_put(&f, 1, 0.03, 0.01, 5.4e-4, GS_SPECIES_P);
+    gs_image img = draw(&d, &f), back = {0};
+    char path[] = "/tmp/gs_paper_lookXXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    assert_int_equal(gs_png_write(path, &img, GS_PNG_SMALL), GS_OK);
+    assert_int_equal(gs_png_read(path, &back), GS_OK);
+    unlink(path);
+    int x, y;
+    test_to_px(&back, LX, LY, 0.01, 0.01, &x, &y);
+    double c = luma(&back, x, y);
+    test_to_px(&back, LX, LY, 0.03, 0.01, &x, &y);
+    double p = luma(&back, x, y);
+    double tray = luma(&back, 200, 20);
+    print_message("luma: tray %.0f, c %.0f, p %.0f\n", tray, c, p);
+    assert_true(fabs(tray - c) >= 80);
+    assert_true(fabs(c - p) >= 80);
+    assert_true(fabs(tray - p) >= 80);
+    gs_image_free(&img);
+    gs_image_free(&back);
     gs_frame_free(&f);
 }
 
@@ -290,6 +337,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(disk_centre_and_background_have_their_colours),
+        cmocka_unit_test(paper_look_species_stand_out_from_the_tray),
         cmocka_unit_test(y_points_up_and_x_right),
         cmocka_unit_test(covered_fraction_matches_analytic_area),
         cmocka_unit_test(wide_disks_fall_back_to_quads_and_both_paths_agree),

@@ -38,13 +38,14 @@ static int teardown(void **state)
     return system(cmd);
 }
 
-/* Frames like the renderer's: disks on a light tray, moving a little each frame. */
+/* Frames like the renderer's: disks in the default paper look, of 5 to 8 px radius as in a
+   full-size 1920 px frame, moving a little each frame. */
 static void render_frames(gs_image *frames, int n)
 {
-    gs_render_def d = test_def(0.032, 0.016, 10000.0);
-    strcpy(d.background, "#e6e2d8");
-    strcpy(d.c_colour, "#c8c4bc");
-    strcpy(d.p_colour, "#141414");
+    gs_render_def d = test_def(0.032, 0.016, 10000.0), look = gs_render_def_default();
+    strcpy(d.background, look.background);
+    strcpy(d.c_colour, look.c_colour);
+    strcpy(d.p_colour, look.p_colour);
     gs_renderer *r = NULL;
     if (gs_renderer_create(&d, 0.032, 0.016, &r))
         fail_msg("%s", gs_last_error());

@@ -20,9 +20,12 @@ gs_render_def gs_render_def_default(void)
     /* The disk shader antialiases analytically, so supersampling buys nothing at R >= 3 px. */
     d.supersample = 1;
     d.layers = GS_LAYER_DISKS | GS_LAYER_LABELS;
-    /* The paper's photographs: light tray, light bronze spheres, black poppy seeds. */
+    /* The paper's photographs: a light tray, bronze spheres, black poppy seeds. The bronze is a
+       muted mid tone, so that the c's stand out from the tray as clearly as the p's from the c's,
+       and little chroma, which h264's 4:2:0 sampling would blur at every rim
+       (luma 226, 132 and 20 of 255; tests/test_render_disks.c holds each pair 80 apart). */
     strcpy(d.background, "#e6e2d8");
-    strcpy(d.c_colour, "#c8c4bc");
+    strcpy(d.c_colour, "#a08060");
     strcpy(d.p_colour, "#141414");
     d.colour_by = GS_COLOUR_PAPER;
     d.colormap = GS_CMAP_VIRIDIS;
@@ -84,8 +87,9 @@ gs_video_def gs_video_def_default(void)
 {
     gs_video_def d = {0};
     d.codec = GS_CODEC_H264;
-    /* crf 23 keeps every decoded frame above 35 dB PSNR against the source, which
-       tests/test_render_video.c asserts on tray frames (37.7 dB at 320x160). */
+    /* crf 23 keeps every decoded frame of the paper look above 35 dB PSNR against the source,
+       which tests/test_render_video.c asserts on tray frames (35.9 dB at 320x160, disks of 5
+       to 8 px radius as in a full-size 1920 px frame). */
     d.crf = 23;
     /* "": x264 veryfast, libvpx cpu-used 5, svt-av1 preset 10 (src/render/README.md). */
     d.preset[0] = '\0';
