@@ -11,6 +11,8 @@
 
 #include <cmocka.h>
 
+#include "granseg/image.h"
+#include "granseg/png_writer.h"
 #include "granseg/tradeoff.h"
 
 /* LeakSanitizer: the plot test goes through PLplot's cairo driver, loaded with libltdl, which
@@ -208,6 +210,63 @@ static void dynamic_knob_measures_errors_and_writes_products(void **state)
     gs_tradeoff_result_free(&res);
 }
 
+/* Rows, columns of the image that hold anything but the white background. */
+static void drawn_extent(const gs_image *img, int *top, int *bottom, int *left, int *right)
+{
+    *top = img->height, *bottom = -1, *left = img->width, *right = -1;
+    for (int y = 0; y < img->height; y++)
+        for (int x = 0; x < img->width; x++) {
+            const uint8_t *px = img->pixels + ((size_t)y * img->width + x) * 4;
+            if (px[0] > 240 && px[1] > 240 && px[2] > 240)
+                continue;
+            *top = y < *top ? y : *top;
+            *bottom = y > *bottom ? y : *bottom;
+            *left = x < *left ? x : *left;
+            *right = x > *right ? x : *right;
+        }
+}
+
+/* tradeoff.png is laid out to its knobs: one knob fills one panel, three fill two rows of two,
+   and the drawing reaches into every edge's last tenth of the image (no blank half). */
+static void plot_fills_its_image_for_any_number_of_knobs(void **state)
+{
+    (void)state;
+    const size_t knob_counts[2] = {1, 3};
+    const int heights[2] = {420, 840}, widths[2] = {640, 1280};
+    for (int t = 0; t < 2; t++) {
+        gs_tradeoff_result res = {0};
+        res.count = 3 * knob_counts[t];
+        res.rows = calloc(res.count, sizeof *res.rows);
+        assert_non_null(res.rows);
+        for (size_t i = 0; i < res.count; i++) {
+            gs_tradeoff_row *r = &res.rows[i];
+            r->knob = i / 3;
+            snprintf(r->key, sizeof r->key, "method.knob%zu", r->knob);
+            snprintf(r->value_text, sizeof r->value_text, "v%zu", i % 3);
+            r->cpu = 0.5 * (double)(1 + i % 3);
+            r->worst = 0.1 / (double)(1 + i % 3);
+            r->pareto = 1;
+            for (int m = 0; m < GS_TM_COUNT; m++)
+                r->error[m] = r->error_bar[m] = NAN;
+        }
+        char path[128];
+        snprintf(path, sizeof path, "%s/layout%d.png", dir, t);
+        assert_int_equal(gs_tradeoff_plot(&res, path), GS_OK);
+        gs_image img = {0};
+        assert_int_equal(gs_png_read(path, &img), GS_OK);
+        assert_int_equal(img.height, heights[t]);
+        assert_int_equal(img.width, widths[t]);
+        int top, bottom, left, right;
+        drawn_extent(&img, &top, &bottom, &left, &right);
+        print_message("%zu knobs: %dx%d, drawn rows %d..%d, columns %d..%d\n", knob_counts[t],
+                      img.width, img.height, top, bottom, left, right);
+        assert_true(top < img.height / 10 && bottom > img.height * 9 / 10);
+        assert_true(left < img.width / 10 && right > img.width * 9 / 10);
+        gs_image_free(&img);
+        gs_tradeoff_result_free(&res);
+    }
+}
+
 /* A setting whose run fails (inelastic collapse without the tc model) is reported in its row;
    the others are still measured. A compound knob sets two keys per value. */
 static void failing_setting_is_reported_and_others_go_on(void **state)
@@ -312,6 +371,7 @@ int main(void)
         cmocka_unit_test(default_ladders_cover_the_issue_knobs),
         cmocka_unit_test(analysis_knob_shares_the_simulation),
         cmocka_unit_test(dynamic_knob_measures_errors_and_writes_products),
+        cmocka_unit_test(plot_fills_its_image_for_any_number_of_knobs),
         cmocka_unit_test(failing_setting_is_reported_and_others_go_on),
         cmocka_unit_test(video_knobs_decode_and_rank_crf_and_presets),
     };

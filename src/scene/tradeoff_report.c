@@ -189,7 +189,8 @@ gs_status gs_tradeoff_plot(const gs_tradeoff_result *res, const char *path)
             knobs = res->rows[i].knob + 1;
     if (knobs == 0)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: no settings");
-    int cols = knobs > 1 ? 2 : 1, rows = (int)((knobs + 1) / (size_t)cols);
+    /* one panel for one knob, else two columns of as many rows as the knobs fill */
+    int cols = knobs > 1 ? 2 : 1, rows = (int)((knobs + (size_t)cols - 1) / (size_t)cols);
     char tmp[4096];
     if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: path too long");
