@@ -183,7 +183,10 @@ static void row(FILE *out, const char *section, const char *key, const char *typ
     fputs(" | ", out);
     cell(out, type, 0);
     fputs(" | ", out);
-    cell(out, deflt, 1);
+    if (*deflt)
+        cell(out, deflt, 1);
+    else
+        fputs("(empty)", out);
     fputs(" | ", out);
     cell(out, range, 0);
     fputs(" | ", out);
