@@ -62,8 +62,8 @@ const gs_cli_command gs_cli_batch_command = {
     .min_positional = 1,
     .max_positional = 1,
     .exit_codes = GS_CLI_EXIT_OK
-    "1    a member failed (the figure is still made from the members that finished),\n"
-    "     or the aggregation or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
+    "1    a member failed (the figure is still made from the members that finished), or the "
+    "aggregation or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
         GS_CLI_EXIT_INTERRUPTED " (each running member saves its checkpoint)",
 };
 

@@ -8,13 +8,38 @@
 
 static const char help_text[] = "print this help and exit";
 
-/* Prints `text` with every line after the first indented by `indent` spaces. */
-static void print_indented(FILE *out, const char *text, int indent)
+enum { HELP_WIDTH = 92 };
+
+/* Prints `text` from column `col`, breaking lines between words before HELP_WIDTH and at each
+   '\n', every continuation line starting at column `indent`. */
+static void print_wrapped(FILE *out, const char *text, int col, int indent)
 {
-    for (const char *p = text; *p; p++) {
-        fputc(*p, out);
-        if (*p == '\n' && p[1])
-            fprintf(out, "%*s", indent, "");
+    const char *p = text;
+    int at_start = 1;
+    while (*p) {
+        if (*p == '\n') {
+            fprintf(out, "\n%*s", indent, "");
+            col = indent;
+            at_start = 1;
+            p++;
+            continue;
+        }
+        size_t word = strcspn(p, " \n");
+        if (!at_start && col + 1 + (int)word > HELP_WIDTH) {
+            fprintf(out, "\n%*s", indent, "");
+            col = indent;
+            at_start = 1;
+        }
+        if (!at_start) {
+            fputc(' ', out);
+            col++;
+        }
+        fwrite(p, 1, word, out);
+        col += (int)word;
+        at_start = 0;
+        p += word;
+        while (*p == ' ')
+            p++;
     }
 }
 
@@ -29,7 +54,7 @@ static void print_option(FILE *out, const char *alias, const char *name, const c
         fprintf(out, "  %-*s", COLUMN - 2, head);
     else
         fprintf(out, "  %s\n%*s", head, COLUMN, "");
-    print_indented(out, help, COLUMN);
+    print_wrapped(out, help, COLUMN, COLUMN);
     fputc('\n', out);
 }
 
@@ -66,9 +91,19 @@ void gs_cli_print_help(const gs_cli_command *cmd, FILE *out)
     print_option(out, NULL, "--quiet", NULL, cmd->quiet_help);
     print_option(out, "-h", "--help", NULL, help_text);
     fprintf(out, "\nAn option's value follows it as the next argument or after '=' "
-                 "(--out=DIR).\n\nexit codes:\n  ");
-    print_indented(out, cmd->exit_codes, 2);
-    fputc('\n', out);
+                 "(--out=DIR).\n\nexit codes:\n");
+    /* one code a line, its meaning wrapped under itself */
+    for (const char *p = cmd->exit_codes; *p;) {
+        size_t len = strcspn(p, "\n");
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)len, p);
+        size_t code = strcspn(line, " ");
+        size_t gap = code + strspn(line + code, " ");
+        fprintf(out, "  %.*s", (int)gap, line);
+        print_wrapped(out, line + gap, 2 + (int)gap, 2 + (int)gap);
+        fputc('\n', out);
+        p += len + (p[len] == '\n');
+    }
 }
 
 /* The value of an option named `name` at argv[*i]: after '=', glued to a two-letter alias, or

@@ -12,7 +12,7 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$out"
 Q="--set system.lx=0.09 --set system.ly=0.045 --set system.n_c=400 --set run.checkpoint_interval=0"
 T="--set system.lx=0.045 --set system.ly=0.0225 --set system.n_c=100 --set system.n_p=300 --set run.checkpoint_interval=0"
-SNAP="--set render.width=200 --set render.frame_interval=0.25 --set video.crf=35"
+SNAP="--set render.width=200 --set render.frame_interval=0.25 --set video.crf=35 --set output.png_compression=small"
 
 snap() { # preset, extra args...: figure.png as figNN.png
   f=$1; shift
