@@ -12,7 +12,7 @@ trap 'rm -rf "$work"' EXIT
 mkdir -p "$out"
 Q="--set system.lx=0.09 --set system.ly=0.045 --set system.n_c=400 --set run.checkpoint_interval=0"
 T="--set system.lx=0.045 --set system.ly=0.0225 --set system.n_c=100 --set system.n_p=300 --set run.checkpoint_interval=0"
-SNAP="--set render.width=200 --set render.frame_interval=0.25 --set video.crf=35 --set output.png_compression=small"
+SNAP="--set render.width=200 --set render.frame_interval=0.25 --set video.crf=35"
 
 snap() { # preset, extra args...: figure.png as figNN.png
   f=$1; shift
@@ -26,7 +26,8 @@ batch() { # preset, product file, extra args...
   "$G" batch presets/$f.ini "$@" --out "$work/$f" --quiet
   cp "$work/$f/$p" "$out/${f%%_*}.png"
 }
-snap fig01_coarsening $Q --set system.n_p=2200 --set run.duration=8 $SNAP \
+# three panels: 190 px each keeps the file under 100 kB
+snap fig01_coarsening $Q --set system.n_p=2200 --set run.duration=8 $SNAP --set render.width=190 \
   --set output.figure_times=0.04,4,8 --set run.sample_interval=0.1 --set sample.msw_interval=0.1
 # 13 and 14 are quarter-size presets already: their own compacity, a fifth of the run
 snap fig13_no_drive_cold_c $Q --set run.duration=20 $SNAP \
