@@ -101,6 +101,49 @@ static void paper_look_species_stand_out_from_the_tray(void **state)
     gs_frame_free(&f);
 }
 
+/* "small" writes a smaller file than "fast" for what the renderer draws (a crowd of antialiased
+   disks), and both decode to the very pixels drawn. */
+static void small_png_is_smaller_than_fast_and_lossless(void **state)
+{
+    (void)state;
+    gs_render_def d = gs_render_def_default();
+    d.width = 400;
+    d.height = 200;
+    d.layers = GS_LAYER_DISKS;
+    gs_frame f;
+    test_frame(&f, 300, LX, LY);
+    for (size_t i = 0; i < 300; i++)
+        test_put(&f, i, 0.001 + 0.0019 * (double)(i % 20) + 3e-4 * (double)((i / 20) % 2),
+                 0.001 + 0.00125 * (double)(i / 20), i % 3 ? 5.4e-4 : 7.5e-4, i % 3 != 0);
+    gs_image img = draw(&d, &f);
+    long bytes[2];
+    for (int comp = GS_PNG_FAST; comp <= GS_PNG_SMALL; comp++) {
+        char path[] = "/tmp/gs_png_sizeXXXXXX";
+        int fd = mkstemp(path);
+        assert_true(fd >= 0);
+        close(fd);
+        assert_int_equal(gs_png_write(path, &img, comp), GS_OK);
+        FILE *fp = fopen(path, "rb");
+        assert_non_null(fp);
+        fseek(fp, 0, SEEK_END);
+        bytes[comp] = ftell(fp);
+        fclose(fp);
+        gs_image back = {0};
+        assert_int_equal(gs_png_read(path, &back), GS_OK);
+        unlink(path);
+        assert_int_equal(back.width, img.width);
+        for (size_t k = 0; k < (size_t)img.width * img.height; k++)
+            for (int c = 0; c < 3; c++)
+                assert_int_equal(back.pixels[4 * k + c], img.pixels[4 * k + c]);
+        gs_image_free(&back);
+    }
+    print_message("png: fast %ld bytes, small %ld bytes\n", bytes[GS_PNG_FAST],
+                  bytes[GS_PNG_SMALL]);
+    assert_true(bytes[GS_PNG_SMALL] < bytes[GS_PNG_FAST]);
+    gs_image_free(&img);
+    gs_frame_free(&f);
+}
+
 static void y_points_up_and_x_right(void **state)
 {
     (void)state;
@@ -338,6 +381,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(disk_centre_and_background_have_their_colours),
         cmocka_unit_test(paper_look_species_stand_out_from_the_tray),
+        cmocka_unit_test(small_png_is_smaller_than_fast_and_lossless),
         cmocka_unit_test(y_points_up_and_x_right),
         cmocka_unit_test(covered_fraction_matches_analytic_area),
         cmocka_unit_test(wide_disks_fall_back_to_quads_and_both_paths_agree),

@@ -94,8 +94,9 @@ enum {
     GS_PRODUCT_PLOT = 1u << 4,
     GS_PRODUCT_TRAJECTORY = 1u << 5,
 };
-/// PNG compression, both through libpng's regular API: fast is no filter at zlib level 1 (the
-/// cheapest to write, for frame sequences), small is adaptive filters at zlib level 6.
+/// PNG compression, both through libpng's regular API with no row filter (filters enlarge
+/// antialiased disk pictures and plots alike): fast is zlib level 1, the cheapest to write (for
+/// frame sequences), small is zlib level 9, the smallest file.
 typedef enum gs_png_compression { GS_PNG_FAST = 0, GS_PNG_SMALL } gs_png_compression;
 
 /// Products that need the renderer (and so a GL context).

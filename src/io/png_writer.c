@@ -32,9 +32,11 @@ static void on_png_warning(png_structp png, png_const_charp msg)
  * BGR copy of the frame, and it lets "fast" choose zlib level 1 (the simplified API's fast
  * flag means level 3). On a 1920x960 frame of 11,200 disks no filter at level 1 takes 43 ms
  * and 956 kB, level 3 52 ms and 883 kB; SUB or UP filters, with or without Z_RLE, are both
- * slower and larger, as the antialiased rims defeat them. "small" keeps the
- * simplified API's defaults (adaptive filters, level 6). Every setting is fixed, so equal
- * input gives equal bytes. */
+ * slower and larger, as the antialiased rims defeat them. So does the adaptive choice of
+ * filters: on the demo's six-panel figure (2960x1104) adaptive filters at level 6 give
+ * 3.25 MB, no filter 2.13 MB at level 1, 2.05 MB at level 6 and 1.97 MB at level 9, and an
+ * MSW plot 33.7, 37.9, 31.3 and 29.5 kB; so "small" is no filter at level 9. Every setting is
+ * fixed, so equal input gives equal bytes. */
 static int write_rows(FILE *f, const gs_image *img, int compression, png_failure *fail)
 {
     png_structp png =
@@ -58,8 +60,8 @@ static int write_rows(FILE *f, const gs_image *img, int compression, png_failure
                  PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     if (compression == GS_PNG_SMALL) {
-        png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_ALL_FILTERS);
-        png_set_compression_level(png, 6);
+        png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+        png_set_compression_level(png, 9);
     } else {
         png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
         png_set_compression_level(png, 1);

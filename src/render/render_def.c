@@ -147,7 +147,7 @@ const gs_param gs_output_params[] = {
     O("products", GS_PARAM_NAME_LIST, products, 1, 0, gs_output_product_names,
       "what is written: movie, frames, figure, series, plot, trajectory"),
     O("png_compression", GS_PARAM_CHOICE, png_compression, 1, 0, png_names,
-      "PNG compression: fast (no filter, zlib level 1) or small (adaptive filters, zlib level 6)"),
+      "PNG compression, no row filter: fast (zlib level 1) or small (zlib level 9)"),
     O("figure_columns", GS_PARAM_INT, figure_columns, 1, 16, NULL, "panels per figure row"),
     O("figure_times", GS_PARAM_DOUBLE_LIST, figure_times, 0, 1e9, NULL,
       "figure panel times [s]; empty: [render] frame_times"),
