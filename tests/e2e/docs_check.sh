@@ -65,7 +65,7 @@ check_files() {
     # history markers, provenance lines exempt
     hits=$(grep -n -i -E -f "$tmp/markers" "$f" | grep -v -E '^[0-9]+:[[:space:]]*([>*-][[:space:]]*)?Provenance:')
     if [ -n "$hits" ]; then
-      printf '%s\n' "$hits" | sed "s|^|$f:|; s|\$|   <- development history|" | head -n 20
+      printf '%s\n' "$hits" | sed "s|^|$f:|; s|\$|   <- development history|" | head -n 50
       bad=1
     fi
     code_of "$f" > "$tmp/code"
