@@ -26,7 +26,8 @@ batch() { # preset, product file, extra args...
   "$G" batch presets/$f.ini "$@" --out "$work/$f" --quiet
   cp "$work/$f/$p" "$out/${f%%_*}.png"
 }
-snap fig01_coarsening $Q --set system.n_p=2200 --set run.duration=8 $SNAP \
+# three panels: 190 px each keeps the file under 100 kB
+snap fig01_coarsening $Q --set system.n_p=2200 --set run.duration=8 $SNAP --set render.width=190 \
   --set output.figure_times=0.04,4,8 --set run.sample_interval=0.1 --set sample.msw_interval=0.1
 # 13 and 14 are quarter-size presets already: their own compacity, a fifth of the run
 snap fig13_no_drive_cold_c $Q --set run.duration=20 $SNAP \
