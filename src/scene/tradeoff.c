@@ -730,6 +730,26 @@ static void free_setting(setting *x)
     free(x->events);
 }
 
+/* A value the scene refuses (paper at update_fraction 10, say) fails its own row, and the
+   study goes on with the others: the row carries the refusal, and the per-seed arrays exist
+   so that the row is filled like any failed one. */
+static gs_status refuse_setting(setting *x, long seeds)
+{
+    x->failed = 1;
+    snprintf(x->message, sizeof x->message, "%.150s", gs_last_error());
+    size_t n = (size_t)seeds;
+    x->scalar = calloc((n + 1) * GS_TM_COUNT, sizeof(double));
+    x->wall = calloc(n, sizeof(double));
+    x->cpu = calloc(n, sizeof(double));
+    x->mcpu = calloc(n, sizeof(double));
+    x->events = calloc(n, sizeof(double));
+    if (!x->scalar || !x->wall || !x->cpu || !x->mcpu || !x->events)
+        return gs_error(GS_ERR_NOMEM, "tradeoff: cannot allocate the series");
+    for (size_t i = 0; i < (n + 1) * GS_TM_COUNT; i++)
+        x->scalar[i] = NAN;
+    return GS_OK;
+}
+
 /* Loads and prepares one setting: the preset, the overrides, then knob = value. */
 static gs_status prepare(setting *x, const char *preset, char *const *overrides, size_t n_ov,
                          const gs_tradeoff_knob *knob, size_t v, const gs_tradeoff_def *def,
@@ -764,7 +784,7 @@ static gs_status prepare(setting *x, const char *preset, char *const *overrides,
                         knob->key, knob->values[v]);
     gs_status s = gs_scene_load(preset, all, n_ov + parts, &x->scene);
     if (s)
-        return s;
+        return refuse_setting(x, def->seeds);
     gs_sample_def sample = gs_sample_def_default();
     sample.measures = GS_MEASURE_MSW | GS_MEASURE_AVAILABLE_AREA | GS_MEASURE_TEMPERATURE;
     sample.msw_interval = sample.area_interval = sample.temperature_interval = 0;
@@ -873,6 +893,10 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
         s = prepare(&st[v], preset, overrides, n_ov, knob, v, def, samples);
         if (s)
             break;
+        if (st[v].failed) {
+            st[v].group = (int)v;
+            continue;
+        }
         sig[v] = sim_signature(&st[v].scene);
         st[v].group = (int)v;
         for (size_t u = 0; u < v; u++)
@@ -881,6 +905,12 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
                 break;
             }
     }
+    size_t n_refused = 0;
+    for (size_t v = 0; v < n && !s; v++)
+        n_refused += st[v].failed;
+    if (!s && n_refused == n)
+        s = gs_error(GS_ERR_INVALID, "tradeoff: knob %s: every value is refused (%s)", knob->key,
+                     st[0].message);
     int ref = reference_of(knob);
     for (size_t g = 0; g < n && !s; g++) {
         if (st[g].group != (int)g)
@@ -892,6 +922,8 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
                         def->seeds);
             run_group_seed(st, n, g, (size_t)ref, k, samples, dt, def, video_dir);
         }
+        if (st[g].failed)
+            continue;
         double amp[2] = {lone_amplitude(&st[g].scene.sim, 0), lone_amplitude(&st[g].scene.sim, 1)};
         for (size_t m = 0; m < n; m++)
             if (st[m].group == (int)g) {

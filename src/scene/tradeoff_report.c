@@ -59,8 +59,8 @@ void gs_tradeoff_print(const gs_tradeoff_result *res, FILE *out)
             if (res->rows[j].knob == r->knob && res->rows[j].is_reference)
                 ref_cpu = res->rows[j].cpu;
         fprintf(out, "%-14s %8.3f %8.3f %8.3f %8.2f %9.3g %7.4f %7.4f", r->value_text, r->wall,
-                r->cpu, r->measure_cpu, ref_cpu / r->cpu, r->events_per_s, r->value[GS_TM_TEMP_C],
-                r->value[GS_TM_TEMP_P]);
+                r->cpu, r->measure_cpu, r->cpu > 0 ? ref_cpu / r->cpu : NAN, r->events_per_s,
+                r->value[GS_TM_TEMP_C], r->value[GS_TM_TEMP_P]);
         for (size_t m = 0; m < sizeof shown / sizeof shown[0]; m++) {
             char buf[48];
             format_error(buf, sizeof buf, r->error[shown[m]], r->error_bar[shown[m]]);

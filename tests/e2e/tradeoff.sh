@@ -35,6 +35,22 @@ for bad in "method.tc" "method.tc=1e-5" "nosection=1,2"; do
     echo "FAIL: --knob $bad: exit $rc, $(cat "$tmp/bad.txt")"; fail=1
   fi
 done
+# a value the scene refuses (the Euler step beyond update_fraction 1) fails its own row, with
+# the scene's reason, and the other settings still run
+"$G" tradeoff "$tmp/small.ini" --seeds 1 --duration 0.1 --quiet --out "$tmp/refused" \
+  --knob "method.integrator+method.update_fraction=exact+0.01*,paper+10,sweep+0.05" \
+  > "$tmp/refused.txt" 2>&1
+rc=$?
+[ "$rc" -eq 0 ] || { echo "FAIL: a refused setting stopped the study: exit $rc"; fail=1; }
+grep -q "^paper+10 .*FAILED: .*update_fraction 10 > 1" "$tmp/refused.txt" ||
+  { echo "FAIL: no FAILED row with the reason for paper+10"; fail=1; }
+grep -q "^sweep+0.05 .* [0-9.]*e+0[0-9] " "$tmp/refused.txt" ||
+  { echo "FAIL: sweep+0.05 did not run beside the refused setting"; fail=1; }
+"$G" tradeoff "$tmp/small.ini" --seeds 1 --duration 0.1 --quiet --out "$tmp/refused2" \
+  --knob "method.integrator+method.update_fraction=paper+10*,paper+20" > /dev/null 2> "$tmp/bad.txt"
+rc=$?
+[ "$rc" -ne 0 ] && grep -q "every value is refused" "$tmp/bad.txt" ||
+  { echo "FAIL: all values refused: exit $rc, $(cat "$tmp/bad.txt")"; fail=1; }
 "$G" tradeoff "$tmp/small.ini" --measures temp_c,bogus --quiet > /dev/null 2> "$tmp/bad.txt"
 rc=$?
 [ "$rc" -eq 2 ] && grep -q "bogus" "$tmp/bad.txt" || { echo "FAIL: --measures bogus: exit $rc"; fail=1; }
