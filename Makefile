@@ -8,10 +8,11 @@ OPT     ?= -O2
 SAN     ?=
 JOBS    ?= $(shell nproc 2>/dev/null || echo 2)
 
-PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka
+PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka \
+                nettle
 DEB_PACKAGES := pkg-config libgsl-dev libinih-dev libqhull-dev libpng-dev libavcodec-dev \
                 libavformat-dev libswscale-dev libosmesa6-dev libcairo2-dev libplplot-dev \
-                plplot-driver-cairo libcmocka-dev
+                plplot-driver-cairo libcmocka-dev nettle-dev
 
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKG_MODULES) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKG_MODULES) 2>/dev/null)

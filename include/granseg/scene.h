@@ -78,6 +78,20 @@ typedef struct gs_run_options {
 /// GS_ERR_INTERRUPTED).
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
 
+/// Runs one simulation for several scenes at once (observers): every scene must have the same
+/// simulation definition and seed (the caller checks: see gs_store_key); each has its own
+/// options (output directory, resume), measures, sinks and duration, and writes the bytes it
+/// writes when run alone by gs_scene_run. The simulation runs to the longest duration. Either
+/// every observer resumes from its checkpoint.bin or none does. On a signal every unfinished
+/// observer saves its checkpoint (all at the same simulated time). With `keep_final` each
+/// finished observer also keeps its state at its end in final.bin, from which a longer run of
+/// the same observer continues.
+gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
+                              int keep_final);
+
+/// The simulated time of the state in a checkpoint file that gs_scene_run wrote for `scene`.
+gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time);
+
 /// Set from a signal handler: the runner saves a checkpoint and stops at its next step.
 void gs_scene_request_stop(void);
 

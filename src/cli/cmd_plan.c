@@ -6,16 +6,22 @@
 
 #include "cli/commands.h"
 #include "granseg/batch.h"
+#include "granseg/paper.h"
 #include "granseg/plan.h"
 
 const gs_cli_command gs_cli_plan_command = {
     .name = "plan",
-    .synopsis = "PRESET [--set section.key=value]... [--out DIR] [--quiet]",
+    .synopsis = "PRESET [--set section.key=value]... [--out DIR] [--quiet]\n"
+                "PRESET PRESET... [--set section.key=value]...",
     .description =
         "Prints, without running anything, what a preset computes: the measures, layers and\n"
         "sinks its products need, how often each is evaluated, and the estimated cost in\n"
         "CPU seconds of one core; for a preset with a [sweep], also every member (its\n"
-        "directory, compacity, overrides and cost) and their total.",
+        "directory, compacity, overrides and cost) and their total. Of several presets (the\n"
+        "figure set, as `granseg paper` runs it): every figure's members and the figures\n"
+        "they share a simulation with, the distinct simulations, and the two lines\n"
+        "`distinct simulations = S (of M members)` and\n"
+        "`estimated cost = X s shared, Y s separately`.",
     .options = NULL,
     .n_options = 0,
     .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",
@@ -23,7 +29,7 @@ const gs_cli_command gs_cli_plan_command = {
                 "(default output/<preset name>); nothing is written",
     .quiet_help = "accepted for uniformity; plan prints only its result, which --quiet keeps",
     .min_positional = 1,
-    .max_positional = 1,
+    .max_positional = 4096,
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,
 };
 
@@ -31,6 +37,18 @@ int gs_cli_plan(int argc, char **argv)
 {
     gs_cli_args args;
     int code = gs_cli_parse(&gs_cli_plan_command, argc, argv, &args);
+    if (!code && args.n_positional > 1) {
+        static gs_paper paper;
+        if (gs_paper_load(args.positional, args.n_positional, args.sets, args.n_sets, &paper)) {
+            fprintf(stderr, "granseg plan: %s\n", gs_last_error());
+            code = GS_EXIT_USAGE;
+        } else {
+            gs_paper_print(&paper, stdout);
+            gs_paper_free(&paper);
+        }
+        gs_cli_args_free(&args);
+        return code;
+    }
     const char *preset = code ? NULL : args.positional[0];
     char **sets = args.sets;
     size_t n_sets = args.n_sets;

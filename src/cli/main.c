@@ -21,6 +21,8 @@ const gs_cli_entry gs_cli_commands[] = {
      gs_cli_plan},
     {&gs_cli_batch_command, "run a preset's [sweep] on all cores or Slurm, then aggregate",
      gs_cli_batch},
+    {&gs_cli_paper_command, "the figure set: each distinct simulation once, then every figure",
+     gs_cli_paper},
     {&gs_cli_tradeoff_command, "measure the speed/accuracy trade of each knob on a scene",
      gs_cli_tradeoff},
     {&gs_cli_thumbnail_command, "a smaller, area-averaged copy of a PNG (galleries)",

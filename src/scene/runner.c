@@ -1,7 +1,14 @@
 /* The runner: one simulation, its sample, trajectory, frame and checkpoint times merged into a
    single schedule. The simulation stops at each scheduled time exactly (stopping does not
    change its trajectory), the plan's measures and sinks see the snapshot, and nothing that no
-   product asked for is computed. */
+   product asked for is computed.
+
+   One simulation may carry several observers (gs_scene_run_shared): scenes with the same
+   simulation definition and seed, each with its own measures, sinks, output directory and
+   duration. Each observer keeps the schedule it has alone (its own cursor, its own stop times
+   computed by the same arithmetic) and is visited only at its own stops, so that its files are
+   the bytes its scene writes when it runs alone; the stops of the others only interrupt the
+   simulation, which does not change the trajectory. */
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -67,6 +74,10 @@ typedef struct runner {
     double *row;
     run_marks marks;
     double t_end;
+    double t;    /* this observer's cursor: its last stop */
+    double next; /* its next stop */
+    int active;  /* started and not yet finished */
+    int closed;  /* its sinks are closed */
 } runner;
 
 static const char *path_in(runner *r, const char *name)
@@ -125,7 +136,7 @@ static gs_status write_series_row(runner *r, const gs_snapshot *snap)
     return GS_OK;
 }
 
-static gs_status save_checkpoint(runner *r)
+static gs_status save_checkpoint(runner *r, const char *name)
 {
     gs_status s = GS_OK;
     if (r->series)
@@ -135,11 +146,13 @@ static gs_status save_checkpoint(runner *r)
     if (s)
         return s;
     r->marks.magic = RUN_MARKS_MAGIC;
-    r->marks.time = gs_sim_time(r->sim);
+    /* the cursor, not the simulation's time: an observer of a shared run may have had its last
+       stop before the time another observer's checkpoint is due */
+    r->marks.time = r->t;
     r->marks.series_offset = r->series ? gs_csv_offset(r->series) : 0;
     r->marks.traj_offset = r->traj ? (uint64_t)ftell(r->traj) : 0;
     gs_atomic_file *f;
-    s = gs_atomic_open(path_in(r, "checkpoint.bin"), &f);
+    s = gs_atomic_open(path_in(r, name), &f);
     if (s)
         return s;
     FILE *out = gs_atomic_stream(f);
@@ -156,7 +169,9 @@ static gs_status save_checkpoint(runner *r)
     return gs_atomic_commit(f);
 }
 
-static gs_status load_checkpoint(runner *r)
+/* Every observer's checkpoint holds the simulation's state; the first one read gives the
+   shared simulation (`keep`), the others are read past. */
+static gs_status load_checkpoint(runner *r, int keep)
 {
     FILE *in = fopen(path_in(r, "checkpoint.bin"), "rb");
     if (!in)
@@ -172,8 +187,15 @@ static gs_status load_checkpoint(runner *r)
                      "(Voronoi histogram, measure times): its products would be wrong; run it "
                      "again from the start",
                      r->path);
+    gs_sim *sim = NULL;
     if (!s)
-        s = gs_sim_load(&r->scene->sim, in, &r->sim);
+        s = gs_sim_load(&r->scene->sim, in, &sim);
+    if (!s && keep)
+        r->sim = sim;
+    else
+        gs_sim_free(sim);
+    if (!s)
+        r->t = r->marks.time;
     if (!s && r->measures) {
         s = gs_measure_set_load(r->measures, in);
         if (s) {
@@ -286,7 +308,7 @@ static gs_status open_outputs(runner *r)
         s = gs_visuals_create(&sc->render, &sc->video, &sc->output, sc->sim.lx, sc->sim.ly,
                               r->opt->out_dir, &r->visuals);
     if (!s && r->plan.gl && r->opt->resume)
-        s = gs_visuals_resume(r->visuals, gs_sim_time(r->sim));
+        s = gs_visuals_resume(r->visuals, r->t);
     return s;
 }
 
@@ -366,94 +388,217 @@ static gs_status visit(runner *r, const gs_snapshot *snap, int first)
     return s;
 }
 
-static void progress(runner *r, double t, double w0, uint64_t e0, int final)
+static void progress(runner *r, double t, double t_end, double w0, uint64_t e0, int final)
 {
     if (r->opt->quiet)
         return;
     double elapsed = gs_wall_seconds() - w0;
     gs_sim_stats st = gs_sim_stats_get(r->sim);
     double rate = elapsed > 0 ? (double)(st.events - e0) / elapsed : 0;
-    double done = r->t_end > 0 ? t / r->t_end : 1;
+    double done = t_end > 0 ? t / t_end : 1;
     double eta = done > 0 && elapsed > 0 ? elapsed * (1 - done) / done : 0;
     fprintf(stderr, "\rgranseg: t = %.4g / %.4g s (%5.1f%%)  %.3g events/s  ETA %.0f s   %s", t,
-            r->t_end, 100 * done, rate, eta, final ? "\n" : "");
+            t_end, 100 * done, rate, eta, final ? "\n" : "");
+}
+
+/* Opens an observer: its plan, params.ini, measures and sinks. The simulation is created (or
+   read from the checkpoint) by the first observer, `sim` non-NULL for the others. */
+static gs_status observer_start(runner *r, gs_sim *sim)
+{
+    gs_plan_make(r->scene, &r->plan);
+    gs_status s = gs_fs_mkdir_p(r->opt->out_dir);
+    if (!s && !r->opt->resume)
+        s = gs_scene_write_params(r->scene, path_in(r, "params.ini"));
+    if (!s)
+        s = create_measures(r);
+    if (!s && r->opt->resume)
+        s = load_checkpoint(r, sim == NULL);
+    else if (!s && !sim)
+        s = start_sim(r);
+    if (!s && sim)
+        r->sim = sim;
+    if (!s)
+        s = open_outputs(r);
+    return s;
+}
+
+/* Closes an observer's sinks; after success (`ok`) writes its end-of-run products and, when
+   `keep_final`, its state at the end as final.bin (what a longer run of it continues from). */
+static gs_status observer_finish(runner *r, int ok, int keep_final)
+{
+    const gs_scene *scene = r->scene;
+    gs_status close_s = GS_OK;
+    if (ok && keep_final)
+        close_s = save_checkpoint(r, "final.bin");
+    if (r->series) {
+        gs_status c = gs_csv_close(r->series);
+        close_s = close_s ? close_s : c;
+        r->series = NULL;
+    }
+    if (r->traj && fclose(r->traj) != 0 && !close_s)
+        close_s = gs_error(GS_ERR_IO, "cannot close traj.xyz");
+    r->traj = NULL;
+    if (r->visuals) {
+        if (!ok)
+            gs_visuals_abort(r->visuals);
+        else if (!close_s)
+            close_s = gs_visuals_finish(r->visuals);
+        else
+            gs_visuals_abort(r->visuals);
+        gs_visuals_free(r->visuals);
+        r->visuals = NULL;
+    }
+    if (ok && !close_s && r->measures && (r->plan.measures & GS_MEASURE_VORONOI))
+        close_s = gs_measure_set_write_histogram(r->measures, path_in(r, "voronoi_hist.csv"));
+    if (ok && !close_s && r->plan.plot)
+        close_s = gs_plot_series_file(path_in(r, "series.csv"), r->opt->out_dir, scene->name);
+    if (ok && !close_s) {
+        /* a finished run needs no checkpoint: its products are complete */
+        remove(path_in(r, "checkpoint.bin"));
+    }
+    gs_measure_set_free(r->measures);
+    gs_msw_workspace_free(r->ov_msw);
+    gs_voronoi_free(r->ov_vor);
+    free(r->row);
+    r->measures = NULL;
+    r->ov_msw = NULL;
+    r->ov_vor = NULL;
+    r->row = NULL;
+    r->active = 0;
+    r->closed = 1;
+    return close_s;
+}
+
+gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
+                              int keep_final)
+{
+    if (n == 0)
+        return GS_OK;
+    runner *obs = calloc(n, sizeof *obs);
+    if (!obs)
+        return gs_error(GS_ERR_NOMEM, "cannot allocate %zu observers", n);
+    gs_status s = GS_OK;
+    for (size_t i = 1; !s && i < n; i++)
+        if (opts[i].resume != opts[0].resume)
+            s = gs_error(GS_ERR_INVALID, "a shared run resumes every observer or none");
+    /* stop_requested is not cleared: a signal during start-up must still stop the run */
+    gs_sim *sim = NULL;
+    size_t started = 0;
+    for (size_t i = 0; !s && i < n; i++) {
+        obs[i] = (runner){.scene = scenes[i], .opt = &opts[i], .t_end = scenes[i]->run.duration};
+        s = observer_start(&obs[i], sim);
+        started = i + 1;
+        if (!s) {
+            sim = obs[i].sim;
+            obs[i].active = 1;
+        }
+    }
+    for (size_t i = 1; !s && i < n; i++)
+        if (opts[0].resume && obs[i].marks.time > gs_sim_time(sim) + 1e-9 * fmax(1, obs[i].t))
+            s = gs_error(GS_ERR_INVALID,
+                         "%s/checkpoint.bin is at t = %.9g s, after the shared run's %.9g s",
+                         opts[i].out_dir, obs[i].marks.time, gs_sim_time(sim));
+    double t_end = 0;
+    for (size_t i = 0; i < n; i++)
+        t_end = fmax(t_end, obs[i].t_end);
+    double t = s ? 0 : gs_sim_time(sim);
+    double w0 = gs_wall_seconds(), last_progress = w0;
+    uint64_t e0 = s ? 0 : gs_sim_stats_get(sim).events;
+    if (!s && !opts[0].resume) {
+        gs_snapshot snap;
+        s = gs_sim_snapshot(sim, &snap);
+        for (size_t i = 0; !s && i < n; i++)
+            s = visit(&obs[i], &snap, 1);
+    }
+    for (size_t i = 0; !s && i < n; i++)
+        obs[i].next = next_time(&obs[i], obs[i].t);
+    size_t active = s ? 0 : n;
+    for (size_t i = 0; !s && i < n; i++)
+        if (!(obs[i].t < scenes[i]->run.duration)) {
+            s = observer_finish(&obs[i], 1, keep_final);
+            active--;
+        }
+    while (!s && active > 0) {
+        if (stop_requested) {
+            for (size_t i = 0; !s && i < n; i++)
+                if (obs[i].active)
+                    s = save_checkpoint(&obs[i], "checkpoint.bin");
+            if (!s)
+                s = gs_error(GS_ERR_INTERRUPTED,
+                             "interrupted at t = %.6g s; continue with: granseg run --resume %s", t,
+                             opts[0].out_dir);
+            break;
+        }
+        double next = INFINITY;
+        for (size_t i = 0; i < n; i++)
+            if (obs[i].active)
+                next = fmin(next, obs[i].next);
+        s = gs_sim_advance(sim, next);
+        gs_snapshot snap;
+        if (!s)
+            s = gs_sim_snapshot(sim, &snap);
+        int checkpoint = 0;
+        for (size_t i = 0; !s && i < n; i++) {
+            runner *r = &obs[i];
+            if (!r->active || r->next != next)
+                continue;
+            s = visit(r, &snap, 0);
+            r->t = next;
+            if (!s && due(scenes[i]->run.checkpoint_interval, r->t) && r->t < r->t_end)
+                checkpoint = 1;
+            if (!s && !(r->t < r->t_end)) {
+                s = observer_finish(r, 1, keep_final);
+                active--;
+            } else if (!s) {
+                r->next = next_time(r, r->t);
+            }
+        }
+        t = next;
+        /* every observer's checkpoint at the same simulated time, so that they resume together */
+        for (size_t i = 0; !s && checkpoint && i < n; i++)
+            if (obs[i].active)
+                s = save_checkpoint(&obs[i], "checkpoint.bin");
+        if (gs_wall_seconds() - last_progress > 1.0) {
+            last_progress = gs_wall_seconds();
+            progress(&obs[0], t, t_end, w0, e0, 0);
+        }
+    }
+    if (!s)
+        progress(&obs[0], t, t_end, w0, e0, 1);
+    gs_status close_s = GS_OK;
+    for (size_t i = 0; i < started; i++) {
+        if (obs[i].closed)
+            continue;
+        gs_status c = observer_finish(&obs[i], 0, 0);
+        close_s = close_s ? close_s : c;
+    }
+    gs_sim_free(sim);
+    free(obs);
+    return s ? s : close_s;
 }
 
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
 {
-    runner r = {.scene = scene, .opt = opt, .t_end = scene->run.duration};
-    gs_plan_make(scene, &r.plan);
-    /* stop_requested is not cleared: a signal during start-up must still stop the run */
-    gs_status s = gs_fs_mkdir_p(opt->out_dir);
-    if (!s && !opt->resume)
-        s = gs_scene_write_params(scene, path_in(&r, "params.ini"));
+    const gs_scene *one[1] = {scene};
+    return gs_scene_run_shared(one, opt, 1, 0);
+}
+
+gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time)
+{
+    FILE *in = fopen(path, "rb");
+    if (!in)
+        return gs_error(GS_ERR_IO, "%s: %s", path, strerror(errno));
+    run_marks marks;
+    gs_sim *sim = NULL;
+    gs_status s = GS_OK;
+    if (fread(&marks, sizeof marks, 1, in) != 1 ||
+        (marks.magic != RUN_MARKS_MAGIC && marks.magic != RUN_MARKS_MAGIC_V1))
+        s = gs_error(GS_ERR_PARSE, "%s is not a granseg checkpoint", path);
     if (!s)
-        s = create_measures(&r);
+        s = gs_sim_load(&scene->sim, in, &sim);
     if (!s)
-        s = opt->resume ? load_checkpoint(&r) : start_sim(&r);
-    if (!s)
-        s = open_outputs(&r);
-    double t = s ? 0 : gs_sim_time(r.sim);
-    double w0 = gs_wall_seconds(), last_progress = w0;
-    uint64_t e0 = s ? 0 : gs_sim_stats_get(r.sim).events;
-    if (!s && !opt->resume) {
-        gs_snapshot snap;
-        s = gs_sim_snapshot(r.sim, &snap);
-        if (!s)
-            s = visit(&r, &snap, 1);
-    }
-    while (!s && t < r.t_end) {
-        if (stop_requested) {
-            s = save_checkpoint(&r);
-            if (!s)
-                s = gs_error(GS_ERR_INTERRUPTED,
-                             "interrupted at t = %.6g s; continue with: granseg run --resume %s", t,
-                             opt->out_dir);
-            break;
-        }
-        double next = next_time(&r, t);
-        s = gs_sim_advance(r.sim, next);
-        gs_snapshot snap;
-        if (!s)
-            s = gs_sim_snapshot(r.sim, &snap);
-        if (!s)
-            s = visit(&r, &snap, 0);
-        t = next;
-        if (!s && due(scene->run.checkpoint_interval, t) && t < r.t_end)
-            s = save_checkpoint(&r);
-        if (gs_wall_seconds() - last_progress > 1.0) {
-            last_progress = gs_wall_seconds();
-            progress(&r, t, w0, e0, 0);
-        }
-    }
-    if (!s)
-        progress(&r, t, w0, e0, 1);
-    gs_status close_s = GS_OK;
-    if (r.series) {
-        gs_status c = gs_csv_close(r.series);
-        close_s = close_s ? close_s : c;
-    }
-    if (r.traj && fclose(r.traj) != 0 && !close_s)
-        close_s = gs_error(GS_ERR_IO, "cannot close traj.xyz");
-    if (r.visuals) {
-        if (s)
-            gs_visuals_abort(r.visuals);
-        else
-            close_s = gs_visuals_finish(r.visuals);
-        gs_visuals_free(r.visuals);
-    }
-    if (!s && !close_s && r.measures && (r.plan.measures & GS_MEASURE_VORONOI))
-        close_s = gs_measure_set_write_histogram(r.measures, path_in(&r, "voronoi_hist.csv"));
-    if (!s && !close_s && r.plan.plot)
-        close_s = gs_plot_series_file(path_in(&r, "series.csv"), opt->out_dir, scene->name);
-    if (!s && !close_s) {
-        /* a finished run needs no checkpoint: its products are complete */
-        remove(path_in(&r, "checkpoint.bin"));
-    }
-    gs_measure_set_free(r.measures);
-    gs_msw_workspace_free(r.ov_msw);
-    gs_voronoi_free(r.ov_vor);
-    gs_sim_free(r.sim);
-    free(r.row);
-    return s ? s : close_s;
+        *time = gs_sim_time(sim);
+    gs_sim_free(sim);
+    fclose(in);
+    return s;
 }

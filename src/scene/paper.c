@@ -1,0 +1,578 @@
+/* The figure set as one study (granseg/paper.h). Members merge by their simulation definition
+   text, not by its digest, so that two members share a run only when every key of the
+   simulation is equal. A distinct simulation costs its longest member's simulation part once
+   plus each distinct observer's own measures, images and output (the observers read the one
+   trajectory); run separately, every member pays its whole plan. */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "granseg/atomic_file.h"
+#include "granseg/fs_util.h"
+#include "granseg/paper.h"
+#include "granseg/plan.h"
+#include "granseg/store.h"
+
+static volatile sig_atomic_t paper_stop;
+
+void gs_paper_request_stop(void)
+{
+    paper_stop = 1;
+    gs_scene_request_stop();
+}
+
+/* "fig07" from "fig07_voronoi_hist", else the whole name. */
+static void figure_dir(const char *name, char *dir, size_t size)
+{
+    if (strncmp(name, "fig", 3) == 0 && name[3] >= '0' && name[3] <= '9' && name[4] >= '0' &&
+        name[4] <= '9')
+        snprintf(dir, size, "%.5s", name);
+    else
+        snprintf(dir, size, "%.31s", name);
+}
+
+void gs_paper_free(gs_paper *p)
+{
+    for (size_t i = 0; p->figures && i < p->n_figures; i++)
+        free(p->figures[i].members);
+    for (size_t i = 0; p->items && i < p->n_items; i++) {
+        free(p->items[i].scene);
+        free(p->items[i].definition);
+        free(p->items[i].observer);
+    }
+    for (size_t i = 0; p->sims && i < p->n_sims; i++)
+        free(p->sims[i].items);
+    free(p->figures);
+    free(p->items);
+    free(p->sims);
+    memset(p, 0, sizeof *p);
+}
+
+/* A member's scene: the preset with the command line's overrides (the sweep's own excepted, as
+   a batch member has them) and then the member's. */
+static gs_status member_scene(const gs_paper_figure *f, const gs_member *m, char *const *sets,
+                              size_t n_sets, gs_scene *scene)
+{
+    char **all = calloc(n_sets + GS_SWEEP_MAX_SETS + 1, sizeof *all);
+    if (!all)
+        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+    size_t k = 0;
+    for (size_t i = 0; i < n_sets; i++)
+        if (strncmp(sets[i], "sweep.", 6) != 0)
+            all[k++] = sets[i];
+    for (size_t i = 0; i < m->n_sets; i++)
+        all[k++] = (char *)m->sets[i];
+    gs_status s = gs_scene_load(f->preset, all, k, scene);
+    free(all);
+    return s;
+}
+
+gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *const *sets,
+                        size_t n_sets, gs_paper *p)
+{
+    memset(p, 0, sizeof *p);
+    p->figures = calloc(n_presets ? n_presets : 1, sizeof *p->figures);
+    if (!p->figures)
+        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate %zu figures", n_presets);
+    gs_status s = GS_OK;
+    size_t total = 0;
+    for (size_t i = 0; !s && i < n_presets; i++) {
+        gs_paper_figure *f = &p->figures[i];
+        snprintf(f->preset, sizeof f->preset, "%s", presets[i]);
+        s = gs_sweep_load(presets[i], sets, n_sets, &f->sweep);
+        if (!s)
+            s = gs_sweep_expand(&f->sweep, presets[i], sets, n_sets, &f->members, &f->n_members);
+        if (s) {
+            char why[1500];
+            snprintf(why, sizeof why, "%s", gs_last_error());
+            s = gs_error(s, "%s: %s", presets[i], why);
+            break;
+        }
+        p->n_figures = i + 1;
+        const char *base = strrchr(presets[i], '/');
+        base = base ? base + 1 : presets[i];
+        snprintf(f->name, sizeof f->name, "%.*s", (int)strcspn(base, "."), base);
+        figure_dir(f->name, f->dir, sizeof f->dir);
+        f->is_run = f->sweep.n_axes == 0 && f->sweep.runs == 1;
+        f->first_item = total;
+        total += f->n_members;
+    }
+    if (!s && p->n_figures < n_presets)
+        s = gs_error(GS_ERR_INVALID, "paper: no presets");
+    if (!s) {
+        p->items = calloc(total ? total : 1, sizeof *p->items);
+        p->sims = calloc(total ? total : 1, sizeof *p->sims);
+        if (!p->items || !p->sims)
+            s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate %zu members", total);
+    }
+    for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
+        gs_paper_figure *f = &p->figures[fi];
+        for (size_t mi = 0; !s && mi < f->n_members; mi++) {
+            gs_paper_item *it = &p->items[p->n_items];
+            it->figure = fi;
+            it->member = mi;
+            it->scene = malloc(sizeof *it->scene);
+            if (!it->scene) {
+                s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate a scene");
+                break;
+            }
+            p->n_items++;
+            s = member_scene(f, &f->members[mi], sets, n_sets, it->scene);
+            if (!s)
+                s = gs_store_definition(it->scene, &it->definition);
+            if (!s)
+                s = gs_store_observer_text(it->scene, &it->observer);
+            if (s) {
+                char why[1500];
+                snprintf(why, sizeof why, "%s", gs_last_error());
+                s = gs_error(s, "%s member %s: %s", f->preset, f->members[mi].dir, why);
+                break;
+            }
+            gs_plan plan;
+            gs_plan_make(it->scene, &plan);
+            it->cost = gs_plan_cost(&plan);
+            it->cost_sim = plan.cost_sim;
+        }
+    }
+    /* merge by definition; within a simulation, observers by their text */
+    for (size_t i = 0; !s && i < p->n_items; i++) {
+        gs_paper_item *it = &p->items[i];
+        size_t k = 0;
+        while (k < p->n_sims && strcmp(p->items[p->sims[k].items[0]].definition, it->definition))
+            k++;
+        if (k == p->n_sims) {
+            p->sims[k].items = calloc(p->n_items, sizeof(size_t));
+            if (!p->sims[k].items) {
+                s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+                break;
+            }
+            p->n_sims++;
+        }
+        gs_paper_sim *sim = &p->sims[k];
+        it->sim = k;
+        it->first_observer = 1;
+        for (size_t j = 0; j < sim->n_items; j++)
+            if (strcmp(p->items[sim->items[j]].observer, it->observer) == 0)
+                it->first_observer = 0;
+        sim->items[sim->n_items++] = i;
+        sim->n_observers += (size_t)it->first_observer;
+    }
+    for (size_t k = 0; !s && k < p->n_sims; k++) {
+        gs_paper_sim *sim = &p->sims[k];
+        double longest = 0, extra = 0;
+        for (size_t j = 0; j < sim->n_items; j++) {
+            const gs_paper_item *it = &p->items[sim->items[j]];
+            longest = it->cost_sim > longest ? it->cost_sim : longest;
+            if (it->first_observer)
+                extra += it->cost - it->cost_sim;
+        }
+        sim->cost = longest + extra;
+        p->cost_shared += sim->cost;
+    }
+    for (size_t i = 0; !s && i < p->n_items; i++)
+        p->cost_separate += p->items[i].cost;
+    if (s)
+        gs_paper_free(p);
+    return s;
+}
+
+void gs_paper_print(const gs_paper *p, FILE *out)
+{
+    fprintf(out, "[paper]\n");
+    for (size_t fi = 0; fi < p->n_figures; fi++) {
+        const gs_paper_figure *f = &p->figures[fi];
+        size_t shared = 0;
+        double cost = 0;
+        for (size_t mi = 0; mi < f->n_members; mi++) {
+            const gs_paper_item *it = &p->items[f->first_item + mi];
+            shared += p->sims[it->sim].n_items > 1;
+            cost += it->cost;
+        }
+        fprintf(out, "%s (%s): %zu member%s, %zu shared, est. %.3g s alone\n", f->dir, f->preset,
+                f->n_members, f->n_members == 1 ? "" : "s", shared, cost);
+        for (size_t mi = 0; mi < f->n_members; mi++) {
+            const gs_paper_item *it = &p->items[f->first_item + mi];
+            const gs_paper_sim *sim = &p->sims[it->sim];
+            fprintf(out, "  %s: C = %.4f, sim %zu", f->is_run ? "run " : f->members[mi].dir,
+                    f->members[mi].compacity, it->sim);
+            if (sim->n_items > 1) {
+                fprintf(out, ", shared with");
+                for (size_t j = 0; j < sim->n_items; j++) {
+                    const gs_paper_item *o = &p->items[sim->items[j]];
+                    if (o == it)
+                        continue;
+                    const gs_paper_figure *of = &p->figures[o->figure];
+                    fprintf(out, " %s%s%s", of->dir, of->is_run ? "" : "/",
+                            of->is_run ? "" : of->members[o->member].dir);
+                }
+            }
+            fprintf(out, "\n");
+        }
+    }
+    fprintf(out, "\n[simulations]\n");
+    for (size_t k = 0; k < p->n_sims; k++) {
+        const gs_paper_sim *sim = &p->sims[k];
+        char dir[2048];
+        gs_store_run_dir("runs", p->items[sim->items[0]].definition, dir, sizeof dir);
+        fprintf(out, "sim %zu: %s, %zu member%s, %zu observer%s, est. %.3g s\n", k, dir + 5,
+                sim->n_items, sim->n_items == 1 ? "" : "s", sim->n_observers,
+                sim->n_observers == 1 ? "" : "s", sim->cost);
+    }
+    fprintf(out, "\ndistinct simulations = %zu (of %zu members)\n", p->n_sims, p->n_items);
+    fprintf(out, "estimated cost = %.1e s shared, %.1e s separately\n", p->cost_shared,
+            p->cost_separate);
+}
+
+void gs_paper_order(const gs_paper *p, size_t *order)
+{
+    for (size_t k = 0; k < p->n_sims; k++)
+        order[k] = k;
+    /* insertion sort, stable: equal costs keep their plan order */
+    for (size_t i = 1; i < p->n_sims; i++) {
+        size_t v = order[i], j = i;
+        while (j > 0 && p->sims[order[j - 1]].cost < p->sims[v].cost) {
+            order[j] = order[j - 1];
+            j--;
+        }
+        order[j] = v;
+    }
+}
+
+static gs_status sim_scenes(const gs_paper *p, size_t k, const gs_scene ***out)
+{
+    const gs_paper_sim *sim = &p->sims[k];
+    const gs_scene **scenes = calloc(sim->n_items ? sim->n_items : 1, sizeof *scenes);
+    if (!scenes)
+        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+    for (size_t j = 0; j < sim->n_items; j++)
+        scenes[j] = p->items[sim->items[j]].scene;
+    *out = scenes;
+    return GS_OK;
+}
+
+gs_status gs_paper_run_sim(const gs_paper *p, size_t k, const char *store, int quiet)
+{
+    if (k >= p->n_sims)
+        return gs_error(GS_ERR_INVALID, "paper: --sim %zu: there are %zu distinct simulations", k,
+                        p->n_sims);
+    const gs_scene **scenes;
+    gs_status s = sim_scenes(p, k, &scenes);
+    if (!s)
+        s = gs_store_run(store, scenes, p->sims[k].n_items, quiet);
+    free(scenes);
+    return s;
+}
+
+int gs_paper_sim_done(const gs_paper *p, size_t k, const char *store)
+{
+    const gs_scene **scenes;
+    if (sim_scenes(p, k, &scenes))
+        return 0;
+    int done = gs_store_complete(store, scenes, p->sims[k].n_items);
+    free(scenes);
+    return done;
+}
+
+/* One distinct simulation as a process of its own; its output goes to the run's log.txt. */
+static gs_status spawn(const gs_paper *p, size_t k, const char *store, const char *exe,
+                       char *const *argv, size_t argc, pid_t *pid)
+{
+    char dir[2048], log[2100], num[32];
+    gs_store_run_dir(store, p->items[p->sims[k].items[0]].definition, dir, sizeof dir);
+    gs_status s = gs_fs_mkdir_p(dir);
+    if (s)
+        return s;
+    snprintf(log, sizeof log, "%s/log.txt", dir);
+    snprintf(num, sizeof num, "%zu", k);
+    char **av = calloc(argc + 5, sizeof *av);
+    if (!av)
+        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+    for (size_t i = 0; i < argc; i++)
+        av[i] = argv[i];
+    av[argc] = (char *)"--sim";
+    av[argc + 1] = num;
+    av[argc + 2] = (char *)"--quiet";
+    av[argc + 3] = NULL;
+    int fd = open(log, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        free(av);
+        return gs_error(GS_ERR_IO, "paper: %s: %s", log, strerror(errno));
+    }
+    fflush(NULL);
+    pid_t c = fork();
+    if (c < 0) {
+        close(fd);
+        free(av);
+        return gs_error(GS_ERR_IO, "paper: fork: %s", strerror(errno));
+    }
+    if (c == 0) {
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        dup2(fd, 1);
+        dup2(fd, 2);
+        execv(exe, av);
+        dprintf(2, "granseg paper: cannot run %s: %s\n", exe, strerror(errno));
+        _exit(127); /* only the child ends here: an exec that failed */
+    }
+    close(fd);
+    free(av);
+    *pid = c;
+    return GS_OK;
+}
+
+gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe,
+                           char *const *argv, size_t argc, int jobs, int quiet)
+{
+    paper_stop = 0;
+    if (jobs < 1)
+        jobs = 1;
+    size_t *order = calloc(p->n_sims ? p->n_sims : 1, sizeof *order);
+    pid_t *pids = calloc((size_t)jobs, sizeof *pids);
+    size_t *which = calloc((size_t)jobs, sizeof *which);
+    if (!order || !pids || !which) {
+        free(order);
+        free(pids);
+        free(which);
+        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate the worker table");
+    }
+    gs_paper_order(p, order);
+    /* the sweep's threads: each process gets its share of the cores (results do not depend on
+       the count) */
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    char threads[32];
+    snprintf(threads, sizeof threads, "%ld", cores / jobs > 1 ? cores / jobs : 1);
+    setenv("GRANSEG_THREADS", threads, 0);
+    size_t next = 0, running = 0, done = 0, failed = 0, interrupted = 0, skipped = 0;
+    gs_status s = GS_OK;
+    while (!s) {
+        while (!paper_stop && running < (size_t)jobs && next < p->n_sims) {
+            size_t k = order[next++];
+            if (gs_paper_sim_done(p, k, store)) {
+                skipped++;
+                continue;
+            }
+            int slot = 0;
+            while (pids[slot])
+                slot++;
+            gs_status ss = spawn(p, k, store, exe, argv, argc, &pids[slot]);
+            if (ss) {
+                fprintf(stderr, "\ngranseg paper: sim %zu: %s\n", k, gs_last_error());
+                failed++;
+                continue;
+            }
+            which[slot] = k;
+            running++;
+        }
+        if (running == 0)
+            break;
+        if (paper_stop)
+            for (int j = 0; j < jobs; j++)
+                if (pids[j])
+                    kill(pids[j], SIGTERM);
+        int status;
+        pid_t got = waitpid(-1, &status, WNOHANG);
+        if (got < 0 && errno != EINTR && errno != ECHILD) {
+            s = gs_error(GS_ERR_IO, "paper: waitpid: %s", strerror(errno));
+            break;
+        }
+        if (got > 0) {
+            int slot = 0;
+            while (slot < jobs && pids[slot] != got)
+                slot++;
+            if (slot < jobs) {
+                pids[slot] = 0;
+                running--;
+                if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+                    done++;
+                } else if (paper_stop || (WIFEXITED(status) && WEXITSTATUS(status) == 130)) {
+                    interrupted++;
+                } else {
+                    char dir[2048];
+                    gs_store_run_dir(store, p->items[p->sims[which[slot]].items[0]].definition,
+                                     dir, sizeof dir);
+                    fprintf(stderr, "\ngranseg paper: sim %zu failed (exit %d); log %s/log.txt\n",
+                            which[slot], WIFEXITED(status) ? WEXITSTATUS(status) : -1, dir);
+                    failed++;
+                }
+                if (!quiet)
+                    fprintf(stderr, "\rgranseg paper: %zu/%zu simulations done, %zu running, "
+                                    "%zu failed   ",
+                            done + skipped, p->n_sims, running, failed);
+            }
+        } else {
+            struct timespec nap = {0, 50 * 1000 * 1000};
+            nanosleep(&nap, NULL);
+        }
+    }
+    if (!quiet)
+        fprintf(stderr, "\n");
+    free(order);
+    free(pids);
+    free(which);
+    if (s)
+        return s;
+    if (paper_stop || interrupted)
+        return gs_error(GS_ERR_INTERRUPTED,
+                        "paper interrupted: %zu simulations finished, %zu stopped at a "
+                        "checkpoint; run the same command again to resume",
+                        done + skipped, interrupted);
+    if (failed)
+        return gs_error(GS_ERR_NUMERIC, "%zu of %zu simulations failed (their logs are named "
+                                        "above)",
+                        failed, p->n_sims);
+    return GS_OK;
+}
+
+gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_dir,
+                        char *const *sets, size_t n_sets, int quiet)
+{
+    gs_status s = GS_OK;
+    for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
+        const gs_paper_figure *f = &p->figures[fi];
+        char dir[2048];
+        snprintf(dir, sizeof dir, "%s/%s", out_dir, f->dir);
+        for (size_t mi = 0; !s && mi < f->n_members; mi++) {
+            const gs_paper_item *it = &p->items[f->first_item + mi];
+            char dest[2200];
+            if (f->is_run)
+                snprintf(dest, sizeof dest, "%s", dir);
+            else
+                snprintf(dest, sizeof dest, "%s/%s", dir, f->members[mi].dir);
+            s = gs_store_copy_out(store, it->scene, dest);
+            if (!s && !f->is_run) {
+                char done[2300];
+                snprintf(done, sizeof done, "%s/.done", dest);
+                s = gs_write_file_atomic(done, "finished\n", 9);
+            }
+        }
+        if (!s && !f->is_run && f->sweep.aggregate != GS_AGGREGATE_NONE) {
+            gs_batch_options opt = {.preset = f->preset,
+                                    .sets = sets,
+                                    .n_sets = n_sets,
+                                    .out_dir = dir,
+                                    .quiet = quiet};
+            s = gs_batch_aggregate(&opt, &f->sweep, f->members, f->n_members);
+        }
+        if (s) {
+            char why[1500];
+            snprintf(why, sizeof why, "%s", gs_last_error());
+            s = gs_error(s, "%s: %s", f->dir, why);
+        }
+    }
+    return s;
+}
+
+static void put_quoted(FILE *out, const char *w)
+{
+    fputc('\'', out);
+    for (const char *c = w; *c; c++) {
+        if (*c == '\'')
+            fputs("'\\''", out);
+        else
+            fputc(*c, out);
+    }
+    fputc('\'', out);
+}
+
+static gs_status write_script(const char *path, const char *out_dir, char *const *argv,
+                              size_t argc, size_t n, int draw)
+{
+    gs_atomic_file *f;
+    gs_status s = gs_atomic_open(path, &f);
+    if (s)
+        return s;
+    FILE *out = gs_atomic_stream(f);
+    fprintf(out, "#!/bin/sh\n");
+    if (draw) {
+        fprintf(out, "#SBATCH --job-name=granseg-draw\n");
+        fprintf(out, "#SBATCH --output=%s/slurm-draw-%%j.out\n", out_dir);
+    } else {
+        fprintf(out, "#SBATCH --job-name=granseg-paper\n");
+        fprintf(out, "#SBATCH --array=0-%zu\n", n - 1);
+        fprintf(out, "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n");
+        fprintf(out, "#SBATCH --output=%s/slurm-%%A_%%a.out\n", out_dir);
+    }
+    fprintf(out, "# written by granseg paper --slurm; submit with sbatch (or use --submit)\n");
+    fprintf(out, "set -e\n");
+    for (size_t i = 0; i < argc; i++) {
+        if (i)
+            fputc(' ', out);
+        put_quoted(out, argv[i]);
+    }
+    fputs(draw ? " --draw --quiet\n" : " --sim \"$SLURM_ARRAY_TASK_ID\" --quiet\n", out);
+    if (ferror(out)) {
+        gs_atomic_abort(f);
+        return gs_error(GS_ERR_IO, "slurm: cannot write %s", path);
+    }
+    s = gs_atomic_commit(f);
+    if (!s)
+        chmod(path, 0755);
+    return s;
+}
+
+static gs_status submit(const char *cmd, char *id, size_t size)
+{
+    FILE *pp = popen(cmd, "r");
+    if (!pp)
+        return gs_error(GS_ERR_UNAVAILABLE, "slurm: cannot run '%s': %s", cmd, strerror(errno));
+    char line[256] = {0};
+    if (!fgets(line, sizeof line, pp))
+        line[0] = 0;
+    int rc = pclose(pp);
+    line[strcspn(line, ";\r\n")] = 0;
+    if (rc != 0 || !line[0])
+        return gs_error(GS_ERR_UNAVAILABLE, "slurm: '%s' failed (exit %d); is Slurm reachable?",
+                        cmd, rc);
+    snprintf(id, size, "%s", line);
+    return GS_OK;
+}
+
+gs_status gs_paper_write_slurm(const gs_paper *p, const char *out_dir, char *const *argv,
+                               size_t argc, int do_submit, int quiet)
+{
+    if (p->n_sims == 0)
+        return gs_error(GS_ERR_INVALID, "slurm: no simulations");
+    gs_status s = gs_fs_mkdir_p(out_dir);
+    if (s)
+        return s;
+    char abs[PATH_MAX];
+    if (!realpath(out_dir, abs))
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", out_dir, strerror(errno));
+    char array[PATH_MAX + 32], draw[PATH_MAX + 32];
+    snprintf(array, sizeof array, "%s/paper.sbatch", abs);
+    snprintf(draw, sizeof draw, "%s/draw.sbatch", abs);
+    s = write_script(array, abs, argv, argc, p->n_sims, 0);
+    if (!s)
+        s = write_script(draw, abs, argv, argc, p->n_sims, 1);
+    if (s || !do_submit)
+        return s;
+    char cmd[3 * PATH_MAX], array_id[128], draw_id[128];
+    snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
+    s = submit(cmd, array_id, sizeof array_id);
+    if (!s) {
+        snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
+                 draw);
+        s = submit(cmd, draw_id, sizeof draw_id);
+    }
+    if (s)
+        return s;
+    char ids[PATH_MAX + 32];
+    snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", abs);
+    FILE *f = fopen(ids, "w");
+    if (!f)
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
+    fprintf(f, "array %s\ndraw %s\n", array_id, draw_id);
+    fclose(f);
+    if (!quiet)
+        fprintf(stderr, "granseg paper: submitted job array %s (%zu tasks) and draw job %s\n",
+                array_id, p->n_sims, draw_id);
+    return GS_OK;
+}

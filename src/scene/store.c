@@ -1,0 +1,689 @@
+/* The run store (granseg/store.h): a simulation is named by the SHA-256 digest of its
+   definition text, and each scene that read it (an observer) by the digest of its own resolved
+   keys. SHA-256 (nettle) rather than a 64-bit checksum: the key of a store that outlives many
+   program versions and many presets must not collide by accident, and the directory name keeps
+   only 64 bits of it because the recorded params.ini is compared key for key anyway.
+
+   Products a stored observer lacks are made by running the simulation again with the missing
+   observers attached (the same definition and seed give the same trajectory), not by a second
+   pass over saved state: the only state a run keeps is its checkpoint at one time, and the
+   state at every sample time (a trajectory at the series' rate) would cost more disk than the
+   simulation costs CPU. `granseg paper` plans the union of every figure's needs up front, so
+   that it never has to. */
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <nettle/sha2.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "granseg/atomic_file.h"
+#include "granseg/fs_util.h"
+#include "granseg/plan.h"
+#include "granseg/plot.h"
+#include "granseg/store.h"
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+/* Drops comment lines and the `threads` key of [method]: neither changes a result. */
+static void normalize(char *text)
+{
+    char *w = text, *line = text;
+    int in_method = 0;
+    while (*line) {
+        char *end = strchr(line, '\n');
+        size_t len = end ? (size_t)(end - line) + 1 : strlen(line);
+        int keep = 1;
+        if (line[0] == '[')
+            in_method = strncmp(line, "[method]", 8) == 0;
+        if (line[0] == ';' || line[0] == '#')
+            keep = 0;
+        else if (in_method && strncmp(line, "threads", 7) == 0 &&
+                 (line[7] == ' ' || line[7] == '='))
+            keep = 0;
+        if (keep) {
+            memmove(w, line, len);
+            w += len;
+        }
+        line += len;
+    }
+    *w = 0;
+}
+
+static gs_status groups_text(const gs_scene *scene, size_t first, size_t count, char **text)
+{
+    static gs_scene copy;
+    copy = *scene;
+    gs_param_group groups[GS_SCENE_MAX_GROUPS];
+    size_t ng = gs_scene_param_groups(&copy, groups);
+    if (count > ng - 1 - first)
+        count = ng - 1 - first; /* never the free-form [sweep] */
+    char *buf = NULL;
+    size_t size = 0;
+    FILE *out = open_memstream(&buf, &size);
+    if (!out)
+        return gs_error(GS_ERR_NOMEM, "store: cannot allocate a definition text");
+    gs_status s = gs_preset_write_resolved(out, groups + first, count);
+    if (fclose(out) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "store: cannot write a definition text");
+    if (s) {
+        free(buf);
+        return s;
+    }
+    normalize(buf);
+    *text = buf;
+    return GS_OK;
+}
+
+gs_status gs_store_definition(const gs_scene *scene, char **text)
+{
+    char *sim;
+    gs_status s = groups_text(scene, 0, 1, &sim);
+    if (s)
+        return s;
+    size_t len = strlen(sim) + 64;
+    char *all = malloc(len);
+    if (!all) {
+        free(sim);
+        return gs_error(GS_ERR_NOMEM, "store: cannot allocate a definition text");
+    }
+    snprintf(all, len, "%s[run]\nseed = %ld\n", sim, scene->run.seed);
+    free(sim);
+    *text = all;
+    return GS_OK;
+}
+
+gs_status gs_store_observer_text(const gs_scene *scene, char **text)
+{
+    char *keys;
+    gs_status s = groups_text(scene, 0, GS_SCENE_MAX_GROUPS, &keys);
+    if (s)
+        return s;
+    gs_plan plan;
+    gs_plan_make(scene, &plan);
+    size_t len = strlen(keys) + sizeof scene->name + 32;
+    char *all = malloc(len);
+    if (!all) {
+        free(keys);
+        return gs_error(GS_ERR_NOMEM, "store: cannot allocate an observer text");
+    }
+    /* the plots carry the preset's name as their title; nothing else shows it */
+    if (plan.plot)
+        snprintf(all, len, "%s[plot]\ntitle = %s\n", keys, scene->name);
+    else
+        snprintf(all, len, "%s", keys);
+    free(keys);
+    *text = all;
+    return GS_OK;
+}
+
+void gs_store_digest(const char *text, char hex[65])
+{
+    struct sha256_ctx ctx;
+    uint8_t digest[SHA256_DIGEST_SIZE];
+    sha256_init(&ctx);
+    sha256_update(&ctx, strlen(text), (const uint8_t *)text);
+    sha256_digest(&ctx, sizeof digest, digest);
+    for (size_t i = 0; i < sizeof digest; i++)
+        snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+}
+
+void gs_store_run_dir(const char *root, const char *definition, char *dir, size_t size)
+{
+    char hex[65];
+    gs_store_digest(definition, hex);
+    snprintf(dir, size, "%s/%.*s", root, GS_STORE_KEY_HEX, hex);
+}
+
+void gs_store_observer_dir(const char *root, const char *definition, const char *observer,
+                           char *dir, size_t size)
+{
+    char run[2048], hex[65];
+    gs_store_run_dir(root, definition, run, sizeof run);
+    gs_store_digest(observer, hex);
+    snprintf(dir, size, "%s/o-%.*s", run, GS_STORE_KEY_HEX, hex);
+}
+
+static gs_status read_text(const char *path, char **text)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return gs_error(GS_ERR_IO, "%s: %s", path, strerror(errno));
+    char *buf = NULL;
+    size_t size = 0, cap = 0;
+    for (;;) {
+        if (size + 4096 + 1 > cap) {
+            cap = 2 * (size + 4096 + 1);
+            char *b = realloc(buf, cap);
+            if (!b) {
+                free(buf);
+                fclose(f);
+                return gs_error(GS_ERR_NOMEM, "%s: cannot allocate", path);
+            }
+            buf = b;
+        }
+        size_t got = fread(buf + size, 1, 4096, f);
+        size += got;
+        if (got < 4096)
+            break;
+    }
+    int bad = ferror(f);
+    fclose(f);
+    if (bad) {
+        free(buf);
+        return gs_error(GS_ERR_IO, "%s: read error", path);
+    }
+    buf[size] = 0;
+    *text = buf;
+    return GS_OK;
+}
+
+/* The value of [section] key in an INI text as written by gs_preset_write_resolved, or NULL;
+   copied into `value`. */
+static const char *ini_value(const char *text, const char *section, const char *key, char *value,
+                             size_t size)
+{
+    const char *line = text;
+    int in = 0;
+    size_t klen = strlen(key);
+    while (*line) {
+        const char *end = strchr(line, '\n');
+        size_t len = end ? (size_t)(end - line) : strlen(line);
+        if (line[0] == '[') {
+            in = len == strlen(section) + 2 && strncmp(line + 1, section, strlen(section)) == 0;
+        } else if (in && len > klen + 2 && strncmp(line, key, klen) == 0 &&
+                   strncmp(line + klen, " = ", 3) == 0) {
+            size_t vlen = len - klen - 3;
+            snprintf(value, size, "%.*s", (int)vlen, line + klen + 3);
+            return value;
+        }
+        line += len + (end ? 1 : 0);
+    }
+    return NULL;
+}
+
+/* The first key where two INI texts differ: "[section] key = A, the request has B". */
+static int first_difference(const char *stored, const char *request, char *why, size_t size)
+{
+    const char *line = request;
+    char section[128] = "";
+    while (*line) {
+        const char *end = strchr(line, '\n');
+        size_t len = end ? (size_t)(end - line) : strlen(line);
+        if (line[0] == '[' && len > 2) {
+            snprintf(section, sizeof section, "%.*s", (int)(len - 2), line + 1);
+        } else {
+            const char *eq = memchr(line, '=', len);
+            if (eq && eq > line) {
+                char key[128], want[1024], have[1024];
+                size_t kl = (size_t)(eq - line);
+                while (kl > 0 && line[kl - 1] == ' ')
+                    kl--;
+                snprintf(key, sizeof key, "%.*s", (int)kl, line);
+                ini_value(request, section, key, want, sizeof want);
+                if (!ini_value(stored, section, key, have, sizeof have)) {
+                    snprintf(why, size, "[%s] %s is missing, the request has %s", section, key,
+                             want);
+                    return 1;
+                }
+                if (strcmp(have, want) != 0) {
+                    snprintf(why, size, "[%s] %s = %s, the request has %s", section, key, have,
+                             want);
+                    return 1;
+                }
+            }
+        }
+        line += len + (end ? 1 : 0);
+    }
+    if (strcmp(stored, request) != 0) {
+        snprintf(why, size, "it has keys the request does not have");
+        return 1;
+    }
+    return 0;
+}
+
+gs_status gs_store_claim(const char *root, const char *definition)
+{
+    char dir[2048], path[2100];
+    gs_store_run_dir(root, definition, dir, sizeof dir);
+    gs_status s = gs_fs_mkdir_p(dir);
+    if (s)
+        return s;
+    snprintf(path, sizeof path, "%s/params.ini", dir);
+    if (!exists(path)) {
+        gs_atomic_file *f;
+        s = gs_atomic_open(path, &f);
+        if (s)
+            return s;
+        FILE *out = gs_atomic_stream(f);
+        fprintf(out, "; the simulation definition of this stored run: the directory's name is the "
+                     "start of the SHA-256 digest of these keys\n%s",
+                definition);
+        return gs_atomic_commit(f);
+    }
+    char *stored;
+    s = read_text(path, &stored);
+    if (s)
+        return s;
+    normalize(stored);
+    char why[2300];
+    if (first_difference(stored, definition, why, sizeof why))
+        s = gs_error(GS_ERR_INVALID,
+                     "%s: the stored run has another definition (%s): the file was edited, or "
+                     "two definitions share the digest's first %d hexadecimal digits; move %s "
+                     "away to run this one",
+                     path, why, GS_STORE_KEY_HEX, dir);
+    free(stored);
+    return s;
+}
+
+/* Whether anything of the scene's schedule falls on time `t` (a stop there writes a row or a
+   frame): then a run cut at t, or continued from t, would not write the bytes of a run that
+   passes t. */
+static int due_at(double interval, double t)
+{
+    if (!(interval > 0))
+        return 0;
+    double k = round(t / interval);
+    return fabs(k * interval - t) <= 1e-9 * fmax(interval, fabs(t));
+}
+
+static int schedule_at(const gs_scene *scene, double t)
+{
+    const gs_run_def *r = &scene->run;
+    if (due_at(r->sample_interval, t) || due_at(r->trajectory_interval, t))
+        return 1;
+    const double iv[4] = {scene->sample.msw_interval, scene->sample.area_interval,
+                          scene->sample.voronoi_interval, scene->sample.temperature_interval};
+    for (int k = 0; k < 4; k++)
+        if ((scene->sample.measures & (1u << k)) && due_at(iv[k], t))
+            return 1;
+    return 0;
+}
+
+static gs_status copy_file(const char *from, const char *to)
+{
+    FILE *in = fopen(from, "rb");
+    if (!in)
+        return gs_error(GS_ERR_IO, "%s: %s", from, strerror(errno));
+    gs_atomic_file *f;
+    gs_status s = gs_atomic_open(to, &f);
+    if (s) {
+        fclose(in);
+        return s;
+    }
+    FILE *out = gs_atomic_stream(f);
+    char buf[65536];
+    size_t got;
+    while (!s && (got = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, got, out) != got)
+            s = gs_error(GS_ERR_IO, "%s: write error", to);
+    if (!s && ferror(in))
+        s = gs_error(GS_ERR_IO, "%s: read error", from);
+    fclose(in);
+    if (s) {
+        gs_atomic_abort(f);
+        return s;
+    }
+    return gs_atomic_commit(f);
+}
+
+/* Files of an observer directory that are the store's, not the scene's products. */
+static int store_file(const char *name)
+{
+    return strcmp(name, "checkpoint.bin") == 0 || strcmp(name, "final.bin") == 0 ||
+           strcmp(name, ".done") == 0 || strcmp(name, "params.ini") == 0 ||
+           strcmp(name, "log.txt") == 0 || strstr(name, ".tmp.") != NULL;
+}
+
+/* Copies every product (recursively: frames/, figure_panels/) of `from` into `to`; with
+   `state`, the checkpoints too. */
+static gs_status copy_tree(const char *from, const char *to, int state)
+{
+    gs_status s = gs_fs_mkdir_p(to);
+    DIR *d = s ? NULL : opendir(from);
+    if (!s && !d)
+        return gs_error(GS_ERR_IO, "%s: %s", from, strerror(errno));
+    struct dirent *e;
+    while (!s && (e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        int is_state = strcmp(e->d_name, "checkpoint.bin") == 0 ||
+                       strcmp(e->d_name, "final.bin") == 0;
+        if (store_file(e->d_name) && !(state && is_state))
+            continue;
+        char a[4400], b[4400];
+        snprintf(a, sizeof a, "%s/%s", from, e->d_name);
+        snprintf(b, sizeof b, "%s/%s", to, e->d_name);
+        struct stat st;
+        if (stat(a, &st) != 0)
+            s = gs_error(GS_ERR_IO, "%s: %s", a, strerror(errno));
+        else if (S_ISDIR(st.st_mode))
+            s = copy_tree(a, b, 0);
+        else if (S_ISREG(st.st_mode))
+            s = copy_file(a, b);
+    }
+    if (d)
+        closedir(d);
+    return s;
+}
+
+static gs_status mark_done(const char *dir)
+{
+    char p[4200];
+    snprintf(p, sizeof p, "%s/.done", dir);
+    return gs_write_file_atomic(p, "finished\n", 9);
+}
+
+/* The rows of series.csv before time `t`, with the header: what a run of duration t wrote,
+   when nothing of its schedule falls on t. */
+static gs_status truncate_series(const char *from, const char *to, double t)
+{
+    char *text;
+    gs_status s = read_text(from, &text);
+    if (s)
+        return s;
+    char *line = strchr(text, '\n');
+    line = line ? line + 1 : text + strlen(text);
+    while (*line) {
+        char *end;
+        double row_t = strtod(line, &end);
+        if (!(row_t < t))
+            break;
+        char *nl = strchr(line, '\n');
+        line = nl ? nl + 1 : line + strlen(line);
+    }
+    s = gs_write_file_atomic(to, text, (size_t)(line - text));
+    free(text);
+    return s;
+}
+
+/* The observer text without its duration, to find observers that differ only in that. */
+static void drop_duration(char *text)
+{
+    char *p = strstr(text, "\n[run]\n");
+    p = p ? strstr(p, "\nduration = ") : NULL;
+    if (!p)
+        return;
+    char *end = strchr(p + 1, '\n');
+    memmove(p, end ? end : p + strlen(p), strlen(end ? end : p + strlen(p)) + 1);
+}
+
+/* A done observer of the same simulation that differs from `want` (without duration) only in
+   its duration, the longest one below `d` (longer = 0) or the shortest above (longer = 1). */
+static gs_status find_sibling(const char *run_dir, const char *want, double d, int longer,
+                              char *found, size_t size, double *found_d)
+{
+    found[0] = 0;
+    DIR *dir = opendir(run_dir);
+    if (!dir)
+        return GS_OK;
+    struct dirent *e;
+    gs_status s = GS_OK;
+    while (!s && (e = readdir(dir)) != NULL) {
+        if (strncmp(e->d_name, "o-", 2) != 0)
+            continue;
+        char p[2400], q[2500];
+        snprintf(p, sizeof p, "%s/%s", run_dir, e->d_name);
+        snprintf(q, sizeof q, "%s/.done", p);
+        if (!exists(q))
+            continue;
+        snprintf(q, sizeof q, "%s/params.ini", p);
+        char *text;
+        if (read_text(q, &text) != GS_OK)
+            continue;
+        normalize(text);
+        char dur[64];
+        double dd = ini_value(text, "run", "duration", dur, sizeof dur) ? strtod(dur, NULL) : NAN;
+        drop_duration(text);
+        int same = strcmp(text, want) == 0;
+        free(text);
+        if (!same || !isfinite(dd))
+            continue;
+        int better = longer ? dd > d && (!found[0] || dd < *found_d)
+                            : dd < d && (!found[0] || dd > *found_d);
+        if (!better)
+            continue;
+        if (!longer) {
+            snprintf(q, sizeof q, "%s/final.bin", p);
+            if (!exists(q))
+                continue;
+        }
+        snprintf(found, size, "%s", p);
+        *found_d = dd;
+    }
+    closedir(dir);
+    return s;
+}
+
+gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state *state)
+{
+    char *def = NULL, *obs = NULL;
+    gs_status s = gs_store_definition(scene, &def);
+    if (!s)
+        s = gs_store_observer_text(scene, &obs);
+    char dir[4096], run_dir[2048], p[4200];
+    if (!s) {
+        gs_store_observer_dir(root, def, obs, dir, sizeof dir);
+        gs_store_run_dir(root, def, run_dir, sizeof run_dir);
+    }
+    *state = GS_STORE_FRESH;
+    snprintf(p, sizeof p, "%s/params.ini", dir);
+    if (!s && exists(p)) {
+        char *stored;
+        s = read_text(p, &stored);
+        if (!s) {
+            normalize(stored);
+            char why[2300];
+            if (first_difference(stored, obs, why, sizeof why))
+                s = gs_error(GS_ERR_INVALID,
+                             "%s: the stored products belong to other keys (%s): the file was "
+                             "edited, or two scenes share the digest's first %d hexadecimal "
+                             "digits; move %s away to run this one",
+                             p, why, GS_STORE_KEY_HEX, dir);
+            free(stored);
+        }
+        snprintf(p, sizeof p, "%s/.done", dir);
+        if (!s && exists(p)) {
+            *state = GS_STORE_DONE;
+        } else if (!s) {
+            snprintf(p, sizeof p, "%s/checkpoint.bin", dir);
+            if (exists(p))
+                *state = GS_STORE_RESUME;
+        }
+    }
+    if (!s && *state == GS_STORE_FRESH) {
+        gs_plan plan;
+        gs_plan_make(scene, &plan);
+        double d = scene->run.duration;
+        drop_duration(obs);
+        char from[4096];
+        double from_d = 0;
+        /* a longer one: its series rows up to d, when the products are rows and nothing of the
+           schedule falls on d (the histogram sums over the whole run, images end with it) */
+        int rows_only = !(scene->output.products & ~(unsigned)(GS_PRODUCT_SERIES | GS_PRODUCT_PLOT)) &&
+                        !(plan.measures & GS_MEASURE_VORONOI) && !plan.trajectory;
+        if (rows_only && plan.series && !schedule_at(scene, d))
+            s = find_sibling(run_dir, obs, d, 1, from, sizeof from, &from_d);
+        if (!s && rows_only && plan.series && from[0]) {
+            char a[4200], b[4200];
+            s = gs_fs_mkdir_p(dir);
+            snprintf(a, sizeof a, "%s/series.csv", from);
+            snprintf(b, sizeof b, "%s/series.csv", dir);
+            if (!s)
+                s = truncate_series(a, b, d);
+            snprintf(b, sizeof b, "%s/params.ini", dir);
+            if (!s)
+                s = gs_scene_write_params(scene, b);
+            snprintf(b, sizeof b, "%s/series.csv", dir);
+            if (!s && plan.plot)
+                s = gs_plot_series_file(b, dir, scene->name);
+            if (!s)
+                s = mark_done(dir);
+            if (!s)
+                *state = GS_STORE_DONE;
+        } else if (!s && !(scene->output.products & GS_PRODUCTS_IMAGE)) {
+            /* a shorter one: continued from its final state, when nothing fell on its end */
+            s = find_sibling(run_dir, obs, d, 0, from, sizeof from, &from_d);
+            if (!s && from[0] && !schedule_at(scene, from_d)) {
+                char a[4200], b[4200];
+                s = copy_tree(from, dir, 1);
+                snprintf(a, sizeof a, "%s/final.bin", dir);
+                snprintf(b, sizeof b, "%s/checkpoint.bin", dir);
+                if (!s && rename(a, b) != 0)
+                    s = gs_error(GS_ERR_IO, "%s: %s", b, strerror(errno));
+                snprintf(b, sizeof b, "%s/params.ini", dir);
+                if (!s)
+                    s = gs_scene_write_params(scene, b);
+                if (!s)
+                    *state = GS_STORE_RESUME;
+            }
+        }
+    }
+    free(def);
+    free(obs);
+    return s;
+}
+
+int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n)
+{
+    for (size_t i = 0; i < n; i++) {
+        char *def = NULL, *obs = NULL, dir[4096], p[4200];
+        int ok = gs_store_definition(scenes[i], &def) == GS_OK &&
+                 gs_store_observer_text(scenes[i], &obs) == GS_OK;
+        if (ok) {
+            gs_store_observer_dir(root, def, obs, dir, sizeof dir);
+            snprintf(p, sizeof p, "%s/.done", dir);
+            ok = exists(p);
+        }
+        free(def);
+        free(obs);
+        if (!ok)
+            return 0;
+    }
+    return 1;
+}
+
+gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n, int quiet)
+{
+    if (n == 0)
+        return GS_OK;
+    char *def0 = NULL;
+    gs_status s = gs_store_definition(scenes[0], &def0);
+    if (!s)
+        s = gs_store_claim(root, def0);
+    const gs_scene **todo = calloc(n, sizeof *todo);
+    gs_run_options *opts = calloc(n, sizeof *opts);
+    char(*dirs)[4096] = calloc(n, sizeof *dirs);
+    char **texts = calloc(n, sizeof *texts);
+    double *times = calloc(n, sizeof *times);
+    int *state = calloc(n, sizeof *state);
+    if (!s && (!todo || !opts || !dirs || !texts || !times || !state))
+        s = gs_error(GS_ERR_NOMEM, "store: cannot allocate %zu observers", n);
+    size_t m = 0;
+    for (size_t i = 0; !s && i < n; i++) {
+        char *def = NULL;
+        s = gs_store_definition(scenes[i], &def);
+        if (!s && strcmp(def, def0) != 0)
+            s = gs_error(GS_ERR_INVALID, "store: scene %s is another simulation than %s",
+                         scenes[i]->name, scenes[0]->name);
+        free(def);
+        char *obs = NULL;
+        if (!s)
+            s = gs_store_observer_text(scenes[i], &obs);
+        int dup = 0;
+        for (size_t j = 0; !s && j < m; j++)
+            dup |= strcmp(texts[j], obs) == 0;
+        if (s || dup) {
+            free(obs);
+            continue;
+        }
+        gs_store_state st;
+        s = gs_store_serve(root, scenes[i], &st);
+        if (!s && st != GS_STORE_DONE) {
+            texts[m] = obs;
+            obs = NULL;
+            todo[m] = scenes[i];
+            gs_store_observer_dir(root, def0, texts[m], dirs[m], sizeof dirs[m]);
+            state[m] = (int)st;
+            opts[m] = (gs_run_options){.out_dir = dirs[m], .resume = st == GS_STORE_RESUME,
+                                       .quiet = quiet};
+            if (st == GS_STORE_RESUME) {
+                char p[4200];
+                snprintf(p, sizeof p, "%s/checkpoint.bin", dirs[m]);
+                s = gs_scene_checkpoint_time(scenes[i], p, &times[m]);
+            }
+            m++;
+        }
+        free(obs);
+    }
+    /* groups: the checkpoints at one time resume together; then the fresh ones together */
+    int *ran = calloc(m ? m : 1, sizeof *ran);
+    const gs_scene **group = calloc(m ? m : 1, sizeof *group);
+    gs_run_options *gopts = calloc(m ? m : 1, sizeof *gopts);
+    size_t *gidx = calloc(m ? m : 1, sizeof *gidx);
+    if (!s && (!ran || !group || !gopts || !gidx))
+        s = gs_error(GS_ERR_NOMEM, "store: cannot allocate %zu observers", m);
+    for (int pass = 0; !s && pass < 2; pass++) {
+        for (size_t i = 0; !s && i < m; i++) {
+            if (ran[i] || (pass == 0) != (state[i] == GS_STORE_RESUME))
+                continue;
+            size_t k = 0;
+            for (size_t j = i; j < m; j++) {
+                if (ran[j] || state[j] != state[i] ||
+                    (state[i] == GS_STORE_RESUME && times[j] != times[i]))
+                    continue;
+                group[k] = todo[j];
+                gopts[k] = opts[j];
+                gidx[k++] = j;
+                ran[j] = 1;
+            }
+            s = gs_scene_run_shared(group, gopts, k, 1);
+            for (size_t j = 0; !s && j < k; j++)
+                s = mark_done(dirs[gidx[j]]);
+        }
+    }
+    for (size_t i = 0; texts && i < m; i++)
+        free(texts[i]);
+    free(def0);
+    free(todo);
+    free(opts);
+    free(dirs);
+    free(texts);
+    free(times);
+    free(state);
+    free(ran);
+    free(group);
+    free(gopts);
+    free(gidx);
+    return s;
+}
+
+gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char *dest)
+{
+    char *def = NULL, *obs = NULL, dir[4096], p[4200];
+    gs_status s = gs_store_definition(scene, &def);
+    if (!s)
+        s = gs_store_observer_text(scene, &obs);
+    if (!s) {
+        gs_store_observer_dir(root, def, obs, dir, sizeof dir);
+        snprintf(p, sizeof p, "%s/.done", dir);
+        if (!exists(p))
+            s = gs_error(GS_ERR_INVALID, "store: %s has not finished (%s)", scene->name, dir);
+    }
+    if (!s)
+        s = copy_tree(dir, dest, 0);
+    snprintf(p, sizeof p, "%s/params.ini", dest);
+    if (!s)
+        s = gs_scene_write_params(scene, p);
+    free(def);
+    free(obs);
+    return s;
+}
