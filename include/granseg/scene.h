@@ -85,7 +85,8 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
 /// every observer resumes from its checkpoint.bin or none does. On a signal every unfinished
 /// observer saves its checkpoint (all at the same simulated time). With `keep_final` each
 /// finished observer also keeps its state at its end in final.bin, from which a longer run of
-/// the same observer continues.
+/// the same observer continues, and is marked complete by a `.done` file written after its
+/// last product.
 gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
                               int keep_final);
 

@@ -172,6 +172,9 @@ int gs_cli_paper(int argc, char **argv)
     int slurm = 0, do_submit = 0, draw_only = 0;
     long jobs = 0, sim = -1;
     int wanted[100] = {0};
+    /* from the start: a signal while the presets load still stops the run cleanly */
+    if (!code)
+        catch_stop_signals();
     for (size_t i = 0; !code && i < args.n_matches; i++) {
         const gs_cli_match *m = &args.matches[i];
         switch (m->option) {
@@ -261,7 +264,6 @@ int gs_cli_paper(int argc, char **argv)
     }
     gs_status s = GS_OK;
     if (!code && sim >= 0) {
-        catch_stop_signals();
         s = gs_paper_run_sim(&paper, (size_t)sim, store_abs, args.quiet);
     } else if (!code && draw_only) {
         s = gs_paper_draw(&paper, store_abs, out_abs, args.sets, args.n_sets, args.quiet);
@@ -277,7 +279,6 @@ int gs_cli_paper(int argc, char **argv)
                     "estimated cost = %.1e s shared, %.1e s separately\n",
                     paper.n_figures, paper.n_sims, paper.n_items, paper.cost_shared,
                     paper.cost_separate);
-        catch_stop_signals();
         s = gs_paper_run_all(&paper, store_abs, exe, cmd, nc, (int)jobs, args.quiet);
         if (!s)
             s = gs_paper_draw(&paper, store_abs, out_abs, args.sets, args.n_sets, args.quiet);

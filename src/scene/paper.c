@@ -344,6 +344,16 @@ gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe
         return gs_error(GS_ERR_NOMEM, "paper: cannot allocate the worker table");
     }
     gs_paper_order(p, order);
+    /* every stored definition is checked before anything runs */
+    for (size_t k = 0; k < p->n_sims; k++) {
+        gs_status c = gs_store_claim(store, p->items[p->sims[k].items[0]].definition);
+        if (c) {
+            free(order);
+            free(pids);
+            free(which);
+            return c;
+        }
+    }
     /* the sweep's threads: each process gets its share of the cores (results do not depend on
        the count) */
     long cores = sysconf(_SC_NPROCESSORS_ONLN);

@@ -456,6 +456,10 @@ static gs_status observer_finish(runner *r, int ok, int keep_final)
         /* a finished run needs no checkpoint: its products are complete */
         remove(path_in(r, "checkpoint.bin"));
     }
+    /* the run store's marker, last: an observer that finishes while the others go on is
+       complete even if the shared run is interrupted later */
+    if (ok && !close_s && keep_final)
+        close_s = gs_write_file_atomic(path_in(r, ".done"), "finished\n", 9);
     gs_measure_set_free(r->measures);
     gs_msw_workspace_free(r->ov_msw);
     gs_voronoi_free(r->ov_vor);

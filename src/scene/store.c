@@ -672,10 +672,15 @@ gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char 
     gs_status s = gs_store_definition(scene, &def);
     if (!s)
         s = gs_store_observer_text(scene, &obs);
+    /* the recorded keys are checked again: a file edited since the run is not drawn from */
+    if (!s)
+        s = gs_store_claim(root, def);
+    gs_store_state state = GS_STORE_FRESH;
+    if (!s)
+        s = gs_store_serve(root, scene, &state);
     if (!s) {
         gs_store_observer_dir(root, def, obs, dir, sizeof dir);
-        snprintf(p, sizeof p, "%s/.done", dir);
-        if (!exists(p))
+        if (state != GS_STORE_DONE)
             s = gs_error(GS_ERR_INVALID, "store: %s has not finished (%s)", scene->name, dir);
     }
     if (!s)
