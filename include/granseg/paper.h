@@ -29,12 +29,12 @@ typedef struct gs_paper_figure {
 typedef struct gs_paper_item {
     size_t figure, member;
     gs_scene *scene;
-    char *definition;  ///< gs_store_definition
-    char *observer;    ///< gs_store_observer_text
-    size_t sim;        ///< index of its distinct simulation
+    char *definition;   ///< gs_store_definition
+    char *observer;     ///< gs_store_observer_text
+    size_t sim;         ///< index of its distinct simulation
     int first_observer; ///< the first item with its observer text (its extra cost counts once)
-    double cost;       ///< gs_plan_cost of the member alone [CPU s]
-    double cost_sim;   ///< the simulation's part of it
+    double cost;        ///< gs_plan_cost of the member alone [CPU s]
+    double cost_sim;    ///< the simulation's part of it
 } gs_paper_item;
 
 /// One distinct simulation and the items it serves.

@@ -47,9 +47,9 @@ gs_status gs_store_claim(const char *root, const char *definition);
 
 /// What gs_store_serve found for one observer.
 typedef enum gs_store_state {
-    GS_STORE_DONE = 0,  ///< complete in the store (found, or served from a longer one)
-    GS_STORE_RESUME,    ///< has a checkpoint: continues from it (interrupted, or extended)
-    GS_STORE_FRESH,     ///< must be run from t = 0
+    GS_STORE_DONE = 0, ///< complete in the store (found, or served from a longer one)
+    GS_STORE_RESUME,   ///< has a checkpoint: continues from it (interrupted, or extended)
+    GS_STORE_FRESH,    ///< must be run from t = 0
 } gs_store_state;
 
 /// Looks up one observer (a scene of the claimed definition): done, interrupted, or servable

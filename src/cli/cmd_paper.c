@@ -119,8 +119,8 @@ static int find_presets(const char *dir, const int *wanted, int any, char ***out
     while ((e = readdir(d)) != NULL) {
         const char *nm = e->d_name;
         size_t len = strlen(nm);
-        if (strncmp(nm, "fig", 3) != 0 || len < 10 || nm[3] < '0' || nm[3] > '9' ||
-            nm[4] < '0' || nm[4] > '9' || nm[5] != '_' || strcmp(nm + len - 4, ".ini") != 0)
+        if (strncmp(nm, "fig", 3) != 0 || len < 10 || nm[3] < '0' || nm[3] > '9' || nm[4] < '0' ||
+            nm[4] > '9' || nm[5] != '_' || strcmp(nm + len - 4, ".ini") != 0)
             continue;
         int num = (nm[3] - '0') * 10 + (nm[4] - '0');
         if (!any && !wanted[num])
@@ -217,8 +217,8 @@ int gs_cli_paper(int argc, char **argv)
     if (!code)
         code = find_presets(presets_dir, wanted, figures == NULL, &presets, &n_presets);
     static gs_paper paper;
-    if (!code && gs_paper_load((const char *const *)presets, n_presets, args.sets, args.n_sets,
-                               &paper)) {
+    if (!code &&
+        gs_paper_load((const char *const *)presets, n_presets, args.sets, args.n_sets, &paper)) {
         fprintf(stderr, "granseg paper: %s\n", gs_last_error());
         code = GS_EXIT_USAGE;
     }
@@ -288,8 +288,8 @@ int gs_cli_paper(int argc, char **argv)
     if (!code && s) {
         fprintf(stderr, "granseg paper: %s\n", gs_last_error());
         code = s == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED
-               : s == GS_ERR_INVALID  ? GS_EXIT_USAGE
-                                      : GS_EXIT_FAILED;
+               : s == GS_ERR_INVALID   ? GS_EXIT_USAGE
+                                       : GS_EXIT_FAILED;
     }
     free(cmd);
     for (size_t i = 0; i < n_presets; i++)

@@ -328,10 +328,9 @@ static gs_status spawn(const gs_paper *p, size_t k, const char *store, const cha
     return GS_OK;
 }
 
-gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe,
-                           char *const *argv, size_t argc, int jobs, int quiet)
+gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe, char *const *argv,
+                           size_t argc, int jobs, int quiet)
 {
-    paper_stop = 0;
     if (jobs < 1)
         jobs = 1;
     size_t *order = calloc(p->n_sims ? p->n_sims : 1, sizeof *order);
@@ -406,15 +405,16 @@ gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe
                     interrupted++;
                 } else {
                     char dir[2048];
-                    gs_store_run_dir(store, p->items[p->sims[which[slot]].items[0]].definition,
-                                     dir, sizeof dir);
+                    gs_store_run_dir(store, p->items[p->sims[which[slot]].items[0]].definition, dir,
+                                     sizeof dir);
                     fprintf(stderr, "\ngranseg paper: sim %zu failed (exit %d); log %s/log.txt\n",
                             which[slot], WIFEXITED(status) ? WEXITSTATUS(status) : -1, dir);
                     failed++;
                 }
                 if (!quiet)
-                    fprintf(stderr, "\rgranseg paper: %zu/%zu simulations done, %zu running, "
-                                    "%zu failed   ",
+                    fprintf(stderr,
+                            "\rgranseg paper: %zu/%zu simulations done, %zu running, "
+                            "%zu failed   ",
                             done + skipped, p->n_sims, running, failed);
             }
         } else {
@@ -435,8 +435,9 @@ gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe
                         "checkpoint; run the same command again to resume",
                         done + skipped, interrupted);
     if (failed)
-        return gs_error(GS_ERR_NUMERIC, "%zu of %zu simulations failed (their logs are named "
-                                        "above)",
+        return gs_error(GS_ERR_NUMERIC,
+                        "%zu of %zu simulations failed (their logs are named "
+                        "above)",
                         failed, p->n_sims);
     return GS_OK;
 }
@@ -492,8 +493,8 @@ static void put_quoted(FILE *out, const char *w)
     fputc('\'', out);
 }
 
-static gs_status write_script(const char *path, const char *out_dir, char *const *argv,
-                              size_t argc, size_t n, int draw)
+static gs_status write_script(const char *path, const char *out_dir, char *const *argv, size_t argc,
+                              size_t n, int draw)
 {
     gs_atomic_file *f;
     gs_status s = gs_atomic_open(path, &f);

@@ -263,8 +263,9 @@ gs_status gs_store_claim(const char *root, const char *definition)
         if (s)
             return s;
         FILE *out = gs_atomic_stream(f);
-        fprintf(out, "; the simulation definition of this stored run: the directory's name is the "
-                     "start of the SHA-256 digest of these keys\n%s",
+        fprintf(out,
+                "; the simulation definition of this stored run: the directory's name is the "
+                "start of the SHA-256 digest of these keys\n%s",
                 definition);
         return gs_atomic_commit(f);
     }
@@ -355,8 +356,8 @@ static gs_status copy_tree(const char *from, const char *to, int state)
     while (!s && (e = readdir(d)) != NULL) {
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
             continue;
-        int is_state = strcmp(e->d_name, "checkpoint.bin") == 0 ||
-                       strcmp(e->d_name, "final.bin") == 0;
+        int is_state =
+            strcmp(e->d_name, "checkpoint.bin") == 0 || strcmp(e->d_name, "final.bin") == 0;
         if (store_file(e->d_name) && !(state && is_state))
             continue;
         char a[4400], b[4400];
@@ -508,8 +509,9 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
         double from_d = 0;
         /* a longer one: its series rows up to d, when the products are rows and nothing of the
            schedule falls on d (the histogram sums over the whole run, images end with it) */
-        int rows_only = !(scene->output.products & ~(unsigned)(GS_PRODUCT_SERIES | GS_PRODUCT_PLOT)) &&
-                        !(plan.measures & GS_MEASURE_VORONOI) && !plan.trajectory;
+        int rows_only =
+            !(scene->output.products & ~(unsigned)(GS_PRODUCT_SERIES | GS_PRODUCT_PLOT)) &&
+            !(plan.measures & GS_MEASURE_VORONOI) && !plan.trajectory;
         if (rows_only && plan.series && !schedule_at(scene, d))
             s = find_sibling(run_dir, obs, d, 1, from, sizeof from, &from_d);
         if (!s && rows_only && plan.series && from[0]) {
@@ -613,8 +615,8 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
             todo[m] = scenes[i];
             gs_store_observer_dir(root, def0, texts[m], dirs[m], sizeof dirs[m]);
             state[m] = (int)st;
-            opts[m] = (gs_run_options){.out_dir = dirs[m], .resume = st == GS_STORE_RESUME,
-                                       .quiet = quiet};
+            opts[m] = (gs_run_options){
+                .out_dir = dirs[m], .resume = st == GS_STORE_RESUME, .quiet = quiet};
             if (st == GS_STORE_RESUME) {
                 char p[4200];
                 snprintf(p, sizeof p, "%s/checkpoint.bin", dirs[m]);

@@ -184,6 +184,12 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
     return GS_OK;
 }
 
+/* The keys that set the number of p's. */
+static int same_count(const char *key)
+{
+    return strcasecmp(key, "system.n_p") == 0 || strcasecmp(key, "system.compacity") == 0;
+}
+
 gs_status gs_sweep_load(const char *path, char *const *sets, size_t n_sets, gs_sweep *sw)
 {
     memset(sw, 0, sizeof *sw);
@@ -207,9 +213,12 @@ gs_status gs_sweep_load(const char *path, char *const *sets, size_t n_sets, gs_s
             s = parse_option(e, sw);
             continue;
         }
-        /* a later entry for the same key replaces the earlier one (--set overrides) */
+        /* a later entry for the same key replaces the earlier one (--set overrides); n_p and
+           compacity say the same thing, so a swept one replaces the other (a preset that
+           sweeps n_p, swept by compacity from the command line) */
         size_t a = 0;
-        while (a < sw->n_axes && strcasecmp(sw->axes[a].key, e->key) != 0)
+        while (a < sw->n_axes && strcasecmp(sw->axes[a].key, e->key) != 0 &&
+               !(same_count(sw->axes[a].key) && same_count(e->key)))
             a++;
         if (a == sw->n_axes) {
             if (sw->n_axes == GS_SWEEP_MAX_AXES) {
