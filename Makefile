@@ -55,7 +55,7 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full keys
+.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full keys paper paper-quick
 
 all: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
@@ -123,6 +123,17 @@ stress: deps
 
 demo: all
 	$(BUILD)/granseg run presets/demo.ini --out output/demo
+
+# The whole figure set (granseg paper): every distinct simulation once, in output/runs/, then
+# the 15 figures in output/paper/figNN/. Full size: about 4e4 CPU seconds (`granseg plan
+# presets/fig*.ini`); interrupted, the same command resumes.
+paper: all
+	$(BUILD)/granseg paper
+
+# The same on the reduced presets of presets/quick/ (quarter tray or smaller, seconds of
+# simulated time) into output/paper-quick/.
+paper-quick: all
+	$(BUILD)/granseg paper --presets presets/quick --out output/paper-quick
 
 # Thumbnails of every figure preset from reduced runs (src/scene/gallery.sh), committed.
 gallery: all
