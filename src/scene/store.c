@@ -57,6 +57,44 @@ static void normalize(char *text)
     *w = 0;
 }
 
+static gs_status read_text(const char *path, char **text);
+
+/* An observer's params.ini as its observer text: normalized, with the plots' title from the
+   comment line that names the preset when the request's text has one (`titled`). */
+static gs_status read_observer(const char *path, int titled, char **text)
+{
+    char *raw;
+    gs_status s = read_text(path, &raw);
+    if (s)
+        return s;
+    char name[256] = "";
+    const char *q = strchr(raw, '\'');
+    const char *e = q ? strchr(q + 1, '\'') : NULL;
+    if (q && e && raw[0] == ';' && (size_t)(e - q - 1) < sizeof name &&
+        memchr(raw, '\n', (size_t)(e - raw)) == NULL)
+        snprintf(name, sizeof name, "%.*s", (int)(e - q - 1), q + 1);
+    normalize(raw);
+    if (!titled) {
+        *text = raw;
+        return GS_OK;
+    }
+    size_t len = strlen(raw) + strlen(name) + 32;
+    char *all = malloc(len);
+    if (!all) {
+        free(raw);
+        return gs_error(GS_ERR_NOMEM, "%s: cannot allocate", path);
+    }
+    snprintf(all, len, "%s[plot]\ntitle = %s\n", raw, name);
+    free(raw);
+    *text = all;
+    return GS_OK;
+}
+
+static int has_title(const char *observer)
+{
+    return strstr(observer, "\n[plot]\ntitle = ") != NULL || strncmp(observer, "[plot]\n", 7) == 0;
+}
+
 static gs_status groups_text(const gs_scene *scene, size_t first, size_t count, char **text)
 {
     static gs_scene copy;
@@ -438,9 +476,8 @@ static gs_status find_sibling(const char *run_dir, const char *want, double d, i
             continue;
         snprintf(q, sizeof q, "%s/params.ini", p);
         char *text;
-        if (read_text(q, &text) != GS_OK)
+        if (read_observer(q, has_title(want), &text) != GS_OK)
             continue;
-        normalize(text);
         char dur[64];
         double dd = ini_value(text, "run", "duration", dur, sizeof dur) ? strtod(dur, NULL) : NAN;
         drop_duration(text);
@@ -479,9 +516,8 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
     snprintf(p, sizeof p, "%s/params.ini", dir);
     if (!s && exists(p)) {
         char *stored;
-        s = read_text(p, &stored);
+        s = read_observer(p, has_title(obs), &stored);
         if (!s) {
-            normalize(stored);
             char why[2300];
             if (first_difference(stored, obs, why, sizeof why))
                 s = gs_error(GS_ERR_INVALID,
