@@ -1,6 +1,7 @@
 /* The run store: what names a simulation (its definition and seed, nothing it measures), the
    digest, the refusal of a recorded definition that differs, and one simulation shared by
    scenes that sample at other times writing each scene's bytes as it writes them alone. */
+#include <glob.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -12,6 +13,7 @@
 
 #include <cmocka.h>
 
+#include "granseg/paper.h"
 #include "granseg/store.h"
 
 static char dir[64];
@@ -193,6 +195,43 @@ static void a_shared_run_writes_each_scenes_bytes(void **state)
     }
 }
 
+static void the_figure_set_shares_its_runs(void **state)
+{
+    (void)state;
+    glob_t g;
+    assert_int_equal(glob("presets/fig*.ini", 0, NULL, &g), 0);
+    assert_int_equal(g.gl_pathc, 15);
+    static gs_paper p;
+    if (gs_paper_load((const char *const *)g.gl_pathv, g.gl_pathc, NULL, 0, &p))
+        fail_msg("%s", gs_last_error());
+    /* figures 2-8 on the N_p grid of 3-6 (two seeds), figure 9's standard point at figure 1's
+       N_p: 146 members in 96 simulations */
+    assert_int_equal(p.n_items, 146);
+    assert_int_equal(p.n_sims, 96);
+    for (size_t f = 0; f < p.n_figures; f++) {
+        int grid = strncmp(p.figures[f].name, "fig0", 4) == 0 && p.figures[f].name[4] >= '2' &&
+                   p.figures[f].name[4] <= '8';
+        for (size_t m = 0; grid && m < p.figures[f].n_members; m++) {
+            const gs_paper_item *it = &p.items[p.figures[f].first_item + m];
+            if (p.sims[it->sim].n_items < 2)
+                fail_msg("%s member %zu is not shared", p.figures[f].name, m);
+        }
+    }
+    /* each simulation counts once: at most 55 % of the separate plans */
+    assert_true(p.cost_shared < 0.55 * p.cost_separate);
+    assert_true(p.cost_shared > 0.3 * p.cost_separate);
+    /* -j takes the longest first */
+    size_t *order = calloc(p.n_sims, sizeof *order);
+    assert_non_null(order);
+    gs_paper_order(&p, order);
+    for (size_t k = 1; k < p.n_sims; k++)
+        assert_true(p.sims[order[k - 1]].cost >= p.sims[order[k]].cost);
+    assert_true(p.sims[order[0]].cost > 2 * p.sims[order[p.n_sims - 1]].cost);
+    free(order);
+    gs_paper_free(&p);
+    globfree(&g);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -201,6 +240,7 @@ int main(void)
         cmocka_unit_test(observer_text_names_the_preset_only_where_a_plot_shows_it),
         cmocka_unit_test(a_differing_recorded_definition_is_refused_with_its_key),
         cmocka_unit_test(a_shared_run_writes_each_scenes_bytes),
+        cmocka_unit_test(the_figure_set_shares_its_runs),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

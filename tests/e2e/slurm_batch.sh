@@ -1,7 +1,9 @@
 #!/bin/sh
 # granseg batch --slurm --submit against a real single-node Slurm: munged, slurmctld and slurmd
 # started here with a configuration in a temporary directory (SLURM_CONF), a four-task job
-# array and its dependent collect job run to the end, the aggregate checked, daemons stopped.
+# array and its dependent collect job run to the end, the aggregate checked; then granseg
+# paper --slurm --submit, its array over the distinct simulations and its draw job; daemons
+# stopped.
 # Skips (exit 0 with a message) when Slurm cannot be had: not installed and not installable
 # (not root, no apt), or its daemons cannot start in this environment.
 set -u
@@ -134,4 +136,47 @@ done
 rows=$(($(wc -l < "$out/aggregate.csv") - 1))
 [ "$rows" -eq 2 ] || fail "aggregate.csv has $rows rows, expected 2"
 head -c 8 "$out/figure_available_area.png" | od -An -c | grep -q 'P   N   G' || fail "no PNG figure"
-echo "ok: job array $array and collect job $collect ran"
+
+# granseg paper --slurm --submit: one task per distinct simulation (figures 3 and 4 share
+# both), then the draw job; the figures are the bytes of a local batch of each preset
+mkdir -p "$tmp/presets"
+for f in fig03_msw_time fig04_area_time; do
+  cat > "$tmp/presets/${f%%_*}_s.ini" <<INI
+base = $root/presets/$f.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 300
+[run]
+duration = 0.3
+sample_interval = 0.05
+checkpoint_interval = 0
+[sample]
+msw_interval = 0.05
+area_interval = 0.05
+[sweep]
+system.n_p = 300, 400
+INI
+done
+"$G" paper --presets "$tmp/presets" --store "$tmp/runs" --out "$tmp/paper" --slurm --submit ||
+  fail "paper submit failed"
+grep -q -- '--array=0-1' "$tmp/paper/paper.sbatch" || fail "no 2-task array in paper.sbatch"
+grep -q -- '--sim "$SLURM_ARRAY_TASK_ID"' "$tmp/paper/paper.sbatch" || fail "paper.sbatch runs no --sim"
+grep -q -- '--draw' "$tmp/paper/draw.sbatch" || fail "draw.sbatch does not draw"
+parray=$(sed -n 's/^array //p' "$tmp/paper/slurm_jobs.txt")
+pdraw=$(sed -n 's/^draw //p' "$tmp/paper/slurm_jobs.txt")
+i=0
+while squeue -h -j "$parray,$pdraw" 2>/dev/null | grep -q .; do
+  i=$((i + 1)); [ $i -lt 240 ] || fail "paper jobs still queued after 120 s: $(squeue 2>&1)"
+  sleep 0.5
+done
+for f in fig03 fig04; do
+  "$G" batch "$tmp/presets/${f}_s.ini" --out "$tmp/sep/$f" -j 2 --quiet
+  for c in m000/series.csv m001/series.csv; do
+    cmp "$tmp/sep/$f/$c" "$tmp/paper/$f/$c" ||
+      { cat "$tmp/paper"/slurm-*.out 2>/dev/null; fail "paper $f/$c differs from its batch"; }
+  done
+done
+cmp "$tmp/sep/fig03/figure_msw.csv" "$tmp/paper/fig03/figure_msw.csv" || fail "paper fig03 plot data"
+echo "ok: job array $array and collect job $collect ran; paper array $parray and draw job $pdraw ran"
