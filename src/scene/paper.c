@@ -201,7 +201,7 @@ void gs_paper_print(const gs_paper *p, FILE *out)
         for (size_t mi = 0; mi < f->n_members; mi++) {
             const gs_paper_item *it = &p->items[f->first_item + mi];
             const gs_paper_sim *sim = &p->sims[it->sim];
-            fprintf(out, "  %s: C = %.4f, sim %zu", f->is_run ? "run " : f->members[mi].dir,
+            fprintf(out, "  %s: C = %.4f, sim %zu", f->is_run ? "run" : f->members[mi].dir,
                     f->members[mi].compacity, it->sim);
             if (sim->n_items > 1) {
                 fprintf(out, ", shared with");
