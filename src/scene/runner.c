@@ -492,10 +492,12 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
         obs[i] = (runner){.scene = scenes[i], .opt = &opts[i], .t_end = scenes[i]->run.duration};
         s = observer_start(&obs[i], sim);
         started = i + 1;
-        if (!s) {
+        /* the first observer's simulation is the shared one, freed below even if its own
+           start failed after creating it */
+        if (obs[i].sim)
             sim = obs[i].sim;
+        if (!s)
             obs[i].active = 1;
-        }
     }
     for (size_t i = 1; !s && i < n; i++)
         if (opts[0].resume && obs[i].marks.time > gs_sim_time(sim) + 1e-9 * fmax(1, obs[i].t))
