@@ -8,10 +8,11 @@ OPT     ?= -O2
 SAN     ?=
 JOBS    ?= $(shell nproc 2>/dev/null || echo 2)
 
-PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka
+PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka \
+                nettle
 DEB_PACKAGES := pkg-config libgsl-dev libinih-dev libqhull-dev libpng-dev libavcodec-dev \
                 libavformat-dev libswscale-dev libosmesa6-dev libcairo2-dev libplplot-dev \
-                plplot-driver-cairo libcmocka-dev
+                plplot-driver-cairo libcmocka-dev nettle-dev
 
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKG_MODULES) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKG_MODULES) 2>/dev/null)
@@ -54,7 +55,7 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full keys
+.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full keys paper paper-quick
 
 all: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
@@ -122,6 +123,17 @@ stress: deps
 
 demo: all
 	$(BUILD)/granseg run presets/demo.ini --out output/demo
+
+# The whole figure set (granseg paper): every distinct simulation once, in output/runs/, then
+# the 15 figures in output/paper/figNN/. Full size: about 4e4 CPU seconds (`granseg plan
+# presets/fig*.ini`); interrupted, the same command resumes.
+paper: all
+	$(BUILD)/granseg paper
+
+# The same on the reduced presets of presets/quick/ (quarter tray or smaller, seconds of
+# simulated time) into output/paper-quick/.
+paper-quick: all
+	$(BUILD)/granseg paper --presets presets/quick --out output/paper-quick
 
 # Thumbnails of every figure preset from reduced runs (src/scene/gallery.sh), committed.
 gallery: all
