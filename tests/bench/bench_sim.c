@@ -108,11 +108,28 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     gs_sim_free(sim);
 }
 
-/* --quick: shorter runs; --case NAME (elastic, quarter, full): one case only, for profiling. */
+/* Reads the value after option argv[*a] as a number within [lo, hi], or exits with a message. */
+static double number_arg(int argc, char **argv, int *a, double lo, double hi)
+{
+    const char *name = argv[*a];
+    char *end = NULL;
+    double v = *a + 1 < argc ? strtod(argv[++*a], &end) : NAN;
+    if (!end || *end || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "bench_sim: %s takes a number in [%g, %g]\n", name, lo, hi);
+        exit(2);
+    }
+    return v;
+}
+
+/* --quick: shorter runs; --case NAME (elastic, quarter, full): one case only, for profiling.
+   --phi F, --n N and --collisions C set the elastic case's packing fraction, disk count and
+   measured collisions (default 0.70, 10000, 1e7), so that it can be run beside a peer code on
+   the same system. */
 int main(int argc, char **argv)
 {
     int quick = 0;
     const char *only = NULL;
+    double phi = 0.70, n = 10000, collisions = 0;
     for (int a = 1; a < argc; a++) {
         if (strcmp(argv[a], "--quick") == 0)
             quick = 1;
@@ -120,14 +137,23 @@ int main(int argc, char **argv)
             only = "elastic";
         else if (strcmp(argv[a], "--case") == 0 && a + 1 < argc)
             only = argv[++a];
+        else if (strcmp(argv[a], "--phi") == 0)
+            phi = number_arg(argc, argv, &a, 0.01, 0.80);
+        else if (strcmp(argv[a], "--n") == 0)
+            n = number_arg(argc, argv, &a, 2, 1e7);
+        else if (strcmp(argv[a], "--collisions") == 0)
+            collisions = number_arg(argc, argv, &a, 1, 1e12);
         else {
-            fprintf(stderr, "usage: bench_sim [--quick] [--case elastic|quarter|full]\n");
+            fprintf(stderr, "usage: bench_sim [--quick] [--case elastic|quarter|full] [--phi F] "
+                            "[--n N] [--collisions C]\n");
             return 2;
         }
     }
+    if (collisions == 0)
+        collisions = quick ? 1e6 : 1e7;
     printf("| case | work | speed | |\n|---|---|---|---|\n");
     if (!only || strcmp(only, "elastic") == 0)
-        elastic(0.70, 10000, quick ? 1e6 : 1e7);
+        elastic(phi, 2 * (long)(n / 2), collisions);
     for (int integrator = 0; integrator < 2; integrator++) {
         if (!only || strcmp(only, "quarter") == 0)
             standard("quarter", 0.09, 0.045, 400, 2200, integrator, quick ? 0.2 : 1.0);
