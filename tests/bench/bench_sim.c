@@ -58,9 +58,11 @@ static void elastic(double phi, long n, double target_collisions)
     gs_sim_stats s1 = gs_sim_stats_get(sim);
     double coll = (double)(s1.pair_collisions - s0.pair_collisions);
     printf("| elastic disks N=%ld, 50:50, ratio 1.4, phi=%.2f | %.3g collisions | %.2f M "
-           "collisions/CPU-s | %.2f events/collision, %.3g rebuilds/collision |\n",
+           "collisions/CPU-s | %.2f events/collision, %.3g rebuilds/collision, %.2g wall "
+           "collisions/collision |\n",
            n, phi, coll, coll / cpu / 1e6, (double)(s1.events - s0.events) / coll,
-           (double)(s1.list_rebuilds - s0.list_rebuilds) / coll);
+           (double)(s1.list_rebuilds - s0.list_rebuilds) / coll,
+           (double)(s1.wall_collisions - s0.wall_collisions) / coll);
     gs_sim_free(sim);
 }
 
