@@ -28,8 +28,10 @@ core=${CORE:-1}
 phis=${PHIS:-0.30 0.70}
 n=${N:-10000}
 bench=$(realpath "${BENCH:-build/bench/bench_sim}")
-[ -f "$edmd/Cylinder2D/harddisks.c" ] && [ -f "$edmd/Grow/mdgrow2D.c" ] ||
-    { echo "peer_edmd: $edmd holds no Cylinder2D/harddisks.c and Grow/mdgrow2D.c" >&2; exit 2; }
+if [ ! -f "$edmd/Cylinder2D/harddisks.c" ] || [ ! -f "$edmd/Grow/mdgrow2D.c" ]; then
+    echo "peer_edmd: $edmd holds no Cylinder2D/harddisks.c and Grow/mdgrow2D.c" >&2
+    exit 2
+fi
 [ -x "$bench" ] || { echo "peer_edmd: $bench missing (make benches-build)" >&2; exit 2; }
 pin=(taskset -c "$core")
 command -v taskset >/dev/null || pin=()
