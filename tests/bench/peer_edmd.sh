@@ -76,12 +76,13 @@ for phi in $phis; do
         END { print n; for (i = 1; i < c; i++) print last[k, i] }' mov.*.sph >eq.sph
     sed '2s/.*/# timestep 0/' vel.last.xyz >eq-vel.xyz
     rm -f mov.*.sph press.*.sph vel.last.xyz snapshot_end.sph
-    # run lengths giving a few seconds per round on both sides
+    # run lengths giving a few seconds per round on both sides (EDMD's time scaled to N)
     if awk -v p="$phi" 'BEGIN { exit !(p < 0.5) }'; then
         tmax=300 coll=4e6
     else
         tmax=40 coll=5e6
     fi
+    tmax=$(awk -v t="$tmax" -v n="$n" 'BEGIN { printf "%d", t * 10000 / n }')
     for t in 0 "$tmax"; do
         printf 'N_particles %s\ninitial_configuration file eq.sph\ninitial_velocities file eq-vel.xyz\ntime %s\nwrite_interval %s\nsnapshots 1e9\nseed 1\n' \
             "$n" "$t" "${t/#0/1}" >"run$t.dat"
