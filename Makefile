@@ -8,10 +8,10 @@ OPT     ?= -O2
 SAN     ?=
 JOBS    ?= $(shell nproc 2>/dev/null || echo 2)
 
-PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka
+PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka zlib
 DEB_PACKAGES := pkg-config libgsl-dev libinih-dev libqhull-dev libpng-dev libavcodec-dev \
                 libavformat-dev libswscale-dev libosmesa6-dev libcairo2-dev libplplot-dev \
-                plplot-driver-cairo libcmocka-dev
+                plplot-driver-cairo libcmocka-dev zlib1g-dev clang
 
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKG_MODULES) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKG_MODULES) 2>/dev/null)
@@ -65,6 +65,7 @@ deps:
 	@missing=""; \
 	for m in $(PKG_MODULES); do pkg-config --exists $$m 2>/dev/null || missing="$$missing $$m"; done; \
 	dpkg -s plplot-driver-cairo >/dev/null 2>&1 || missing="$$missing plplot-driver-cairo"; \
+	command -v clang >/dev/null 2>&1 || missing="$$missing clang"; \
 	if [ -n "$$missing" ]; then \
 	  echo "granseg: missing:$$missing"; \
 	  if [ "$$(id -u)" = 0 ]; then \

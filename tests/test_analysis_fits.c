@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <math.h>
@@ -93,6 +94,7 @@ static void sigmoid_and_square_root_are_told_apart(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(exponential_recovers_the_limit_within_its_error),
         cmocka_unit_test(exponential_without_a_limit_says_so),

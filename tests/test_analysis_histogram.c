@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -130,6 +131,7 @@ static void saved_counts_restore_exactly_and_other_bins_are_refused(void **state
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(one_gaussian_peak_and_its_width),
         cmocka_unit_test(two_peaks_and_a_shoulder_without_width),

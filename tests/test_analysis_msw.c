@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -230,6 +231,7 @@ static void bad_input_is_rejected(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(stripes_of_known_width_give_that_width),
         cmocka_unit_test(a_single_large_disc_gives_its_mean_chord),

@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -64,6 +65,7 @@ static void missing_species_gives_nan_and_bad_input_fails(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(energies_split_into_drift_and_fluctuation),
         cmocka_unit_test(missing_species_gives_nan_and_bad_input_fails),

@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -228,6 +229,7 @@ static void bad_input_is_rejected(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(hexagonal_packing_has_rho_one_inside),
         cmocka_unit_test(square_lattice_has_rho_sqrt3_over_2),

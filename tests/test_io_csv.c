@@ -1,4 +1,5 @@
 /* CSV series, atomic files and mkdir -p: the file sinks every run writes through. */
+#include <gsl/gsl_errno.h>
 #include <dirent.h>
 #include <math.h>
 #include <setjmp.h>
@@ -317,6 +318,7 @@ static void mkdir_p_makes_parents_and_accepts_existing(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(rows_are_exact_text_and_read_back_bit_for_bit),
         cmocka_unit_test(resume_truncates_to_the_checkpoint_offset),

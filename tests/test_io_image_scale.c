@@ -1,5 +1,6 @@
 /* Shrinking images for thumbnails: swscale's area filter keeps flat regions' colours and
    averages detail finer than a pixel, as a mean over each output pixel's area must. */
+#include <gsl/gsl_errno.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -85,6 +86,7 @@ static void empty_or_aliased_images_are_refused(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(flat_blocks_keep_their_colours),
         cmocka_unit_test(detail_finer_than_a_pixel_is_averaged),

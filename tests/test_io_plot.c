@@ -1,5 +1,6 @@
 /* Plots: where the legend goes (a corner no curve crosses, else outside the box), and the
    files a plot writes. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -117,6 +118,7 @@ static void a_full_box_puts_the_legend_outside(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(the_first_free_corner_is_taken),
         cmocka_unit_test(a_line_between_points_counts),

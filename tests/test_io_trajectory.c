@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <float.h>
 #include <math.h>
 #include <setjmp.h>
@@ -250,6 +251,7 @@ static void malformed_frames_are_errors_naming_file_and_line(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(frames_round_trip_bit_for_bit),
         cmocka_unit_test(written_frame_has_the_extended_xyz_header),

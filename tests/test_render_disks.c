@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -288,6 +289,7 @@ static void bad_crop_and_colour_are_errors(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(disk_centre_and_background_have_their_colours),
         cmocka_unit_test(y_points_up_and_x_right),

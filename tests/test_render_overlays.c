@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -214,6 +215,7 @@ static void domain_contour_marks_the_level_set(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(voronoi_pixels_carry_their_cells_colour),
         cmocka_unit_test(voronoi_edges_lie_on_the_cell_boundary),

@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 #include <libswscale/swscale.h>
@@ -328,6 +329,7 @@ static void sigterm_mid_video_leaves_a_playable_file(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(h264_at_default_crf_decodes_to_the_source),
         cmocka_unit_test(ffv1_is_lossless),

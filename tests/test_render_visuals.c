@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <png.h>
 #include <setjmp.h>
@@ -303,6 +304,7 @@ static void movie_without_a_schedule_is_an_error(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(png_reads_back_with_libpng_as_written),
         cmocka_unit_test(unwritable_png_is_an_error_and_leaves_nothing),

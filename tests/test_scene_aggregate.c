@@ -1,6 +1,7 @@
 /* Aggregation of a batch, with numbers: members whose series are exact exponentials give their
    limits, each value's mean and error bar (half the difference of its two runs), and the
    figure as PNG, PDF and CSV; histogram members give their mean histogram and peak. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -373,6 +374,7 @@ static void histograms_average_runs_and_find_the_peak(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(late_values_give_mean_and_half_difference),
         cmocka_unit_test(sigmoid_fit_finds_the_midpoint_of_the_rise),

@@ -1,5 +1,6 @@
 /* The scene plan of every preset, and the sweep expansion: what each figure computes is what
    its products need, and a [sweep] expands into the members the paper's figures are made of. */
+#include <gsl/gsl_errno.h>
 #include <glob.h>
 #include <math.h>
 #include <setjmp.h>
@@ -357,6 +358,7 @@ static void batch_eta_scales_each_members_estimate(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_preset_loads_and_expands),
         cmocka_unit_test(fig03_computes_msw_every_0_0209_s_and_no_voronoi),

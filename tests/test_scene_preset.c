@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -352,6 +353,7 @@ static void free_section_is_written_verbatim(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     find_data_dir();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(each_bad_preset_gives_its_own_message),

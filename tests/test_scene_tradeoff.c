@@ -1,5 +1,6 @@
 /* granseg tradeoff: knob parsing, references, paired errors, shared simulations for analysis
    knobs, failing settings, and the CSV and plot it writes. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -307,6 +308,7 @@ static void video_knobs_decode_and_rank_crf_and_presets(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(knob_parse_reads_values_reference_and_errors),
         cmocka_unit_test(default_ladders_cover_the_issue_knobs),

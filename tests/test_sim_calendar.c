@@ -2,6 +2,7 @@
    moves, removals and pops, the first event is always the earliest (time, then index), as the
    binary heap it replaced gave it; and a calendar restored from its entries continues in the
    same order. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -117,6 +118,7 @@ static void first_is_always_the_earliest(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(first_is_always_the_earliest),
     };

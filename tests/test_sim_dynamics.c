@@ -1,5 +1,6 @@
 /* Invariants and statistical mechanics of the core: energy conservation, bath temperature,
    cooling, pressure, the tc model, determinism and checkpoints. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -392,6 +393,7 @@ static void impossible_definitions_are_refused(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(elastic_disks_conserve_energy_over_a_million_collisions),
         cmocka_unit_test(homogeneous_cooling_follows_haffs_law),

@@ -3,6 +3,7 @@
    once), symmetric, and exactly the pairs whose references are closer than contact plus the
    skin (checked against all pairs), with every particle still within half a skin of its
    reference. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -78,6 +79,7 @@ static void lists_stay_sorted_symmetric_and_exact(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lists_stay_sorted_symmetric_and_exact),
     };

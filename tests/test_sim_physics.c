@@ -1,4 +1,5 @@
 /* The simulation against analytic results of MODEL.md. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -110,6 +111,7 @@ static void noiseless_stopping_distance_is_v0_m_over_gamma(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lone_particles_oscillate_with_the_predicted_amplitude_and_lag),
         cmocka_unit_test(noiseless_stopping_distance_is_v0_m_over_gamma),

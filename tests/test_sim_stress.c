@@ -4,6 +4,7 @@
    stress) runs the long and large cases too. Cases the core gets wrong today carry a
    known_issue string: they are printed, never asserted, so CI stays green while the lead
    decides. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -467,6 +468,7 @@ static void extreme_case_runs_clean_or_fails_clearly(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     struct CMUnitTest tests[N_CASES];
     for (size_t k = 0; k < N_CASES; k++) {
         struct CMUnitTest t = {cases[k].name, extreme_case_runs_clean_or_fails_clearly, NULL, NULL,

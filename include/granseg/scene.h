@@ -43,6 +43,16 @@ gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overr
 /// Writes every resolved value as INI (params.ini), readable again by gs_scene_load.
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path);
 
+/// Writes the resolved definition (params.ini without its comment line); a checkpoint holds
+/// these very bytes, so that a resume can tell whether params.ini still describes its run.
+gs_status gs_scene_write_definition(const gs_scene *scene, FILE *out);
+
+/// Compares two resolved definitions (gs_scene_write_definition's text) key by key and
+/// describes each differing key in `out` as "[section] key = A (a_what) vs B (b_what)" or
+/// "[section] key only in a_what", joined by "; ". Returns the number of differing keys.
+size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
+                                size_t b_len, const char *b_what, char *out, size_t size);
+
 /// Prints the resolved parameters and the derived numbers (`granseg info`).
 void gs_scene_print_info(const gs_scene *scene, FILE *out);
 
@@ -51,11 +61,17 @@ typedef struct gs_run_options {
     const char *out_dir; ///< where the products go
     int resume;          ///< continue from out_dir/checkpoint.bin
     int quiet;           ///< no progress line
+    int force;           ///< a new run removes the products of an earlier run in out_dir first
 } gs_run_options;
 
 /// Runs a scene to its end (or to a signal, after which it saves a checkpoint and returns
-/// GS_ERR_INTERRUPTED).
+/// GS_ERR_INTERRUPTED). The run holds out_dir's lock (gs_dir_lock_take) throughout; a new run
+/// refuses a directory with another run's products unless options->force.
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
+
+/// Verifies a checkpoint's bytes as `run --resume` does (checksum, sections, the definition
+/// against `scene`'s, the simulation and measure state) without running anything.
+gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, size_t size);
 
 /// Set from a signal handler: the runner saves a checkpoint and stops at its next step.
 void gs_scene_request_stop(void);

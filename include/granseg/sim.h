@@ -4,6 +4,7 @@
 #ifndef GRANSEG_SIM_H
 #define GRANSEG_SIM_H
 
+#include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -112,7 +113,15 @@ gs_status gs_sim_create_from(const gs_sim_def *def, uint64_t seed, const gs_snap
 /// Advances to simulated time `t_end` (>= the current time) exactly: every event before it is
 /// processed, and the state then is what gs_sim_snapshot reads. Where the sim stops does not
 /// change its trajectory.
+/// Returns GS_ERR_INTERRUPTED, with the state whole at the time of the last event processed, as
+/// soon as the stop flag (gs_sim_set_stop_flag) reads non-zero: it is read before every event and
+/// every epoch, so that a stop takes effect within microseconds of wall time whatever the
+/// physics does.
 gs_status gs_sim_advance(gs_sim *sim, double t_end);
+
+/// A flag that a signal handler sets to stop gs_sim_advance early (NULL: none). The simulation
+/// only reads it.
+void gs_sim_set_stop_flag(gs_sim *sim, const volatile sig_atomic_t *flag);
 
 /// Fills `snap` with a view of the state at the current time (arrays owned by the sim, valid
 /// until the next call into it). Particles keep their order from creation.

@@ -4,6 +4,7 @@
 #ifndef GRANSEG_TRAJECTORY_H
 #define GRANSEG_TRAJECTORY_H
 
+#include <stdint.h>
 #include <stdio.h>
 
 #include "granseg/snapshot.h"
@@ -28,5 +29,26 @@ void gs_traj_reader_close(gs_traj_reader *reader);
 /// Appends one frame to an open stream (GS_ERR_IO when the stream fails, GS_ERR_INVALID for a
 /// species outside gs_species).
 gs_status gs_traj_write_frame(FILE *out, const gs_snapshot *snap);
+
+/// A trajectory file that only ever ends on a whole frame: each frame is formatted in memory
+/// and written with one positioned write; when that write fails (a full disk) the file is cut
+/// back to the end of the previous frame, and the error names the file and the system's reason.
+typedef struct gs_traj_writer gs_traj_writer;
+
+/// Creates `path` (resume_at == UINT64_MAX) or reopens it and cuts it to `resume_at` bytes, a
+/// value gs_traj_writer_offset returned (GS_ERR_INVALID when that is not a frame's end).
+gs_status gs_traj_writer_open(const char *path, uint64_t resume_at, gs_traj_writer **out);
+
+/// Appends one frame (see gs_traj_write_frame).
+gs_status gs_traj_writer_frame(gs_traj_writer *w, const gs_snapshot *snap);
+
+/// Bytes of whole frames written so far.
+uint64_t gs_traj_writer_offset(const gs_traj_writer *w);
+
+/// Makes the frames so far durable (fsync).
+gs_status gs_traj_writer_sync(gs_traj_writer *w);
+
+/// Closes and frees `w` (NULL is accepted).
+gs_status gs_traj_writer_close(gs_traj_writer *w);
 
 #endif

@@ -57,13 +57,15 @@ static gs_status nlinear(series *s, size_t np, const double *p0, model_f f, mode
     }
     gsl_multifit_nlinear_fdf fdf = {.f = f, .df = df, .n = s->n, .p = np, .params = s};
     gsl_vector_const_view x0 = gsl_vector_const_view_array(p0, np);
-    gsl_multifit_nlinear_init(&x0.vector, &fdf, w);
     int info = 0;
-    int status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 0.0, NULL, NULL, &info, w);
+    int status = gsl_multifit_nlinear_init(&x0.vector, &fdf, w);
+    if (status == GSL_SUCCESS)
+        status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 0.0, NULL, NULL, &info, w);
     gsl_vector *p = gsl_multifit_nlinear_position(w);
     gsl_vector *r = gsl_multifit_nlinear_residual(w);
-    double chi2;
-    gsl_blas_ddot(r, r, &chi2);
+    double chi2 = NAN;
+    if (gsl_blas_ddot(r, r, &chi2) != GSL_SUCCESS)
+        chi2 = NAN;
     gsl_matrix *cov = gsl_matrix_alloc(np, np);
     int cstatus = cov ? gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov) : 1;
     double dof = (double)(s->n - np);

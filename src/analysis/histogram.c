@@ -1,5 +1,6 @@
 #include "granseg/histogram.h"
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_histogram.h>
 #include <math.h>
 #include <stdint.h>
@@ -25,7 +26,11 @@ gs_status gs_histogram_create(size_t bins, double lo, double hi, gs_histogram **
         free(h);
         return gs_error(GS_ERR_NOMEM, "histogram: cannot allocate %zu bins", bins);
     }
-    gsl_histogram_set_ranges_uniform(h->h, lo, hi);
+    if (gsl_histogram_set_ranges_uniform(h->h, lo, hi) != GSL_SUCCESS) {
+        gsl_histogram_free(h->h);
+        free(h);
+        return gs_error(GS_ERR_INVALID, "histogram: invalid range [%g, %g)", lo, hi);
+    }
     *out = h;
     return GS_OK;
 }
@@ -61,8 +66,10 @@ gs_status gs_histogram_add(gs_histogram *h, size_t n, const double *v)
         } else if (x < lo || x >= hi) {
             h->outside++;
         } else {
-            gsl_histogram_increment(h->h, x);
-            h->total++;
+            if (gsl_histogram_increment(h->h, x) == GSL_SUCCESS)
+                h->total++;
+            else
+                h->outside++;
         }
     }
     return GS_OK;

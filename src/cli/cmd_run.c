@@ -16,13 +16,16 @@ static void on_signal(int sig)
 static void run_usage(FILE *out)
 {
     fprintf(out, "usage: granseg run PRESET [--set section.key=value ...] [--out DIR] [--seed N] "
-                 "[--quiet]\n"
-                 "       granseg run --resume DIR [--quiet]\n");
+                 "[--force] [--quiet]\n"
+                 "       granseg run --resume DIR [--quiet]\n\n"
+                 "A new run refuses a DIR that holds another run's products; --force removes them\n"
+                 "first. --resume continues DIR's run exactly as its params.ini and checkpoint.bin\n"
+                 "describe it: it takes no PRESET, --set, --seed or --out.\n");
 }
 
 /* Shared by run and info: PRESET, --set, --seed. Returns 0 on success, else an exit code. */
 int gs_cli_load_scene(int argc, char **argv, gs_scene *scene, const char **out_dir, int *resume,
-                      int *quiet)
+                      int *quiet, int *force)
 {
     const char *preset = NULL, *resume_dir = NULL, *seed = NULL;
     char **sets = calloc((size_t)argc + 2, sizeof *sets);
@@ -42,6 +45,8 @@ int gs_cli_load_scene(int argc, char **argv, gs_scene *scene, const char **out_d
             resume_dir = argv[++i];
         else if (strcmp(a, "--quiet") == 0 && quiet)
             *quiet = 1;
+        else if (strcmp(a, "--force") == 0 && force)
+            *force = 1;
         else if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             run_usage(stdout);
             code = -1;
@@ -57,6 +62,14 @@ int gs_cli_load_scene(int argc, char **argv, gs_scene *scene, const char **out_d
     if (!code && resume_dir) {
         if (preset) {
             fprintf(stderr, "granseg run: give a PRESET or --resume DIR, not both\n");
+            code = 2;
+        } else if (n_sets || seed || *out_dir || (force && *force)) {
+            /* the checkpoint holds the run's definition: a change would resume another run */
+            fprintf(stderr,
+                    "granseg run: --resume continues %s exactly as its params.ini says; it takes "
+                    "no %s (start a new run for other values)\n",
+                    resume_dir,
+                    n_sets ? "--set" : seed ? "--seed" : *out_dir ? "--out" : "--force");
             code = 2;
         }
         snprintf(resume_preset, sizeof resume_preset, "%s/params.ini", resume_dir);
@@ -90,8 +103,8 @@ int gs_cli_run(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     static gs_scene scene;
     const char *out_dir = NULL;
-    int resume = 0, quiet = 0;
-    int code = gs_cli_load_scene(argc, argv, &scene, &out_dir, &resume, &quiet);
+    int resume = 0, quiet = 0, force = 0;
+    int code = gs_cli_load_scene(argc, argv, &scene, &out_dir, &resume, &quiet, &force);
     if (code)
         return code < 0 ? 0 : code;
     static char default_dir[512];
@@ -99,7 +112,7 @@ int gs_cli_run(int argc, char **argv)
         snprintf(default_dir, sizeof default_dir, "output/%s", scene.name);
         out_dir = default_dir;
     }
-    gs_run_options opt = {.out_dir = out_dir, .resume = resume, .quiet = quiet};
+    gs_run_options opt = {.out_dir = out_dir, .resume = resume, .quiet = quiet, .force = force};
     gs_status s = gs_scene_run(&scene, &opt);
     if (s == GS_ERR_INTERRUPTED) {
         fprintf(stderr, "\ngranseg run: %s\n", gs_last_error());
@@ -117,7 +130,7 @@ int gs_cli_run(int argc, char **argv)
 int gs_cli_info(int argc, char **argv)
 {
     static gs_scene scene;
-    int code = gs_cli_load_scene(argc, argv, &scene, NULL, NULL, NULL);
+    int code = gs_cli_load_scene(argc, argv, &scene, NULL, NULL, NULL, NULL);
     if (code)
         return code < 0 ? 0 : code;
     gs_scene_print_info(&scene, stdout);

@@ -1,3 +1,4 @@
+#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -39,6 +40,8 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
+    /* GSL's default handler aborts the process; every GSL status is checked where it arises */
+    gsl_set_error_handler_off();
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;

@@ -1,9 +1,15 @@
 #include "granseg/fs_util.h"
 
+#include <ctype.h>
+#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 gs_status gs_fs_mkdir_p(const char *path)
 {
@@ -35,4 +41,116 @@ gs_status gs_fs_mkdir_p(const char *path)
     }
     free(dir);
     return s;
+}
+
+struct gs_dir_lock {
+    int fd;
+};
+
+gs_status gs_dir_lock_take(const char *dir, gs_dir_lock **out)
+{
+    *out = NULL;
+    char path[4200];
+    if (snprintf(path, sizeof path, "%s/.granseg.lock", dir) >= (int)sizeof path)
+        return gs_error(GS_ERR_INVALID, "directory name too long: %.60s...", dir);
+    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0)
+        return gs_error(GS_ERR_IO, "cannot create %s: %s", path, strerror(errno));
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        int err = errno;
+        char text[32] = "";
+        ssize_t n = pread(fd, text, sizeof text - 1, 0);
+        text[n > 0 ? n : 0] = '\0';
+        long pid = strtol(text, NULL, 10);
+        close(fd);
+        if (err == EWOULDBLOCK) {
+            if (pid > 0)
+                return gs_error(GS_ERR_UNAVAILABLE, "%s is in use by process %ld", dir, pid);
+            return gs_error(GS_ERR_UNAVAILABLE, "%s is in use by another process", dir);
+        }
+        return gs_error(GS_ERR_IO, "cannot lock %s: %s", path, strerror(err));
+    }
+    char text[32];
+    int len = snprintf(text, sizeof text, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, text, (size_t)len, 0) != len) {
+        gs_status s = gs_error(GS_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+        close(fd);
+        return s;
+    }
+    gs_dir_lock *lock = malloc(sizeof *lock);
+    if (!lock) {
+        close(fd);
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a directory lock");
+    }
+    lock->fd = fd;
+    *out = lock;
+    return GS_OK;
+}
+
+void gs_dir_lock_release(gs_dir_lock *lock)
+{
+    if (!lock)
+        return;
+    close(lock->fd); /* closing the last descriptor releases the flock */
+    free(lock);
+}
+
+/* NAME.tmp.<digits>: what gs_atomic_open creates. */
+static int is_atomic_temporary(const char *name)
+{
+    const char *t = strstr(name, ".tmp.");
+    if (!t || t == name)
+        return 0;
+    const char *d = t + 5;
+    if (!*d)
+        return 0;
+    for (; *d; d++)
+        if (!isdigit((unsigned char)*d))
+            return 0;
+    return 1;
+}
+
+void gs_fs_remove_stale(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return;
+    for (struct dirent *e; (e = readdir(d));) {
+        if (!is_atomic_temporary(e->d_name))
+            continue;
+        char path[4400];
+        if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) < (int)sizeof path)
+            unlink(path);
+    }
+    closedir(d);
+}
+
+gs_status gs_fs_remove_tree(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0)
+        return errno == ENOENT ? GS_OK
+                               : gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
+    if (S_ISDIR(st.st_mode)) {
+        DIR *d = opendir(path);
+        if (!d)
+            return gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
+        gs_status s = GS_OK;
+        for (struct dirent *e; !s && (e = readdir(d));) {
+            if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+                continue;
+            char child[4400];
+            if (snprintf(child, sizeof child, "%s/%s", path, e->d_name) >= (int)sizeof child)
+                s = gs_error(GS_ERR_INVALID, "path too long below %s", path);
+            else
+                s = gs_fs_remove_tree(child);
+        }
+        closedir(d);
+        if (!s && rmdir(path) != 0)
+            s = gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
+        return s;
+    }
+    if (unlink(path) != 0)
+        return gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
+    return GS_OK;
 }

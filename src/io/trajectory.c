@@ -6,6 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 /* A frame count beyond this is taken for garbage rather than allocated. */
 #define MAX_PARTICLES 100000000ul
@@ -301,4 +304,110 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
     frame->snap.collisions = 0;
     *got = 1;
     return GS_OK;
+}
+
+struct gs_traj_writer {
+    int fd;
+    char *path;
+    uint64_t offset;
+};
+
+gs_status gs_traj_writer_open(const char *path, uint64_t resume_at, gs_traj_writer **out)
+{
+    *out = NULL;
+    gs_traj_writer *w = calloc(1, sizeof *w);
+    if (!w || !(w->path = strdup(path))) {
+        free(w);
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a trajectory writer");
+    }
+    int fresh = resume_at == UINT64_MAX;
+    w->fd = open(path, O_WRONLY | O_CLOEXEC | (fresh ? O_CREAT | O_TRUNC : 0), 0666);
+    gs_status s = GS_OK;
+    struct stat st;
+    char last = '\n';
+    if (w->fd < 0)
+        s = gs_error(GS_ERR_IO, "cannot %s %s: %s", fresh ? "create" : "reopen", path,
+                     strerror(errno));
+    else if (!fresh && fstat(w->fd, &st) != 0)
+        s = gs_error(GS_ERR_IO, "cannot read %s: %s", path, strerror(errno));
+    else if (!fresh && (uint64_t)st.st_size < resume_at)
+        s = gs_error(GS_ERR_INVALID, "%s holds %lld bytes, fewer than the %llu to resume from",
+                     path, (long long)st.st_size, (unsigned long long)resume_at);
+    if (!s && !fresh && resume_at > 0) {
+        int rfd = open(path, O_RDONLY | O_CLOEXEC);
+        if (rfd < 0 || pread(rfd, &last, 1, (off_t)resume_at - 1) != 1)
+            last = 0;
+        if (rfd >= 0)
+            close(rfd);
+        if (last != '\n')
+            s = gs_error(GS_ERR_INVALID, "%s: offset %llu is not at the end of a frame", path,
+                         (unsigned long long)resume_at);
+    }
+    if (!s && !fresh && ftruncate(w->fd, (off_t)resume_at) != 0)
+        s = gs_error(GS_ERR_IO, "cannot cut %s to %llu bytes: %s", path,
+                     (unsigned long long)resume_at, strerror(errno));
+    if (s) {
+        if (w->fd >= 0)
+            close(w->fd);
+        free(w->path);
+        free(w);
+        return s;
+    }
+    w->offset = fresh ? 0 : resume_at;
+    *out = w;
+    return GS_OK;
+}
+
+gs_status gs_traj_writer_frame(gs_traj_writer *w, const gs_snapshot *snap)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return gs_error(GS_ERR_NOMEM, "cannot format a frame of %s", w->path);
+    gs_status s = gs_traj_write_frame(mem, snap);
+    if (fclose(mem) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "cannot format a frame of %s", w->path);
+    for (size_t done = 0; !s && done < len;) {
+        ssize_t n = pwrite(w->fd, text + done, len - done, (off_t)(w->offset + done));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            int err = n < 0 ? errno : ENOSPC;
+            /* a frame is whole or absent: what part of it reached the file goes again */
+            if (ftruncate(w->fd, (off_t)w->offset) != 0) {
+            }
+            s = gs_error(GS_ERR_IO, "cannot write to %s: %s", w->path, strerror(err));
+            break;
+        }
+        done += (size_t)n;
+    }
+    if (!s)
+        w->offset += len;
+    free(text);
+    return s;
+}
+
+uint64_t gs_traj_writer_offset(const gs_traj_writer *w)
+{
+    return w->offset;
+}
+
+gs_status gs_traj_writer_sync(gs_traj_writer *w)
+{
+    if (fsync(w->fd) != 0)
+        return gs_error(GS_ERR_IO, "cannot write to %s: %s", w->path, strerror(errno));
+    return GS_OK;
+}
+
+gs_status gs_traj_writer_close(gs_traj_writer *w)
+{
+    if (!w)
+        return GS_OK;
+    gs_status s = GS_OK;
+    if (close(w->fd) != 0)
+        s = gs_error(GS_ERR_IO, "cannot write to %s: %s", w->path, strerror(errno));
+    free(w->path);
+    free(w);
+    return s;
 }

@@ -2,7 +2,9 @@
    single schedule. The simulation stops at each scheduled time exactly (stopping does not
    change its trajectory), the plan's measures and sinks see the snapshot, and nothing that no
    product asked for is computed. */
+#include <dirent.h>
 #include <errno.h>
+#include <fnmatch.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -11,6 +13,7 @@
 #include <unistd.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/checkpoint.h"
 #include "granseg/clock.h"
 #include "granseg/csv.h"
 #include "granseg/fs_util.h"
@@ -32,20 +35,14 @@ static const char *const base_names[BASE_COLUMNS] = {"t",      "collisions", "ke
                                                      "temp_c", "temp_p",     "pressure"};
 
 /* What the runner saves next to the simulation state so that a resumed run writes exactly the
-   bytes the uninterrupted one would. */
+   bytes the uninterrupted one would (the checkpoint's "marks" section). */
 typedef struct run_marks {
-    uint64_t magic;
     double time;
     uint64_t series_offset;
     uint64_t traj_offset;
     double last_sample_time;
     double last_sample_virial;
 } run_marks;
-/* Version 2 adds the measure set's state (schedule, rho histogram) after the simulation's; a
-   version 1 checkpoint still resumes a run that has no measures, which lost nothing. */
-#define RUN_MARKS_MAGIC_V1 0x4753525531ull
-#define RUN_MARKS_MAGIC 0x4753525532ull
-
 typedef struct runner {
     const gs_scene *scene;
     const gs_run_options *opt;
@@ -58,7 +55,7 @@ typedef struct runner {
     gs_voronoi *ov_vor;
     gs_visuals *visuals;
     gs_csv *series;
-    FILE *traj;
+    gs_traj_writer *traj;
     size_t n_columns;
     gs_csv_column columns[64];
     int base_temps; /* whether ke/temp base columns are written (not when the measure set has them)
@@ -126,81 +123,194 @@ static gs_status write_series_row(runner *r, const gs_snapshot *snap)
     return GS_OK;
 }
 
+/* Before the checkpoint is read: the set's accumulated state is restored from it. */
+static gs_status create_measures(runner *r)
+{
+    if (!r->plan.measures)
+        return GS_OK;
+    gs_sample_def sample = r->scene->sample;
+    sample.measures = r->plan.measures;
+    return gs_measure_set_create(&sample, &r->scene->msw, &r->measures);
+}
+
+/* The bytes a writer left in a memory stream, as one checkpoint section. */
+typedef struct mem_section {
+    char *data;
+    size_t size;
+    FILE *fp;
+} mem_section;
+
+static gs_status definition_text(const gs_scene *scene, mem_section *m)
+{
+    m->fp = open_memstream(&m->data, &m->size);
+    if (!m->fp)
+        return gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint's definition");
+    gs_status s = gs_scene_write_definition(scene, m->fp);
+    if (fclose(m->fp) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint's definition");
+    m->fp = NULL;
+    return s;
+}
+
 static gs_status save_checkpoint(runner *r)
 {
     gs_status s = GS_OK;
     if (r->series)
         s = gs_csv_sync(r->series);
-    if (!s && r->traj && fflush(r->traj) != 0)
-        s = gs_error(GS_ERR_IO, "cannot flush %s", path_in(r, "traj.xyz"));
+    if (!s && r->traj)
+        s = gs_traj_writer_sync(r->traj);
     if (s)
         return s;
-    r->marks.magic = RUN_MARKS_MAGIC;
     r->marks.time = gs_sim_time(r->sim);
     r->marks.series_offset = r->series ? gs_csv_offset(r->series) : 0;
-    r->marks.traj_offset = r->traj ? (uint64_t)ftell(r->traj) : 0;
-    gs_atomic_file *f;
-    s = gs_atomic_open(path_in(r, "checkpoint.bin"), &f);
-    if (s)
-        return s;
-    FILE *out = gs_atomic_stream(f);
-    if (fwrite(&r->marks, sizeof r->marks, 1, out) != 1)
-        s = gs_error(GS_ERR_IO, "cannot write the checkpoint");
+    r->marks.traj_offset = r->traj ? gs_traj_writer_offset(r->traj) : 0;
+    mem_section def = {0}, sim = {0}, meas = {0};
+    s = definition_text(r->scene, &def);
+    if (!s && !(sim.fp = open_memstream(&sim.data, &sim.size)))
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
     if (!s)
-        s = gs_sim_save(r->sim, out);
-    if (!s && r->measures)
-        s = gs_measure_set_save(r->measures, out);
-    if (s) {
-        gs_atomic_abort(f);
-        return s;
+        s = gs_sim_save(r->sim, sim.fp);
+    if (sim.fp && fclose(sim.fp) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
+    if (!s && r->measures) {
+        if (!(meas.fp = open_memstream(&meas.data, &meas.size)))
+            s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
+        if (!s)
+            s = gs_measure_set_save(r->measures, meas.fp);
+        if (meas.fp && fclose(meas.fp) != 0 && !s)
+            s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
     }
-    return gs_atomic_commit(f);
+    if (!s) {
+        gs_checkpoint_section sec[4] = {
+            {"definition", (const unsigned char *)def.data, def.size},
+            {"marks", (const unsigned char *)&r->marks, sizeof r->marks},
+            {"sim", (const unsigned char *)sim.data, sim.size},
+            {"measures", (const unsigned char *)meas.data, meas.size},
+        };
+        s = gs_checkpoint_write(path_in(r, "checkpoint.bin"), sec, r->measures ? 4 : 3);
+    }
+    free(def.data);
+    free(sim.data);
+    free(meas.data);
+    return s;
+}
+
+/* A section read through a stream must be used up exactly: a size that disagrees with what its
+   reader took means the section belongs to another layout. */
+static gs_status section_stream(const gs_checkpoint *ck, const char *name, const char *what,
+                                FILE **out)
+{
+    *out = NULL;
+    const gs_checkpoint_section *sec = gs_checkpoint_find(ck, name);
+    if (!sec)
+        return gs_error(GS_ERR_PARSE, "%s has no '%s' section", what, name);
+    if (sec->size == 0)
+        return gs_error(GS_ERR_PARSE, "%s: the '%s' section is empty", what, name);
+    *out = fmemopen((void *)sec->data, sec->size, "rb");
+    if (!*out)
+        return gs_error(GS_ERR_NOMEM, "cannot read the '%s' section of %s", name, what);
+    return GS_OK;
+}
+
+static gs_status close_section(FILE *in, gs_status s, const char *what, const char *name)
+{
+    if (!s && fgetc(in) != EOF)
+        s = gs_error(GS_ERR_PARSE, "%s: the '%s' section is longer than its contents", what,
+                     name);
+    if (in)
+        fclose(in);
+    return s;
+}
+
+/* Everything a checkpoint holds, checked against the run's definition and restored into `r`
+   (r->measures, when the plan has measures, must exist already). */
+static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what)
+{
+    const gs_checkpoint_section *def = gs_checkpoint_find(ck, "definition");
+    if (!def)
+        return gs_error(GS_ERR_PARSE, "%s has no 'definition' section", what);
+    mem_section now = {0};
+    gs_status s = definition_text(r->scene, &now);
+    if (!s) {
+        char diff[1536];
+        size_t n = gs_scene_definition_diff((const char *)def->data, def->size, "checkpoint",
+                                            now.data, now.size, "params.ini", diff, sizeof diff);
+        if (n)
+            s = gs_error(GS_ERR_INVALID,
+                         "%s belongs to another definition than the run's params.ini "
+                         "(%zu key%s differ: %s); restore params.ini, or start again with "
+                         "granseg run PRESET --force",
+                         what, n, n == 1 ? "" : "s", diff);
+    }
+    free(now.data);
+    const gs_checkpoint_section *marks = s ? NULL : gs_checkpoint_find(ck, "marks");
+    if (!s && (!marks || marks->size != sizeof r->marks))
+        s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section is missing or of the wrong size", what);
+    if (!s)
+        memcpy(&r->marks, marks->data, sizeof r->marks);
+    FILE *in = NULL;
+    if (!s)
+        s = section_stream(ck, "sim", what, &in);
+    if (!s) {
+        s = gs_sim_load(&r->scene->sim, in, &r->sim);
+        s = close_section(in, s, what, "sim");
+    }
+    if (!s && !r->measures && gs_checkpoint_find(ck, "measures"))
+        s = gs_error(GS_ERR_PARSE, "%s holds measures that the run does not have", what);
+    if (!s && r->measures) {
+        s = section_stream(ck, "measures", what, &in);
+        if (!s) {
+            s = gs_measure_set_load(r->measures, in);
+            s = close_section(in, s, what, "measures");
+        }
+    }
+    if (!s && !(isfinite(r->marks.time) && fabs(r->marks.time - gs_sim_time(r->sim)) <=
+                                                 1e-9 * fmax(1, fabs(r->marks.time))))
+        s = gs_error(GS_ERR_PARSE, "%s: the marks' time disagrees with the simulation's", what);
+    if (s && s != GS_ERR_INVALID && s != GS_ERR_NOMEM) {
+        char why[1024];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        if (!strstr(why, what))
+            s = gs_error(s, "%s: %s", what, why);
+    }
+    return s;
 }
 
 static gs_status load_checkpoint(runner *r)
 {
-    FILE *in = fopen(path_in(r, "checkpoint.bin"), "rb");
-    if (!in)
-        return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", r->path, strerror(errno));
-    gs_status s = GS_OK;
-    int v1 = 0;
-    if (fread(&r->marks, sizeof r->marks, 1, in) != 1 ||
-        (r->marks.magic != RUN_MARKS_MAGIC && !(v1 = r->marks.magic == RUN_MARKS_MAGIC_V1)))
-        s = gs_error(GS_ERR_PARSE, "%s is not a granseg checkpoint", r->path);
-    if (!s && v1 && r->measures)
-        s = gs_error(GS_ERR_PARSE,
-                     "%s was written by an older granseg that did not save the measures' state "
-                     "(Voronoi histogram, measure times): its products would be wrong; run it "
-                     "again from the start",
-                     r->path);
+    const char *what = path_in(r, "checkpoint.bin");
+    char path[1024];
+    snprintf(path, sizeof path, "%s", what);
+    gs_checkpoint ck;
+    gs_status s = gs_checkpoint_read(path, &ck);
+    if (s == GS_ERR_IO && access(path, F_OK) != 0)
+        return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", path, strerror(ENOENT));
     if (!s)
-        s = gs_sim_load(&r->scene->sim, in, &r->sim);
-    if (!s && r->measures) {
-        s = gs_measure_set_load(r->measures, in);
-        if (s) {
-            char why[512];
-            snprintf(why, sizeof why, "%s", gs_last_error());
-            s = gs_error(s, "%s: %s", path_in(r, "checkpoint.bin"), why);
-        }
-    }
-    fclose(in);
+        s = restore(r, &ck, path);
+    gs_checkpoint_free(&ck);
+    return s;
+}
+
+gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, size_t size)
+{
+    gs_run_options opt = {.out_dir = "."};
+    runner r = {.scene = scene, .opt = &opt};
+    gs_plan_make(scene, &r.plan);
+    gs_checkpoint ck;
+    gs_status s = gs_checkpoint_parse("checkpoint", data, size, &ck);
+    if (!s)
+        s = create_measures(&r);
+    if (!s)
+        s = restore(&r, &ck, "checkpoint");
+    gs_measure_set_free(r.measures);
+    gs_sim_free(r.sim);
     return s;
 }
 
 static gs_status open_trajectory(runner *r)
 {
-    const char *p = path_in(r, "traj.xyz");
-    if (r->opt->resume) {
-        if (truncate(p, (off_t)r->marks.traj_offset) != 0)
-            return gs_error(GS_ERR_IO, "%s: cannot truncate to the checkpoint: %s", p,
-                            strerror(errno));
-        r->traj = fopen(p, "ab");
-    } else {
-        r->traj = fopen(p, "wb");
-    }
-    if (!r->traj)
-        return gs_error(GS_ERR_IO, "%s: %s", p, strerror(errno));
-    return GS_OK;
+    return gs_traj_writer_open(path_in(r, "traj.xyz"),
+                               r->opt->resume ? r->marks.traj_offset : UINT64_MAX, &r->traj);
 }
 
 static gs_status start_sim(runner *r)
@@ -237,16 +347,6 @@ static gs_status start_sim(runner *r)
     gs_frame_free(&frame);
     gs_frame_free(&last);
     return s;
-}
-
-/* Before the checkpoint is read: the set's accumulated state is restored from it. */
-static gs_status create_measures(runner *r)
-{
-    if (!r->plan.measures)
-        return GS_OK;
-    gs_sample_def sample = r->scene->sample;
-    sample.measures = r->plan.measures;
-    return gs_measure_set_create(&sample, &r->scene->msw, &r->measures);
 }
 
 static gs_status open_outputs(runner *r)
@@ -364,7 +464,7 @@ static gs_status visit(runner *r, const gs_snapshot *snap, int first)
             s = gs_csv_row(r->series, r->row);
     }
     if (!s && r->traj && (due(sc->run.trajectory_interval, t) || first))
-        s = gs_traj_write_frame(r->traj, snap);
+        s = gs_traj_writer_frame(r->traj, snap);
     if (!s && frame_due) {
         gs_overlays ov = {0};
         s = frame_overlays(r, snap, evaluated, &ov);
@@ -387,18 +487,73 @@ static void progress(runner *r, double t, double w0, uint64_t e0, int final)
             r->t_end, 100 * done, rate, eta, final ? "\n" : "");
 }
 
+/* The files and directories a run writes into its directory (the lock file aside): a new run
+   refuses a directory that holds any of them, and --force removes exactly these. */
+static int is_product(const char *name)
+{
+    static const char *const patterns[] = {
+        "params.ini",    "checkpoint.bin", "series.csv",    "traj.xyz",   "voronoi_hist.csv",
+        "figure.png",    "figure_panels",  "frames",        "movie.*",    "movie_*.*",
+        "plot_*",        ".done",
+    };
+    for (size_t i = 0; i < sizeof patterns / sizeof patterns[0]; i++)
+        if (fnmatch(patterns[i], name, 0) == 0)
+            return 1;
+    return 0;
+}
+
+/* A fresh run into a directory of another run's products would leave a mixture of both. */
+static gs_status claim_directory(runner *r)
+{
+    DIR *d = opendir(r->opt->out_dir);
+    if (!d)
+        return gs_error(GS_ERR_IO, "cannot read %s: %s", r->opt->out_dir, strerror(errno));
+    char found[512] = "";
+    size_t used = 0, count = 0;
+    gs_status s = GS_OK;
+    for (struct dirent *e; !s && (e = readdir(d));) {
+        if (!is_product(e->d_name))
+            continue;
+        count++;
+        if (r->opt->force)
+            s = gs_fs_remove_tree(path_in(r, e->d_name));
+        else if (used < sizeof found)
+            used += (size_t)snprintf(found + used, sizeof found - used, "%s%s", count > 1 ? ", " : "",
+                                     e->d_name);
+    }
+    closedir(d);
+    if (s || !count || r->opt->force)
+        return s;
+    int resumable = access(path_in(r, "checkpoint.bin"), F_OK) == 0;
+    return gs_error(GS_ERR_INVALID,
+                    "%s holds the products of another run (%s): %s, or start again with --force, "
+                    "which removes them first",
+                    r->opt->out_dir, found,
+                    resumable ? "continue it with granseg run --resume DIR"
+                              : "it has no checkpoint to resume, so choose another --out");
+}
+
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
 {
     runner r = {.scene = scene, .opt = opt, .t_end = scene->run.duration};
     gs_plan_make(scene, &r.plan);
     /* stop_requested is not cleared: a signal during start-up must still stop the run */
+    gs_dir_lock *lock = NULL;
     gs_status s = gs_fs_mkdir_p(opt->out_dir);
+    if (!s)
+        s = gs_dir_lock_take(opt->out_dir, &lock);
+    if (!s)
+        gs_fs_remove_stale(opt->out_dir);
+    if (!s && !opt->resume)
+        s = claim_directory(&r);
     if (!s && !opt->resume)
         s = gs_scene_write_params(scene, path_in(&r, "params.ini"));
     if (!s)
         s = create_measures(&r);
     if (!s)
         s = opt->resume ? load_checkpoint(&r) : start_sim(&r);
+    if (!s)
+        gs_sim_set_stop_flag(r.sim, &stop_requested);
     if (!s)
         s = open_outputs(&r);
     double t = s ? 0 : gs_sim_time(r.sim);
@@ -421,6 +576,12 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
         }
         double next = next_time(&r, t);
         s = gs_sim_advance(r.sim, next);
+        if (s == GS_ERR_INTERRUPTED) {
+            /* stopped between two events: the loop's head saves this very state */
+            s = GS_OK;
+            t = gs_sim_time(r.sim);
+            continue;
+        }
         gs_snapshot snap;
         if (!s)
             s = gs_sim_snapshot(r.sim, &snap);
@@ -441,8 +602,10 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
         gs_status c = gs_csv_close(r.series);
         close_s = close_s ? close_s : c;
     }
-    if (r.traj && fclose(r.traj) != 0 && !close_s)
-        close_s = gs_error(GS_ERR_IO, "cannot close traj.xyz");
+    if (r.traj) {
+        gs_status c = gs_traj_writer_close(r.traj);
+        close_s = close_s ? close_s : c;
+    }
     if (r.visuals) {
         if (s)
             gs_visuals_abort(r.visuals);
@@ -463,5 +626,6 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
     gs_voronoi_free(r.ov_vor);
     gs_sim_free(r.sim);
     free(r.row);
+    gs_dir_lock_release(lock);
     return s ? s : close_s;
 }

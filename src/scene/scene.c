@@ -1,5 +1,6 @@
 /* Resolving a preset into a scene: every module's key table applied in one pass. */
 #include <math.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 #include <strings.h>
@@ -107,25 +108,124 @@ gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overr
     return s;
 }
 
+gs_status gs_scene_write_definition(const gs_scene *scene, FILE *out)
+{
+    gs_scene copy = *scene;
+    gs_param_group groups[8];
+    size_t ng = scene_groups(&copy, groups);
+    /* compacity is derived from n_p here; writing both would make n_p lose to it on reload */
+    return gs_preset_write_resolved(out, groups, ng - 1);
+}
+
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path)
 {
     gs_atomic_file *f;
     gs_status s = gs_atomic_open(path, &f);
     if (s)
         return s;
-    gs_scene copy = *scene;
-    gs_param_group groups[8];
-    size_t ng = scene_groups(&copy, groups);
     FILE *out = gs_atomic_stream(f);
     fprintf(out, "; every resolved value of preset '%s' (granseg run --resume reads it)\n",
             scene->name);
-    /* compacity is derived from n_p here; writing both would make n_p lose to it on reload */
-    s = gs_preset_write_resolved(out, groups, ng - 1);
+    s = gs_scene_write_definition(scene, out);
     if (s) {
         gs_atomic_abort(f);
         return s;
     }
     return gs_atomic_commit(f);
+}
+
+/* One "[section] key" -> value table of a resolved definition's text. */
+typedef struct def_line {
+    char name[160];
+    const char *value;
+    size_t value_len;
+} def_line;
+
+static size_t def_lines(const char *text, size_t len, def_line *out, size_t cap)
+{
+    size_t n = 0;
+    char section[64] = "";
+    const char *end = text + len;
+    for (const char *s = text; s < end && n < cap;) {
+        const char *nl = memchr(s, '\n', (size_t)(end - s));
+        const char *le = nl ? nl : end;
+        if (*s == '[') {
+            const char *close = memchr(s, ']', (size_t)(le - s));
+            if (close)
+                snprintf(section, sizeof section, "%.*s", (int)(close - s - 1), s + 1);
+        } else if (*s != ';' && le > s) {
+            const char *eq = memchr(s, '=', (size_t)(le - s));
+            if (eq) {
+                const char *k = eq;
+                while (k > s && k[-1] == ' ')
+                    k--;
+                const char *v = eq + 1;
+                while (v < le && *v == ' ')
+                    v++;
+                snprintf(out[n].name, sizeof out[n].name, "[%s] %.*s", section, (int)(k - s), s);
+                out[n].value = v;
+                out[n].value_len = (size_t)(le - v);
+                n++;
+            }
+        }
+        s = le + 1;
+    }
+    return n;
+}
+
+static const def_line *def_find(const def_line *lines, size_t n, const char *name)
+{
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(lines[i].name, name) == 0)
+            return &lines[i];
+    return NULL;
+}
+
+/* Appends "name: A (a_what) vs B (b_what)" for each key of `a` that `b` lacks or holds
+   otherwise; `both` also lists keys of b missing from a. */
+static size_t diff_into(const def_line *a, size_t na, const def_line *b, size_t nb,
+                        const char *a_what, const char *b_what, int only_missing, char *out,
+                        size_t size, size_t used, size_t *count)
+{
+    for (size_t i = 0; i < na; i++) {
+        const def_line *o = def_find(b, nb, a[i].name);
+        if (o && (only_missing || (o->value_len == a[i].value_len &&
+                                   memcmp(o->value, a[i].value, a[i].value_len) == 0)))
+            continue;
+        (*count)++;
+        if (used >= size)
+            continue;
+        if (o)
+            used += (size_t)snprintf(out + used, size - used, "%s%s = %.*s (%s) vs %.*s (%s)",
+                                     *count > 1 ? "; " : "", a[i].name, (int)a[i].value_len,
+                                     a[i].value, a_what, (int)o->value_len, o->value, b_what);
+        else
+            used += (size_t)snprintf(out + used, size - used, "%s%s only in %s",
+                                     *count > 1 ? "; " : "", a[i].name, a_what);
+    }
+    return used;
+}
+
+size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
+                                size_t b_len, const char *b_what, char *out, size_t size)
+{
+    enum { CAP = 512 };
+    def_line *la = malloc(CAP * sizeof *la), *lb = malloc(CAP * sizeof *lb);
+    if (!la || !lb) {
+        free(la);
+        free(lb);
+        snprintf(out, size, "(out of memory comparing definitions)");
+        return 1;
+    }
+    size_t na = def_lines(a, a_len, la, CAP), nb = def_lines(b, b_len, lb, CAP);
+    size_t count = 0;
+    if (size)
+        out[0] = '\0';
+    size_t used = diff_into(la, na, lb, nb, a_what, b_what, 0, out, size, 0, &count);
+    diff_into(lb, nb, la, na, b_what, a_what, 1, out, size, used, &count);
+    free(la);
+    free(lb);
+    return count;
 }
 
 void gs_scene_print_info(const gs_scene *scene, FILE *out)

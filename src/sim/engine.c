@@ -422,6 +422,10 @@ gs_status gs_sim_advance(gs_sim *sim, double t_end)
             uint32_t first = gs_calendar_first(&sim->cal, sim->events);
             if (first == UINT32_MAX || sim->events[first].time > target)
                 break;
+            /* Stopping between two events leaves the state that advancing to the time of the
+               last one would: the resumed run goes on exactly as the uninterrupted one. */
+            if (sim->stop && *sim->stop)
+                return gs_error(GS_ERR_INTERRUPTED, "stopped at t = %.9g s", gs_sim_time(sim));
             gs_status s = process_next(sim, first);
             if (s)
                 return s;
@@ -440,10 +444,17 @@ gs_status gs_sim_advance(gs_sim *sim, double t_end)
                 sim->now = local_end;
             return GS_OK;
         }
+        if (sim->stop && *sim->stop)
+            return gs_error(GS_ERR_INTERRUPTED, "stopped at t = %.9g s", gs_sim_time(sim));
         gs_status s = end_epoch(sim);
         if (s)
             return s;
     }
+}
+
+void gs_sim_set_stop_flag(gs_sim *sim, const volatile sig_atomic_t *flag)
+{
+    sim->stop = flag;
 }
 
 gs_status gs_sim_snapshot(gs_sim *sim, gs_snapshot *snap)

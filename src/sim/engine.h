@@ -168,6 +168,7 @@ typedef struct gs_species_consts {
 struct gs_sim {
     gs_sim_def def;
     size_t n;
+    const volatile sig_atomic_t *stop; ///< read by gs_sim_advance; set by the caller's handler
     /* particle state; positions are valid at epoch-local time p[i].t */
     gs_particle *p;
     double *t_update;   ///< epoch-local time of the last velocity update

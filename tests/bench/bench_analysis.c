@@ -3,6 +3,7 @@
  * in two halves on two threads (the default) and in one piece. Each figure is the median over
  * the repetitions, with the fastest in brackets: on a shared machine the mean mostly measures
  * the neighbours. */
+#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -84,6 +85,7 @@ static int run(const char *label, const gs_snapshot *snap)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     printf("%-22s %-11s %-12s %-16s %-13s\n", "configuration (1600 c)", "MSW grid", "MSW [ms]",
            "vor+area [ms]", "one piece [ms]");
     printf("%-22s %-11s %-12s %-16s %-13s\n", "", "", "goal < 2", "goal < 5, parts", "");

@@ -1,6 +1,7 @@
 /* What the plan saves: the same small scene (fig 3's MSW series on a 100 + 300 particle tray,
    2 s) run once with everything on (all four measures every row, trajectory, a movie with the
    domain and Voronoi overlays) and once with what its products need (the MSW series only). */
+#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -31,6 +32,7 @@ static double run(const char *label, char **sets, size_t n, const char *dir)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     char dir[] = "/tmp/granseg-bench-plan-XXXXXX";
     if (!mkdtemp(dir))
         return 1;

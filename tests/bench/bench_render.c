@@ -2,6 +2,7 @@
  * drawing, the PNG sequence, and the video pipeline against the encoder alone.
  * `bench_render presets` also sweeps x264 presets (encoder alone) for the README table;
  * `bench_render video [X264_PRESET]` runs only the video pair, at veryfast or the preset given. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -139,6 +140,7 @@ static double bench_encoder(const gs_video_def *v, gs_image *frames, int n, cons
 
 int main(int argc, char **argv)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     int sweep = argc > 1 && strcmp(argv[1], "presets") == 0;
     /* `bench_render draw`: the draw stages only, for quick comparisons (LP_NUM_THREADS...) */
     int draw_only = argc > 1 && strcmp(argv[1], "draw") == 0;

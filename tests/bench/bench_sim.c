@@ -1,5 +1,6 @@
 /* Simulation-core benchmarks (make bench): collisions per CPU-second for elastic hard disks and
    simulated seconds per wall second for the paper's systems. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -111,6 +112,7 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
 /* --quick: shorter runs; --case NAME (elastic, quarter, full): one case only, for profiling. */
 int main(int argc, char **argv)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     int quick = 0;
     const char *only = NULL;
     for (int a = 1; a < argc; a++) {
