@@ -54,7 +54,8 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full
+.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full \
+        fuzz fuzz-build fuzz-regressions fuzz-targets
 
 all: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) build
@@ -105,9 +106,13 @@ $(BUILD)/bench/%: tests/bench/%.c $(call libs_of,cli)
 tests-build: $(BUILD)/granseg $(TEST_BIN)
 benches-build: $(BUILD)/granseg $(BENCH_BIN)
 
+# The plain suite also replays the fuzz targets' kept inputs and fuzzes each for FUZZ_CI_SECONDS
+# (the sanitized suite leaves that to it: the targets carry ASan and UBSan already).
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) tests-build
-	@sh tests/run_tests.sh $(BUILD)
+	@if [ -z "$(SAN)" ]; then $(MAKE) --no-print-directory fuzz-build; fi
+	@GRANSEG_FUZZ="$(if $(SAN),,$(FUZZ_BUILD) $(FUZZ_CI_SECONDS) $(FUZZ_TARGETS))" \
+	  sh tests/run_tests.sh $(BUILD)
 
 sanitize: deps
 	@$(MAKE) --no-print-directory test BUILD=build-san OPT=-O1 \
@@ -140,7 +145,34 @@ install: all
 format:
 	clang-format -i $$(find src include tests -name '*.[ch]')
 
-clean:
-	rm -rf build build-san
+# Fuzzing (tests/fuzz/): libFuzzer targets built by clang with ASan and UBSan, the libraries
+# instrumented for coverage in a build of their own. `make fuzz` runs each target for
+# FUZZ_SECONDS on one core; `make test` replays the kept crash inputs and seeds and then runs each
+# target for FUZZ_CI_SECONDS.
+FUZZ_SECONDS    ?= 60
+FUZZ_CI_SECONDS ?= 10
+FUZZ_BUILD      := build-fuzz
+FUZZ_TARGETS    := preset xyz checkpoint
+FUZZ_SAN        := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_BIN        := $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/fuzz/fuzz_%)
 
--include $(shell find $(BUILD)/obj $(BUILD)/tests $(BUILD)/bench -name '*.d' 2>/dev/null)
+fuzz-build:
+	@$(MAKE) --no-print-directory -j$(JOBS) fuzz-targets CC=clang BUILD=$(FUZZ_BUILD) OPT=-O1 \
+	  SAN="-fsanitize=fuzzer-no-link $(FUZZ_SAN)"
+
+fuzz-targets: $(FUZZ_BIN)
+
+$(FUZZ_BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(call libs_of,cli)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -fsanitize=fuzzer -o $@ $< $(call libs_of,cli) $(LDFLAGS_ALL) $(LDLIBS_ALL) -lz
+
+fuzz: deps fuzz-build
+	@sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+fuzz-regressions: deps fuzz-build
+	@sh tests/fuzz/run.sh $(FUZZ_BUILD) 0 $(FUZZ_TARGETS)
+
+clean:
+	rm -rf build build-san build-fuzz
+
+-include $(shell find $(BUILD)/obj $(BUILD)/tests $(BUILD)/bench $(BUILD)/fuzz -name '*.d' 2>/dev/null)

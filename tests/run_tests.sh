@@ -29,6 +29,16 @@ for s in tests/e2e/*.sh; do
     failed=$((failed + 1)); cat "$log"; echo "FAILED: $s"
   fi
 done
+# GRANSEG_FUZZ="BUILD SECONDS TARGET...": the fuzz targets' kept inputs, then a short run each.
+if [ -n "${GRANSEG_FUZZ:-}" ]; then
+  echo "== tests/fuzz/run.sh $GRANSEG_FUZZ"
+  # shellcheck disable=SC2086
+  if sh tests/fuzz/run.sh $GRANSEG_FUZZ >"$log" 2>&1; then
+    passed=$((passed + 1)); cat "$log"; echo "ok: fuzz"
+  else
+    failed=$((failed + 1)); cat "$log"; echo "FAILED: fuzz"
+  fi
+fi
 rm -f "$log"
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -174,8 +174,12 @@ static gs_status parse_header(const gs_traj_reader *r, frame_header *h)
         while (*s && *s != '=' && !isspace((unsigned char)*s))
             s++;
         size_t key_len = (size_t)(s - key);
-        if (*s != '=')
-            continue; /* a bare flag: nothing we use */
+        if (*s != '=') {
+            /* a bare flag: nothing we use; a lone control character (\v, \f) ends it too */
+            if (s == key)
+                s++;
+            continue;
+        }
         const char *v = ++s;
         size_t len;
         if (*v == '"') {
@@ -254,11 +258,18 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
         return st;
     if ((!h.have_radius && !radius) || (!h.have_mass && !mass))
         return bad(r, "no radius or mass column, and no per-species values given", NULL);
-    st = gs_frame_resize(frame, (size_t)n);
+    /* Storage grows with the lines actually read: a count that the file does not back with
+       particle lines costs no more memory than the lines that are there. */
+    st = gs_frame_resize(frame, n < 4096 ? (size_t)n : 4096);
     if (st)
         return st;
 
     for (size_t i = 0; i < n; i++) {
+        if (i == frame->capacity) {
+            st = gs_frame_resize(frame, 2 * i < n ? 2 * i : (size_t)n);
+            if (st)
+                return st;
+        }
         if (!next_line(r))
             return gs_error(GS_ERR_PARSE, "%s:%ld: file ends after %zu of %llu particles", r->path,
                             r->lineno + 1, i, n);
@@ -297,6 +308,9 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
         if (!h.have_mass)
             frame->mass[i] = mass[frame->species[i]];
     }
+    st = gs_frame_resize(frame, (size_t)n);
+    if (st)
+        return st;
     frame->snap.time = h.time;
     frame->snap.lx = h.lx;
     frame->snap.ly = h.ly;

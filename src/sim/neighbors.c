@@ -354,11 +354,25 @@ static int resize(void **p, size_t bytes)
     return 1;
 }
 
+/* Bytes left in a seekable stream: a size read from a damaged file is checked against it before
+   anything that large is allocated. */
+static uint64_t remaining(FILE *f)
+{
+    off_t at = ftello(f);
+    if (at < 0 || fseeko(f, 0, SEEK_END) != 0)
+        return UINT64_MAX;
+    off_t end = ftello(f);
+    if (fseeko(f, at, SEEK_SET) != 0 || end < at)
+        return 0;
+    return (uint64_t)(end - at);
+}
+
 int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
 {
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
     uint32_t cap, cell_cap;
-    if (!get(in, &cap, sizeof cap) || cap == 0 || cap > (1u << 20))
+    if (!get(in, &cap, sizeof cap) || cap == 0 || cap > (1u << 20) ||
+        (uint64_t)sizeof(uint32_t) * n * cap > remaining(in))
         return 0;
     if (cap != nb->cap) {
         if (!resize((void **)&nb->list, sizeof(uint32_t) * n * cap))
@@ -368,7 +382,8 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
     int ok = get(in, nb->count, sizeof(uint32_t) * n) &&
              get(in, nb->list, sizeof(uint32_t) * n * nb->cap) &&
              get(in, nb->ref, sizeof *nb->ref * n) && get(in, &cell_cap, sizeof cell_cap) &&
-             cell_cap > 0 && cell_cap <= (1u << 24);
+             cell_cap > 0 && cell_cap <= (1u << 24) &&
+             (uint64_t)sizeof *nb->cell_members * cells * cell_cap <= remaining(in);
     if (ok && cell_cap != nb->cell_cap) {
         ok = resize((void **)&nb->cell_members, sizeof *nb->cell_members * cells * cell_cap);
         if (ok)
