@@ -191,6 +191,10 @@ gs_status gs_visuals_finish(gs_visuals *vis);
 /// figure. Safe to call after gs_visuals_finish or twice.
 void gs_visuals_abort(gs_visuals *vis);
 
+/// After an error: like gs_visuals_abort, but the unfinished movie is removed rather than
+/// finalised, so that nothing looks whole that is not.
+void gs_visuals_discard(gs_visuals *vis);
+
 /// Frees everything (calls gs_visuals_abort first if neither finish nor abort was called).
 void gs_visuals_free(gs_visuals *vis);
 

@@ -43,4 +43,8 @@ gs_status gs_video_close(gs_video *v);
 /// handler has set a flag, never from the handler itself.
 gs_status gs_video_abort(gs_video *v);
 
+/// The error path: stops encoding and removes the unfinished file, so that no movie that looks
+/// whole is left after a failure (NULL is accepted).
+void gs_video_discard(gs_video *v);
+
 #endif

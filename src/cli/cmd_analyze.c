@@ -1,8 +1,10 @@
 /* granseg analyze: the measure set of `run`, evaluated on the frames of a saved trajectory. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli/commands.h"
 #include "granseg/csv.h"
@@ -51,7 +53,8 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
         cols[0].name = "t";
         for (size_t k = 0; k < nc; k++)
             cols[k + 1].name = gs_measure_set_column_name(set, k);
-        if (snprintf(path, sizeof path, "%.4000s/series.csv", dir) >= (int)sizeof path)
+        /* written as series.csv.part, renamed once every frame is in */
+        if (snprintf(path, sizeof path, "%.4000s/series.csv.part", dir) >= (int)sizeof path)
             s = gs_error(GS_ERR_INVALID, "analyze: output path too long");
         else
             s = gs_csv_open(path, cols, nc + 1, &csv);
@@ -76,6 +79,17 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
     gs_status sc = gs_csv_close(csv);
     if (!s)
         s = sc;
+    if (!s && *frames == 0)
+        s = gs_error(GS_ERR_PARSE, "%s holds no frame", traj);
+    if (csv) {
+        char final[4096];
+        snprintf(final, sizeof final, "%.4000s/series.csv", dir);
+        if (s)
+            unlink(path);
+        else if (rename(path, final) != 0)
+            s = gs_error(GS_ERR_IO, "cannot rename %s to %s: %s", path, final, strerror(errno));
+        snprintf(path, sizeof path, "%s", final);
+    }
     if (!s && (g->sample.measures & GS_MEASURE_VORONOI)) {
         snprintf(path, sizeof path, "%.4000s/voronoi_hist.csv", dir);
         s = gs_measure_set_write_histogram(set, path);
@@ -105,7 +119,13 @@ int gs_cli_analyze(int argc, char **argv)
         out = dir;
     }
     size_t frames = 0;
-    gs_status s = analyze(traj, &g, out, &frames);
+    gs_dir_lock *lock = NULL;
+    gs_status s = gs_fs_mkdir_p(out);
+    if (!s)
+        s = gs_dir_lock_take(out, &lock);
+    if (!s)
+        s = analyze(traj, &g, out, &frames);
+    gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg analyze: %s: %s\n", gs_status_name(s), gs_last_error());
         return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? 2 : 1;

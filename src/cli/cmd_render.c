@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli/commands.h"
+#include "granseg/fs_util.h"
 #include "granseg/msw.h"
 #include "granseg/preset.h"
 #include "granseg/render.h"
@@ -74,7 +75,9 @@ static gs_status render_all(const char *traj, const gs_scene *g, const char *out
             s = gs_traj_reader_next(reader, &frame, radius, mass, &got);
     }
     if (vis) {
-        if (s || render_stop) {
+        if (s) {
+            gs_visuals_discard(vis);
+        } else if (render_stop) {
             gs_visuals_abort(vis);
             if (!s)
                 s = gs_error(GS_ERR_INTERRUPTED,
@@ -107,7 +110,13 @@ int gs_cli_render(int argc, char **argv)
         g.output.products |= GS_PRODUCT_MOVIE;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    gs_status s = render_all(traj, &g, out_dir);
+    gs_dir_lock *lock = NULL;
+    gs_status s = gs_fs_mkdir_p(out_dir);
+    if (!s)
+        s = gs_dir_lock_take(out_dir, &lock);
+    if (!s)
+        s = render_all(traj, &g, out_dir);
+    gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg render: %s\n", gs_last_error());
         return s == GS_ERR_INTERRUPTED ? 130 : 1;

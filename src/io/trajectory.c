@@ -296,6 +296,10 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
                 double v = strtod(p, &end);
                 if (end == p || !at_token_end(end) || !isfinite(v))
                     return bad(r, "not a finite number:", p);
+                /* what every consumer (render, analyze, a start from a file) needs */
+                if ((use == USE_RADIUS || use == USE_MASS) && !(v > 0))
+                    return bad(r, use == USE_RADIUS ? "radius is not > 0:" : "mass is not > 0:",
+                               p);
                 *dst[use] = v;
                 p = end;
             }

@@ -1,3 +1,4 @@
+#include <errno.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,7 +100,7 @@ gs_status gs_video_push_swap(gs_video *v, gs_image *img)
     return s;
 }
 
-static gs_status finish(gs_video *v, int drop)
+static gs_status finish(gs_video *v, int drop, int keep)
 {
     if (!v)
         return GS_OK;
@@ -110,8 +111,10 @@ static gs_status finish(gs_video *v, int drop)
     gs_status c = gs_video_encoder_close(v->enc);
     if (!s)
         s = c;
-    if (!c && rename(v->part, v->path) != 0 && !s)
-        s = gs_error(GS_ERR_IO, "cannot rename %s to %s", v->part, v->path);
+    if (!keep)
+        unlink(v->part);
+    else if (!c && rename(v->part, v->path) != 0 && !s)
+        s = gs_error(GS_ERR_IO, "cannot rename %s to %s: %s", v->part, v->path, strerror(errno));
     gs_frame_queue_destroy(&v->queue);
     pthread_mutex_destroy(&v->error_mutex);
     free(v);
@@ -120,10 +123,15 @@ static gs_status finish(gs_video *v, int drop)
 
 gs_status gs_video_close(gs_video *v)
 {
-    return finish(v, 0);
+    return finish(v, 0, 1);
 }
 
 gs_status gs_video_abort(gs_video *v)
 {
-    return finish(v, 1);
+    return finish(v, 1, 1);
+}
+
+void gs_video_discard(gs_video *v)
+{
+    finish(v, 1, 0);
 }

@@ -355,6 +355,17 @@ void gs_visuals_abort(gs_visuals *vis)
     vis->frames = NULL;
 }
 
+void gs_visuals_discard(gs_visuals *vis)
+{
+    if (!vis || vis->closed)
+        return;
+    vis->closed = 1;
+    gs_video_discard(vis->movie);
+    vis->movie = NULL;
+    gs_png_sequence_close(vis->frames);
+    vis->frames = NULL;
+}
+
 void gs_visuals_free(gs_visuals *vis)
 {
     if (!vis)

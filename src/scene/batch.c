@@ -62,6 +62,8 @@ static gs_status build_argv(const gs_batch_options *opt, const gs_member *m, mem
         if (opt->n_sets > 64)
             return gs_error(GS_ERR_INVALID, "batch: more than 64 --set overrides");
         a->argv[k++] = (char *)opt->preset;
+        /* a member without a checkpoint starts again: what a killed try left is the batch's own */
+        a->argv[k++] = (char *)"--force";
         for (size_t i = 0; i < opt->n_sets; i++) {
             /* the sweep section is the batch's business, not the member's */
             if (strncmp(opt->sets[i], "sweep.", 6) == 0)

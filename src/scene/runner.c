@@ -530,7 +530,8 @@ static gs_status claim_directory(runner *r)
                     "which removes them first",
                     r->opt->out_dir, found,
                     resumable ? "continue it with granseg run --resume DIR"
-                              : "it has no checkpoint to resume, so choose another --out");
+                              : "it has no checkpoint.bin, so granseg run --resume DIR cannot "
+                                "continue it; choose another --out");
 }
 
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
@@ -607,8 +608,10 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
         close_s = close_s ? close_s : c;
     }
     if (r.visuals) {
-        if (s)
-            gs_visuals_abort(r.visuals);
+        if (s == GS_ERR_INTERRUPTED)
+            gs_visuals_abort(r.visuals); /* the movie so far is kept (movie_1 on resume) */
+        else if (s)
+            gs_visuals_discard(r.visuals);
         else
             close_s = gs_visuals_finish(r.visuals);
         gs_visuals_free(r.visuals);

@@ -35,7 +35,7 @@ if [ -f "$tmp/d/checkpoint.bin" ]; then
 elif [ ! -f "$tmp/d/series.csv" ] || ! cmp -s "$tmp/d/series.csv" "$tmp/e/series.csv"; then
   # killed before its first checkpoint: nothing to resume, so a user starts it again
   echo "interrupted before the first checkpoint; running again"
-  "$G" run tests/data/small.ini --out "$tmp/d" --quiet --set run.duration=2
+  "$G" run tests/data/small.ini --out "$tmp/d" --quiet --force --set run.duration=2
 fi
 cmp "$tmp/d/series.csv" "$tmp/e/series.csv"
 cmp "$tmp/d/traj.xyz" "$tmp/e/traj.xyz"
@@ -51,13 +51,13 @@ sleep 0.3
 kill -TERM "$pid" 2>/dev/null || true
 wait "$pid" || true
 [ -f "$tmp/g/checkpoint.bin" ] || { echo "the voronoi run ended before it was interrupted"; exit 1; }
-# a checkpoint of the first format has no measure state: refused, with the reason
+# a checkpoint of the format without a checksum: refused, with the reason
 mkdir "$tmp/old" && cp "$tmp/g/params.ini" "$tmp/g/checkpoint.bin" "$tmp/g/series.csv" "$tmp/old/"
 printf '1URSG\000\000\000' | dd of="$tmp/old/checkpoint.bin" conv=notrunc 2>/dev/null
 if "$G" run --resume "$tmp/old" --quiet 2>"$tmp/old.err"; then
   echo "an old checkpoint of a run with measures was accepted"; exit 1
 fi
-grep -q "older granseg that did not save the measures' state" "$tmp/old.err"
+grep -q "written by an older granseg, in a format without a checksum" "$tmp/old.err"
 "$G" run --resume "$tmp/g" --quiet
 cmp "$tmp/g/series.csv" "$tmp/f/series.csv"
 cmp "$tmp/g/voronoi_hist.csv" "$tmp/f/voronoi_hist.csv"
