@@ -19,6 +19,7 @@ struct gs_csv {
     char *row; /* n * CELL_MAX bytes, reused for every row */
     uint64_t offset;
     int failed;
+    int err; /* errno of the first failure */
 };
 
 static char *header_text(const gs_csv_column *columns, size_t n)
@@ -55,6 +56,30 @@ static void csv_free(gs_csv *csv)
     free(csv->integer);
     free(csv->row);
     free(csv);
+}
+
+/* Rows reach the file whole or not at all: each goes in one positioned write at the end of
+   the last whole row, and a write that fails part-way (a full disk) is cut back, so that the
+   file always ends on a complete row. The error names the file and the system's reason. */
+static gs_status write_at(gs_csv *csv, const char *text, size_t len)
+{
+    int fd = fileno(csv->fp);
+    for (size_t done = 0; done < len;) {
+        ssize_t n = pwrite(fd, text + done, len - done, (off_t)(csv->offset + done));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            csv->err = n < 0 ? errno : ENOSPC;
+            csv->failed = 1;
+            if (ftruncate(fd, (off_t)csv->offset) != 0) {
+                /* the message below already says the file is unusable */
+            }
+            return gs_error(GS_ERR_IO, "cannot write to %s: %s", csv->path, strerror(csv->err));
+        }
+        done += (size_t)n;
+    }
+    csv->offset += len;
+    return GS_OK;
 }
 
 /* Everything but the stream itself; the caller opens that. */
@@ -98,10 +123,13 @@ gs_status gs_csv_open(const char *path, const gs_csv_column *columns, size_t n, 
         return s;
     }
     size_t len = strlen(header);
-    if (fwrite(header, 1, len, csv->fp) != len)
-        csv->failed = 1;
-    csv->offset = len;
+    s = write_at(csv, header, len);
     free(header);
+    if (s) {
+        csv_free(csv);
+        unlink(path); /* not even a header: nothing that looks like a table stays */
+        return s;
+    }
     *out = csv;
     return GS_OK;
 }
@@ -167,12 +195,10 @@ gs_status gs_csv_row(gs_csv *csv, const double *values)
         used += (size_t)snprintf(csv->row + used, CELL_MAX, csv->integer[c] ? "%.0f" : "%.17g", v);
     }
     csv->row[used++] = '\n';
-    if (fwrite(csv->row, 1, used, csv->fp) != used) {
-        csv->failed = 1;
-        return gs_error(GS_ERR_IO, "cannot write to %s: %s", csv->path, strerror(errno));
-    }
-    csv->offset += used;
-    return GS_OK;
+    if (csv->failed)
+        return gs_error(GS_ERR_IO, "cannot write to %s: %s", csv->path,
+                        strerror(csv->err ? csv->err : EIO));
+    return write_at(csv, csv->row, used);
 }
 
 uint64_t gs_csv_offset(const gs_csv *csv)
@@ -182,10 +208,13 @@ uint64_t gs_csv_offset(const gs_csv *csv)
 
 gs_status gs_csv_sync(gs_csv *csv)
 {
-    if (csv->failed || fflush(csv->fp) != 0 || fsync(fileno(csv->fp)) != 0) {
+    if (!csv->failed && fsync(fileno(csv->fp)) != 0) {
         csv->failed = 1;
-        return gs_error(GS_ERR_IO, "cannot write to %s: %s", csv->path, strerror(errno));
+        csv->err = errno;
     }
+    if (csv->failed)
+        return gs_error(GS_ERR_IO, "cannot write to %s: %s", csv->path,
+                        strerror(csv->err ? csv->err : EIO));
     return GS_OK;
 }
 
@@ -193,10 +222,15 @@ gs_status gs_csv_close(gs_csv *csv)
 {
     if (!csv)
         return GS_OK;
-    int ok = !csv->failed && !ferror(csv->fp);
-    ok = fclose(csv->fp) == 0 && ok;
+    int ok = !csv->failed;
+    if (fclose(csv->fp) != 0 && ok) {
+        ok = 0;
+        csv->err = errno;
+    }
     csv->fp = NULL;
-    gs_status s = ok ? GS_OK : gs_error(GS_ERR_IO, "cannot write to %s", csv->path);
+    gs_status s = ok ? GS_OK
+                     : gs_error(GS_ERR_IO, "cannot write to %s: %s", csv->path,
+                                strerror(csv->err ? csv->err : EIO));
     csv_free(csv);
     return s;
 }

@@ -1,3 +1,4 @@
+#include <errno.h>
 #include <png.h>
 #include <setjmp.h>
 #include <stdio.h>
@@ -12,7 +13,23 @@
 typedef struct png_failure {
     jmp_buf jump;
     char message[256];
+    FILE *file;
 } png_failure;
+
+/* libpng's own writer reports a failed fwrite as "Write Error"; this one says why. */
+static void on_png_write(png_structp png, png_bytep data, size_t size)
+{
+    png_failure *f = png_get_error_ptr(png);
+    if (fwrite(data, 1, size, f->file) != size)
+        png_error(png, strerror(errno));
+}
+
+static void on_png_flush(png_structp png)
+{
+    png_failure *f = png_get_error_ptr(png);
+    if (fflush(f->file) != 0)
+        png_error(png, strerror(errno));
+}
 
 static void on_png_error(png_structp png, png_const_charp msg)
 {
@@ -53,7 +70,8 @@ static int write_rows(FILE *f, const gs_image *img, int compression, png_failure
         png_destroy_write_struct(&png, &info);
         return 0;
     }
-    png_init_io(png, f);
+    fail->file = f;
+    png_set_write_fn(png, fail, on_png_write, on_png_flush);
     png_set_IHDR(png, info, (png_uint_32)img->width, (png_uint_32)img->height, 8,
                  PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
@@ -86,20 +104,28 @@ gs_status gs_png_write(const char *path, const gs_image *img, int compression)
         return gs_error(GS_ERR_INVALID, "path too long: %s", path);
     FILE *f = fopen(tmp, "wb");
     if (!f)
-        return gs_error(GS_ERR_IO, "cannot create %s", tmp);
+        return gs_error(GS_ERR_IO, "cannot create %s: %s", tmp, strerror(errno));
     /* A frame is ~4 MB of output; a large stdio buffer saves write calls. */
     setvbuf(f, NULL, _IOFBF, 1 << 20);
     png_failure fail;
     memset(&fail, 0, sizeof fail);
     int ok = write_rows(f, img, compression, &fail);
-    int closed = fclose(f) == 0;
-    if (!ok || !closed) {
+    if (ok && fflush(f) != 0) {
+        ok = 0;
+        snprintf(fail.message, sizeof fail.message, "%s", strerror(errno));
+    }
+    if (fclose(f) != 0 && ok) {
+        ok = 0;
+        snprintf(fail.message, sizeof fail.message, "%s", strerror(errno));
+    }
+    if (!ok) {
         unlink(tmp);
-        return gs_error(GS_ERR_IO, "writing %s: %s", path, ok ? "close failed" : fail.message);
+        return gs_error(GS_ERR_IO, "cannot write %s: %s", path, fail.message);
     }
     if (rename(tmp, path) != 0) {
+        gs_status s = gs_error(GS_ERR_IO, "cannot rename %s to %s: %s", tmp, path, strerror(errno));
         unlink(tmp);
-        return gs_error(GS_ERR_IO, "cannot rename %s to %s", tmp, path);
+        return s;
     }
     return GS_OK;
 }
