@@ -6,11 +6,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmocka.h>
 
 #include "granseg/preset.h"
+#include "granseg/scene.h"
 
 /* Stand-ins for the real module tables: the loader must not depend on which keys exist. */
 typedef struct system_def {
@@ -99,6 +101,10 @@ typedef struct bad_case {
 static const bad_case bad_cases[] = {
     {"unknown section", "[system]\nlx = 0.1\n[sytem]\nly = 1\n", NULL, NULL, NULL, AT_APPLY,
      GS_ERR_INVALID, "@/bad.ini:4: unknown section [sytem]"},
+    {"empty unknown section", "[system]\nlx = 0.1\n[smaple]\n; nothing here\n", NULL, NULL, NULL,
+     AT_APPLY, GS_ERR_INVALID, "@/bad.ini:3: unknown section [smaple]"},
+    {"base that is a directory", "base = sub\n[system]\nlx = 0.1\n", "sub/keep", "", NULL,
+     AT_LOAD, GS_ERR_IO, "cannot open preset @/sub: Is a directory"},
     {"unknown key", "[system]\nlx = 0.1\nlz = 1\n", NULL, NULL, NULL, AT_APPLY, GS_ERR_INVALID,
      "@/bad.ini:3: unknown key 'lz' in [system]"},
     {"bad number", "[system]\nlx = 0.1m\n", NULL, NULL, NULL, AT_APPLY, GS_ERR_PARSE,
@@ -159,6 +165,12 @@ static void each_bad_preset_gives_its_own_message(void **state)
         write_text(bad, c->text);
         if (c->aux_name) {
             snprintf(aux, sizeof aux, "%s/%s", dir, c->aux_name);
+            char *slash = strrchr(aux, '/');
+            if (strchr(c->aux_name, '/')) { /* a file in a directory of its own */
+                *slash = '\0';
+                mkdir(aux, 0777);
+                *slash = '/';
+            }
             write_text(aux, c->aux_text);
         }
         defs d;
@@ -187,6 +199,67 @@ static void each_bad_preset_gives_its_own_message(void **state)
     }
     unlink(bad);
     rmdir(dir);
+}
+
+/* A NUL byte would silently cut the value inih sees: the line is refused instead. */
+static void nul_byte_in_a_preset_is_an_error(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/gs_preset_nul_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    static const char text[] = "[system]\nlx = 0.1\nly = 0.2\0garbage\n";
+    assert_int_equal(write(fd, text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+    close(fd);
+    gs_preset *p = NULL;
+    assert_int_equal(gs_preset_load(path, &p), GS_ERR_PARSE);
+    char expected[256];
+    snprintf(expected, sizeof expected, "%s:3: NUL byte in the line (a binary file?)", path);
+    assert_string_equal(gs_last_error(), expected);
+    unlink(path);
+}
+
+static void a_preset_that_is_a_directory_says_so(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/gs_preset_dir_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    gs_preset *p = NULL;
+    assert_int_equal(gs_preset_load(dir, &p), GS_ERR_IO);
+    char expected[256];
+    snprintf(expected, sizeof expected, "cannot open preset %s: Is a directory", dir);
+    assert_string_equal(gs_last_error(), expected);
+    rmdir(dir);
+}
+
+/* Values have no length limit: 60 numbers of 32 digits (2,040 characters) in a file and in a
+   --set, where a fixed 1,664-byte field refused them. */
+static void values_of_any_length_load(void **state)
+{
+    (void)state;
+    char value[4096];
+    size_t used = 0;
+    for (int i = 0; i < 60; i++)
+        used += (size_t)snprintf(value + used, sizeof value - used, "%s%d.0000000000000000000000000000001",
+                                 i ? ", " : "", i + 1);
+    assert_true(used > 2000);
+    char path[] = "/tmp/gs_preset_long_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    fprintf(f, "[render]\nframe_times = %s\n", value);
+    fclose(f);
+    static gs_scene scene;
+    assert_int_equal(gs_scene_load(path, NULL, 0, &scene), GS_OK);
+    assert_int_equal(scene.render.frame_times.count, 60);
+    assert_true(scene.render.frame_times.values[59] == 60.0);
+    char set[4200];
+    snprintf(set, sizeof set, "output.figure_times=%s", value);
+    char *sets[] = {set};
+    assert_int_equal(gs_scene_load(path, sets, 1, &scene), GS_OK);
+    assert_int_equal(scene.output.figure_times.count, 60);
+    assert_true(scene.output.figure_times.values[0] == 1.0);
+    unlink(path);
 }
 
 static void missing_preset_is_an_io_error(void **state)
@@ -358,6 +431,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(each_bad_preset_gives_its_own_message),
         cmocka_unit_test(missing_preset_is_an_io_error),
+        cmocka_unit_test(nul_byte_in_a_preset_is_an_error),
+        cmocka_unit_test(a_preset_that_is_a_directory_says_so),
+        cmocka_unit_test(values_of_any_length_load),
         cmocka_unit_test(base_chain_applies_in_order_and_later_values_win),
         cmocka_unit_test(set_overrides_beat_every_file),
         cmocka_unit_test(indented_and_long_lines_load_as_written),

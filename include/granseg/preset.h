@@ -13,7 +13,7 @@
 typedef struct gs_preset_entry {
     char section[64];
     char key[64];
-    char value[GS_PARAM_LIST_MAX * 26]; ///< room for a full list of %.17g numbers
+    char *value; ///< of any length, owned by the preset
     char file[512];                     ///< the INI file, or "--set" for a command-line override
     int line;                           ///< 1-based line in `file`, 0 for overrides
 } gs_preset_entry;

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 /* Where an entry came from, formatted once for every message that names it. Overrides have
  * no line, so they print as "--set: ..." rather than a misleading "--set:0". */
@@ -18,6 +19,8 @@ struct gs_preset {
     char name[256];
     gs_preset_entry *entries;
     size_t count, capacity;
+    gs_preset_entry *sections; /* every [section] header, keys or none, for unknown-name checks */
+    size_t n_sections, cap_sections;
 };
 
 static gs_status push_entry(gs_preset_entry **array, size_t *count, size_t *capacity,
@@ -60,6 +63,8 @@ typedef struct file_parse {
     size_t long_size;
     gs_preset_entry *own; /* this file's entries, in file order */
     size_t n_own, cap_own;
+    gs_preset_entry *headers; /* this file's [section] lines (value NULL) */
+    size_t n_headers, cap_headers;
     char base[1024];
     int base_line;
     gs_status status; /* first error: later lines do not overwrite it */
@@ -97,6 +102,24 @@ static char *strip_inline_comment(char *value)
     return trim(value);
 }
 
+/* A [section] line, kept so that a section without keys is checked by name too. */
+static void note_header(file_parse *fp, const char *line)
+{
+    const char *close = strchr(line, ']');
+    if (!close)
+        return; /* inih reports the syntax error */
+    gs_preset_entry e = {.line = fp->line};
+    char name[256];
+    snprintf(name, sizeof name, "%.*s", (int)(close - line - 1), line + 1);
+    char *t = trim(name);
+    if (strlen(t) >= sizeof e.section || strlen(fp->path) >= sizeof e.file)
+        return; /* the section's keys report the length */
+    strcpy(e.section, t);
+    strcpy(e.file, fp->path);
+    if (push_entry(&fp->headers, &fp->n_headers, &fp->cap_headers, &e))
+        fail_at(fp, GS_ERR_NOMEM, fp->line, "out of memory");
+}
+
 /* Feeds inih one line per call, so that `line` is the line the next handler call is about.
  * Leading whitespace is dropped: inih would take an indented line for the continuation of the
  * previous value, so that "  ly = 2" after "lx = 1" would silently set lx to "ly = 2". This
@@ -110,9 +133,16 @@ static char *read_line(char *str, int num, void *stream)
         return NULL;
     fp->line++;
     fp->long_value = NULL;
+    if (memchr(fp->raw, '\0', (size_t)len)) {
+        fail_at(fp, GS_ERR_PARSE, fp->line, "NUL byte in the line (a binary file?)");
+        snprintf(str, (size_t)num, "\n");
+        return str;
+    }
     char *s = fp->raw;
     while (*s == ' ' || *s == '\t')
         s++;
+    if (*s == '[')
+        note_header(fp, s);
     size_t n = strlen(s);
     if ((int)n < num - 1) {
         memcpy(str, s, n + 1);
@@ -168,13 +198,15 @@ static int on_key(void *user, const char *section, const char *name, const char 
                        "key '%s' outside any section (only 'base' may stand there)", name);
     gs_preset_entry e;
     e.line = fp->line;
+    e.value = NULL;
     if (!copy_field(fp, e.section, sizeof e.section, section, "section") ||
         !copy_field(fp, e.key, sizeof e.key, name, "key") ||
-        !copy_field(fp, e.value, sizeof e.value, value, "value") ||
         !copy_field(fp, e.file, sizeof e.file, fp->path, "file name"))
         return 0;
-    if (push_entry(&fp->own, &fp->n_own, &fp->cap_own, &e))
+    if (!(e.value = strdup(value)) || push_entry(&fp->own, &fp->n_own, &fp->cap_own, &e)) {
+        free(e.value);
         return fail_at(fp, GS_ERR_NOMEM, fp->line, "out of memory");
+    }
     return 1;
 }
 
@@ -243,8 +275,10 @@ static gs_status load_file(gs_preset *preset, const char *path, chain *ch)
 {
     file_parse fp = {.path = path};
     fp.fp = fopen(path, "r");
-    if (!fp.fp || !realpath(path, ch->real[ch->depth])) {
-        int err = errno;
+    struct stat st;
+    if (!fp.fp || !realpath(path, ch->real[ch->depth]) || fstat(fileno(fp.fp), &st) != 0 ||
+        S_ISDIR(st.st_mode)) {
+        int err = fp.fp && S_ISDIR(st.st_mode) ? EISDIR : errno;
         if (fp.fp)
             fclose(fp.fp);
         return gs_error(GS_ERR_IO, "cannot open preset %s: %s", path, strerror(err));
@@ -268,9 +302,19 @@ static gs_status load_file(gs_preset *preset, const char *path, chain *ch)
     }
     if (!s && fp.base_line)
         s = load_base(preset, &fp, ch);
-    for (size_t i = 0; !s && i < fp.n_own; i++)
-        s = push_entry(&preset->entries, &preset->count, &preset->capacity, &fp.own[i]);
+    size_t moved = 0;
+    while (!s && moved < fp.n_own) {
+        s = push_entry(&preset->entries, &preset->count, &preset->capacity, &fp.own[moved]);
+        if (!s)
+            moved++;
+    }
+    for (size_t i = moved; i < fp.n_own; i++)
+        free(fp.own[i].value); /* the entries that did not move into the preset */
+    for (size_t i = 0; !s && i < fp.n_headers; i++)
+        s = push_entry(&preset->sections, &preset->n_sections, &preset->cap_sections,
+                       &fp.headers[i]);
     free(fp.own);
+    free(fp.headers);
     ch->depth--;
     return s;
 }
@@ -325,18 +369,20 @@ gs_status gs_preset_override(gs_preset *preset, const char *assignment)
     if (!*sec || !*k)
         return gs_error(GS_ERR_PARSE, "--set '%s': expected section.key=value (empty %s)",
                         assignment, *sec ? "key" : "section");
-    char value[sizeof e.value + 1];
-    if (strlen(eq + 1) >= sizeof value || strlen(sec) >= sizeof e.section ||
-        strlen(k) >= sizeof e.key)
-        return gs_error(GS_ERR_PARSE, "--set '%.60s...': too long", assignment);
-    strcpy(value, eq + 1);
+    if (strlen(sec) >= sizeof e.section || strlen(k) >= sizeof e.key)
+        return gs_error(GS_ERR_PARSE, "--set '%.60s...': section or key too long", assignment);
+    char *value = strdup(eq + 1);
+    if (!value)
+        return gs_error(GS_ERR_NOMEM, "cannot copy --set '%.60s'", assignment);
     char *v = trim(value);
-    if (strlen(v) >= sizeof e.value)
-        return gs_error(GS_ERR_PARSE, "--set '%.60s...': value too long", assignment);
+    memmove(value, v, strlen(v) + 1);
     strcpy(e.section, sec);
     strcpy(e.key, k);
-    strcpy(e.value, v);
-    return push_entry(&preset->entries, &preset->count, &preset->capacity, &e);
+    e.value = value;
+    gs_status s = push_entry(&preset->entries, &preset->count, &preset->capacity, &e);
+    if (s)
+        free(value);
+    return s;
 }
 
 const char *gs_preset_name(const gs_preset *preset)
@@ -417,6 +463,15 @@ gs_status gs_preset_apply(const gs_preset *preset, const gs_param_group *groups,
         if (s)
             return s;
     }
+    /* a section with no keys is checked by its header (after the keys, whose lines the
+       messages name when there are any): "[smaple]" alone is a typo too */
+    for (size_t i = 0; i < preset->n_sections; i++) {
+        const gs_preset_entry *e = &preset->sections[i];
+        if (!section_known(groups, n_groups, e->section) &&
+            !section_free(groups, n_groups, e->section) && strcasecmp(e->section, "preset") != 0)
+            return gs_error(GS_ERR_INVALID, WHERE_FMT ": unknown section [%s]", WHERE_ARGS(e),
+                            e->section);
+    }
     return GS_OK;
 }
 
@@ -458,6 +513,9 @@ void gs_preset_free(gs_preset *preset)
 {
     if (!preset)
         return;
+    for (size_t i = 0; i < preset->count; i++)
+        free(preset->entries[i].value);
     free(preset->entries);
+    free(preset->sections);
     free(preset);
 }

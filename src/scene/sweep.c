@@ -44,11 +44,21 @@ static int parse_number(const char *text, double *out)
     return 1;
 }
 
+static gs_status split_values(const gs_preset_entry *e, gs_sweep_axis *ax, char *buf);
+
 /* "start:stop:step" (stop included) or "a, b, c" into the axis' value strings. */
 static gs_status parse_values(const gs_preset_entry *e, gs_sweep_axis *ax)
 {
-    char buf[sizeof e->value];
-    snprintf(buf, sizeof buf, "%s", e->value);
+    char *buf = strdup(e->value);
+    if (!buf)
+        return gs_error(GS_ERR_NOMEM, "cannot copy [sweep] %s", e->key);
+    gs_status s = split_values(e, ax, buf);
+    free(buf);
+    return s;
+}
+
+static gs_status split_values(const gs_preset_entry *e, gs_sweep_axis *ax, char *buf)
+{
     char *colon = strchr(buf, ':');
     ax->n = 0;
     if (colon) {
