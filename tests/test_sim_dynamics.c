@@ -2,6 +2,9 @@
    cooling, pressure, the tc model, determinism and checkpoints. */
 #include <gsl/gsl_errno.h>
 #include <math.h>
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -233,6 +236,87 @@ static void checkpoint_resumes_bit_for_bit(void **state)
     gs_sim_free(c);
 }
 
+/* A checkpoint cut anywhere near its end (the generator states come last) is an error with a
+   message, never GSL's abort. */
+static void a_cut_checkpoint_is_an_error_not_an_abort(void **state)
+{
+    (void)state;
+    gs_sim *a, *b;
+    gs_sim_def d = twin_sims(&a, &b);
+    assert_int_equal(gs_sim_advance(a, 0.05), GS_OK);
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(gs_sim_save(a, f), GS_OK);
+    assert_int_equal(fflush(f), 0);
+    long size = ftell(f);
+    const long cuts[] = {1, 8, 100, 2500, size / 2};
+    for (size_t k = 0; k < sizeof cuts / sizeof cuts[0]; k++) {
+        assert_int_equal(ftruncate(fileno(f), size - cuts[k]), 0);
+        rewind(f);
+        gs_sim *out = NULL;
+        assert_int_equal(gs_sim_load(&d, f, &out), GS_ERR_PARSE);
+        assert_null(out);
+        assert_non_null(strstr(gs_last_error(), "truncated or corrupt"));
+    }
+    fclose(f);
+    gs_sim_free(a);
+    gs_sim_free(b);
+}
+
+typedef struct stopper {
+    volatile sig_atomic_t *flag;
+    int delay_us;
+} stopper;
+
+static void *stop_later(void *arg)
+{
+    stopper *s = arg;
+    usleep((useconds_t)s->delay_us);
+    *s->flag = 1;
+    return NULL;
+}
+
+/* The stop flag is read between events: a set flag ends gs_sim_advance early with a whole
+   state, and advancing on from there gives the bits of the run that never stopped. */
+static void a_stop_between_events_changes_nothing(void **state)
+{
+    (void)state;
+    gs_sim *a, *b;
+    gs_sim_def d = twin_sims(&a, &b);
+    static volatile sig_atomic_t flag;
+    flag = 1;
+    gs_sim_set_stop_flag(b, &flag);
+    assert_int_equal(gs_sim_advance(b, 0.5), GS_ERR_INTERRUPTED);
+    assert_true(gs_sim_time(b) == 0);
+    int stopped_inside = 0;
+    for (int delay = 200; delay <= 3200; delay *= 2) {
+        flag = 0;
+        stopper st = {&flag, delay};
+        pthread_t th;
+        assert_int_equal(pthread_create(&th, NULL, stop_later, &st), 0);
+        double before = gs_sim_time(b);
+        gs_status s = gs_sim_advance(b, 0.5);
+        pthread_join(th, NULL);
+        assert_true(s == GS_OK || s == GS_ERR_INTERRUPTED);
+        if (s == GS_ERR_INTERRUPTED && gs_sim_time(b) > before && gs_sim_time(b) < 0.5)
+            stopped_inside++;
+        assert_int_equal(gs_sim_check(b, 1e-6), GS_OK);
+    }
+    flag = 0;
+    assert_int_equal(gs_sim_advance(b, 0.5), GS_OK);
+    assert_int_equal(gs_sim_advance(a, 0.5), GS_OK);
+    gs_snapshot sa, sb;
+    gs_sim_snapshot(a, &sa);
+    gs_sim_snapshot(b, &sb);
+    assert_memory_equal(sa.x, sb.x, sizeof(double) * sa.n);
+    assert_memory_equal(sa.vx, sb.vx, sizeof(double) * sa.n);
+    assert_true(sa.collisions == sb.collisions);
+    print_message("stopped inside an advance %d of 5 times\n", stopped_inside);
+    (void)d;
+    gs_sim_free(a);
+    gs_sim_free(b);
+}
+
 /* Gives a fresh simulation the MT19937 sweep streams of granseg before taus2, seeded alike. */
 static void use_mt_sweep_streams(gs_sim *sim)
 {
@@ -395,6 +479,8 @@ int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(a_cut_checkpoint_is_an_error_not_an_abort),
+        cmocka_unit_test(a_stop_between_events_changes_nothing),
         cmocka_unit_test(elastic_disks_conserve_energy_over_a_million_collisions),
         cmocka_unit_test(homogeneous_cooling_follows_haffs_law),
         cmocka_unit_test(elastic_pressure_matches_henderson_at_half_packing),
