@@ -238,9 +238,9 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what)
         if (n)
             s = gs_error(GS_ERR_INVALID,
                          "%s belongs to another definition than the run's params.ini "
-                         "(%zu key%s differ: %s); restore params.ini, or start again with "
+                         "(%zu %s: %s); restore params.ini, or start again with "
                          "granseg run PRESET --force",
-                         what, n, n == 1 ? "" : "s", diff);
+                         what, n, n == 1 ? "key differs" : "keys differ", diff);
     }
     free(now.data);
     const gs_checkpoint_section *marks = s ? NULL : gs_checkpoint_find(ck, "marks");

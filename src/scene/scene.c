@@ -8,6 +8,7 @@
 #include "granseg/atomic_file.h"
 #include "granseg/plan.h"
 #include "granseg/scene.h"
+#include "granseg/trajectory.h"
 
 gs_run_def gs_run_def_default(void)
 {
@@ -64,6 +65,133 @@ static int last_of(const gs_preset *p, const char *section, const char *a, const
     return which;
 }
 
+/* The last entry of section.key in application order, or -1. */
+static long last_entry(const gs_preset *p, const char *section, const char *key)
+{
+    long at = -1;
+    for (size_t i = 0; i < gs_preset_count(p); i++) {
+        const gs_preset_entry *e = gs_preset_entry_at(p, i);
+        if (strcasecmp(e->section, section) == 0 && strcasecmp(e->key, key) == 0)
+            at = (long)i;
+    }
+    return at;
+}
+
+/* Where an entry came from, for messages: "file:line" or "--set". */
+static void entry_where(const gs_preset_entry *e, char *out, size_t size)
+{
+    if (e->line > 0)
+        snprintf(out, size, "%s:%d", e->file, e->line);
+    else
+        snprintf(out, size, "%s", e->file);
+}
+
+/* The particles' numbers as the file holds them: counts, and the mean radius and mass of each
+   species (exact when a species is monodisperse). */
+typedef struct file_particles {
+    long count[2];
+    double radius[2], mass[2];
+} file_particles;
+
+static gs_status read_file_particles(const gs_sim_def *d, file_particles *fp)
+{
+    gs_traj_reader *reader;
+    gs_status s = gs_traj_reader_open(d->init_file, &reader);
+    if (s)
+        return s;
+    double radius[2] = {d->species[0].radius, d->species[1].radius};
+    double mass[2] = {d->species[0].mass, d->species[1].mass};
+    gs_frame frame = {0};
+    int got = 0, any = 0;
+    memset(fp, 0, sizeof *fp);
+    while (!s) {
+        s = gs_traj_reader_next(reader, &frame, radius, mass, &got);
+        if (s || !got)
+            break;
+        any = 1;
+        memset(fp, 0, sizeof *fp);
+        for (size_t i = 0; i < frame.snap.n; i++) {
+            int k = frame.snap.species[i];
+            fp->count[k]++;
+            fp->radius[k] += frame.snap.radius[i];
+            fp->mass[k] += frame.snap.mass[i];
+        }
+    }
+    gs_traj_reader_close(reader);
+    gs_frame_free(&frame);
+    if (!s && !any)
+        s = gs_error(GS_ERR_PARSE, "init.file %s holds no frame to start from", d->init_file);
+    if (!s && fp->count[0] + fp->count[1] == 0)
+        s = gs_error(GS_ERR_PARSE, "init.file %s: its last frame holds no particles", d->init_file);
+    for (int k = 0; k < 2; k++)
+        if (fp->count[k]) {
+            fp->radius[k] /= (double)fp->count[k];
+            fp->mass[k] /= (double)fp->count[k];
+        } else {
+            fp->radius[k] = d->species[k].radius;
+            fp->mass[k] = d->species[k].mass;
+        }
+    return s;
+}
+
+static int differs(double a, double b)
+{
+    return fabs(a - b) > 1e-9 * fmax(fabs(a), fabs(b));
+}
+
+/* init.method = file: the file decides the particles, so that params.ini records what runs.
+   A value given after the method was chosen (later in the chain, or by --set) is a statement
+   about this run and must agree with the file; values before it (a base written for another
+   start) give way to the file's. */
+static gs_status take_particles_from_file(const gs_preset *p, gs_scene *scene)
+{
+    gs_sim_def *d = &scene->sim;
+    file_particles fp;
+    gs_status s = read_file_particles(d, &fp);
+    if (s)
+        return s;
+    long chosen = last_entry(p, "init", "method");
+    static const char *const species[2] = {"c", "p"};
+    static const char *const counts[2] = {"n_c", "n_p"};
+    long *count_field[2] = {&d->n_c, &d->n_p};
+    char where[600];
+    for (int k = 0; k < 2; k++) {
+        long at = last_entry(p, "system", counts[k]);
+        if (at > chosen && *count_field[k] != fp.count[k]) {
+            entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+            return gs_error(GS_ERR_INVALID,
+                            "%s: [system] %s = %ld, but init.file %s holds %ld %s particles "
+                            "(with init.method = file the file decides them)",
+                            where, counts[k], *count_field[k], d->init_file, fp.count[k],
+                            species[k]);
+        }
+        *count_field[k] = fp.count[k];
+        const char *keys[2] = {"radius", "mass"};
+        double *fields[2] = {&d->species[k].radius, &d->species[k].mass};
+        double file_values[2] = {fp.radius[k], fp.mass[k]};
+        for (int q = 0; q < 2; q++) {
+            at = last_entry(p, species[k], keys[q]);
+            if (fp.count[k] && at > chosen && differs(*fields[q], file_values[q])) {
+                entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+                return gs_error(GS_ERR_INVALID,
+                                "%s: [%s] %s = %.17g, but the %s particles of init.file %s have "
+                                "%s %.17g",
+                                where, species[k], keys[q], *fields[q], species[k], d->init_file,
+                                keys[q], file_values[q]);
+            }
+            *fields[q] = file_values[q];
+        }
+    }
+    long at = last_entry(p, "system", "compacity");
+    if (at > chosen) {
+        entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+        return gs_error(GS_ERR_INVALID,
+                        "%s: [system] compacity is set by init.file %s (init.method = file)",
+                        where, d->init_file);
+    }
+    return GS_OK;
+}
+
 gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overrides,
                         gs_scene *scene)
 {
@@ -92,7 +220,10 @@ gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overr
         int which = last_of(preset, "system", "n_p", "compacity");
         if (which == 2)
             scene->sim.n_p = -1;
-        s = gs_sim_def_resolve(&scene->sim);
+        if (scene->sim.init_method == GS_INIT_FILE && scene->sim.init_file[0])
+            s = take_particles_from_file(preset, scene);
+        if (!s)
+            s = gs_sim_def_resolve(&scene->sim);
         if (s) {
             char why[1024];
             snprintf(why, sizeof why, "%s", gs_last_error());
