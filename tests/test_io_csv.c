@@ -1,6 +1,6 @@
 /* CSV series, atomic files and mkdir -p: the file sinks every run writes through. */
-#include <gsl/gsl_errno.h>
 #include <dirent.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>

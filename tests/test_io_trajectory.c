@@ -1,5 +1,5 @@
-#include <gsl/gsl_errno.h>
 #include <float.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>

@@ -1,7 +1,7 @@
 /* The scene plan of every preset, and the sweep expansion: what each figure computes is what
    its products need, and a [sweep] expands into the members the paper's figures are made of. */
-#include <gsl/gsl_errno.h>
 #include <glob.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>

@@ -103,8 +103,8 @@ static const bad_case bad_cases[] = {
      GS_ERR_INVALID, "@/bad.ini:4: unknown section [sytem]"},
     {"empty unknown section", "[system]\nlx = 0.1\n[smaple]\n; nothing here\n", NULL, NULL, NULL,
      AT_APPLY, GS_ERR_INVALID, "@/bad.ini:3: unknown section [smaple]"},
-    {"base that is a directory", "base = sub\n[system]\nlx = 0.1\n", "sub/keep", "", NULL,
-     AT_LOAD, GS_ERR_IO, "cannot open preset @/sub: Is a directory"},
+    {"base that is a directory", "base = sub\n[system]\nlx = 0.1\n", "sub/keep", "", NULL, AT_LOAD,
+     GS_ERR_IO, "cannot open preset @/sub: Is a directory"},
     {"unknown key", "[system]\nlx = 0.1\nlz = 1\n", NULL, NULL, NULL, AT_APPLY, GS_ERR_INVALID,
      "@/bad.ini:3: unknown key 'lz' in [system]"},
     {"bad number", "[system]\nlx = 0.1m\n", NULL, NULL, NULL, AT_APPLY, GS_ERR_PARSE,
@@ -240,8 +240,8 @@ static void values_of_any_length_load(void **state)
     char value[4096];
     size_t used = 0;
     for (int i = 0; i < 60; i++)
-        used += (size_t)snprintf(value + used, sizeof value - used, "%s%d.0000000000000000000000000000001",
-                                 i ? ", " : "", i + 1);
+        used += (size_t)snprintf(value + used, sizeof value - used,
+                                 "%s%d.0000000000000000000000000000001", i ? ", " : "", i + 1);
     assert_true(used > 2000);
     char path[] = "/tmp/gs_preset_long_XXXXXX";
     int fd = mkstemp(path);

@@ -13,9 +13,9 @@
 typedef struct gs_preset_entry {
     char section[64];
     char key[64];
-    char *value; ///< of any length, owned by the preset
-    char file[512];                     ///< the INI file, or "--set" for a command-line override
-    int line;                           ///< 1-based line in `file`, 0 for overrides
+    char *value;    ///< of any length, owned by the preset
+    char file[512]; ///< the INI file, or "--set" for a command-line override
+    int line;       ///< 1-based line in `file`, 0 for overrides
 } gs_preset_entry;
 
 typedef struct gs_preset gs_preset;

@@ -15,12 +15,13 @@ static void on_signal(int sig)
 
 static void run_usage(FILE *out)
 {
-    fprintf(out, "usage: granseg run PRESET [--set section.key=value ...] [--out DIR] [--seed N] "
-                 "[--force] [--quiet]\n"
-                 "       granseg run --resume DIR [--quiet]\n\n"
-                 "A new run refuses a DIR that holds another run's products; --force removes them\n"
-                 "first. --resume continues DIR's run exactly as its params.ini and checkpoint.bin\n"
-                 "describe it: it takes no PRESET, --set, --seed or --out.\n");
+    fprintf(out,
+            "usage: granseg run PRESET [--set section.key=value ...] [--out DIR] [--seed N] "
+            "[--force] [--quiet]\n"
+            "       granseg run --resume DIR [--quiet]\n\n"
+            "A new run refuses a DIR that holds another run's products; --force removes them\n"
+            "first. --resume continues DIR's run exactly as its params.ini and checkpoint.bin\n"
+            "describe it: it takes no PRESET, --set, --seed or --out.\n");
 }
 
 /* Shared by run and info: PRESET, --set, --seed. Returns 0 on success, else an exit code. */
@@ -69,7 +70,10 @@ int gs_cli_load_scene(int argc, char **argv, gs_scene *scene, const char **out_d
                     "granseg run: --resume continues %s exactly as its params.ini says; it takes "
                     "no %s (start a new run for other values)\n",
                     resume_dir,
-                    n_sets ? "--set" : seed ? "--seed" : *out_dir ? "--out" : "--force");
+                    n_sets     ? "--set"
+                    : seed     ? "--seed"
+                    : *out_dir ? "--out"
+                               : "--force");
             code = 2;
         }
         snprintf(resume_preset, sizeof resume_preset, "%s/params.ini", resume_dir);

@@ -95,8 +95,7 @@ gs_status gs_checkpoint_write(const char *path, const gs_checkpoint_section *sec
         crc = crc_of(crc, sh, sizeof sh);
         crc = crc_of(crc, sections[i].data, sections[i].size);
         ok = fwrite(sh, sizeof sh, 1, out) == 1 &&
-             (sections[i].size == 0 ||
-              fwrite(sections[i].data, sections[i].size, 1, out) == 1);
+             (sections[i].size == 0 || fwrite(sections[i].data, sections[i].size, 1, out) == 1);
     }
     unsigned char tail[TRAILER];
     put_u32(tail, crc);

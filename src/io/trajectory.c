@@ -2,11 +2,11 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -298,8 +298,7 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
                     return bad(r, "not a finite number:", p);
                 /* what every consumer (render, analyze, a start from a file) needs */
                 if ((use == USE_RADIUS || use == USE_MASS) && !(v > 0))
-                    return bad(r, use == USE_RADIUS ? "radius is not > 0:" : "mass is not > 0:",
-                               p);
+                    return bad(r, use == USE_RADIUS ? "radius is not > 0:" : "mass is not > 0:", p);
                 *dst[use] = v;
                 p = end;
             }

@@ -215,8 +215,7 @@ static gs_status section_stream(const gs_checkpoint *ck, const char *name, const
 static gs_status close_section(FILE *in, gs_status s, const char *what, const char *name)
 {
     if (!s && fgetc(in) != EOF)
-        s = gs_error(GS_ERR_PARSE, "%s: the '%s' section is longer than its contents", what,
-                     name);
+        s = gs_error(GS_ERR_PARSE, "%s: the '%s' section is longer than its contents", what, name);
     if (in)
         fclose(in);
     return s;
@@ -264,8 +263,8 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what)
             s = close_section(in, s, what, "measures");
         }
     }
-    if (!s && !(isfinite(r->marks.time) && fabs(r->marks.time - gs_sim_time(r->sim)) <=
-                                                 1e-9 * fmax(1, fabs(r->marks.time))))
+    if (!s && !(isfinite(r->marks.time) &&
+                fabs(r->marks.time - gs_sim_time(r->sim)) <= 1e-9 * fmax(1, fabs(r->marks.time))))
         s = gs_error(GS_ERR_PARSE, "%s: the marks' time disagrees with the simulation's", what);
     if (s && s != GS_ERR_INVALID && s != GS_ERR_NOMEM) {
         char why[1024];
@@ -492,9 +491,9 @@ static void progress(runner *r, double t, double w0, uint64_t e0, int final)
 static int is_product(const char *name)
 {
     static const char *const patterns[] = {
-        "params.ini",    "checkpoint.bin", "series.csv",    "traj.xyz",   "voronoi_hist.csv",
-        "figure.png",    "figure_panels",  "frames",        "movie.*",    "movie_*.*",
-        "plot_*",        ".done",
+        "params.ini",       "checkpoint.bin", "series.csv",    "traj.xyz",
+        "voronoi_hist.csv", "figure.png",     "figure_panels", "frames",
+        "movie.*",          "movie_*.*",      "plot_*",        ".done",
     };
     for (size_t i = 0; i < sizeof patterns / sizeof patterns[0]; i++)
         if (fnmatch(patterns[i], name, 0) == 0)
@@ -518,8 +517,8 @@ static gs_status claim_directory(runner *r)
         if (r->opt->force)
             s = gs_fs_remove_tree(path_in(r, e->d_name));
         else if (used < sizeof found)
-            used += (size_t)snprintf(found + used, sizeof found - used, "%s%s", count > 1 ? ", " : "",
-                                     e->d_name);
+            used += (size_t)snprintf(found + used, sizeof found - used, "%s%s",
+                                     count > 1 ? ", " : "", e->d_name);
     }
     closedir(d);
     if (s || !count || r->opt->force)

@@ -1,7 +1,7 @@
 /* Resolving a preset into a scene: every module's key table applied in one pass. */
 #include <math.h>
-#include <stdlib.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
@@ -186,8 +186,8 @@ static gs_status take_particles_from_file(const gs_preset *p, gs_scene *scene)
     if (at > chosen) {
         entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
         return gs_error(GS_ERR_INVALID,
-                        "%s: [system] compacity is set by init.file %s (init.method = file)",
-                        where, d->init_file);
+                        "%s: [system] compacity is set by init.file %s (init.method = file)", where,
+                        d->init_file);
     }
     return GS_OK;
 }
