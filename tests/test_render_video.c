@@ -327,6 +327,77 @@ static void sigterm_mid_video_leaves_a_playable_file(void **state)
     assert_true(d.pts_ok);
 }
 
+/* A kill after a checkpoint keeps what was encoded: a child encodes 12 frames, checkpoints,
+   encodes 9 more and is SIGKILLed before closing. Its .part, cut to the length the checkpoint
+   reported, decodes to exactly the 12 frames at their times (and the first 12 frames match the
+   source), for MP4, WebM (VP9) and Matroska (FFV1). Frames after the checkpoint continue in
+   the same file: the file closed normally after a checkpoint holds all 21. */
+static void a_kill_after_a_checkpoint_keeps_its_frames(void **state)
+{
+    (void)state;
+    gs_image frames[21];
+    render_frames(frames, 21);
+    const int codecs[] = {GS_CODEC_H264, GS_CODEC_VP9, GS_CODEC_FFV1};
+    for (size_t c = 0; c < sizeof codecs / sizeof codecs[0]; c++) {
+        gs_video_def v = gs_video_def_default();
+        v.codec = codecs[c];
+        char path[300], part[320];
+        snprintf(path, sizeof path, "%s/killed.%s", dir, gs_video_extension(v.codec));
+        snprintf(part, sizeof part, "%s.part", path);
+        int fds[2];
+        assert_int_equal(pipe(fds), 0);
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            gs_video *vid = NULL;
+            uint64_t bytes = 0;
+            if (gs_video_open(path, &v, W, H, &vid))
+                _exit(2);
+            for (int k = 0; k < 12; k++)
+                if (gs_video_push(vid, &frames[k]))
+                    _exit(3);
+            if (gs_video_checkpoint(vid, &bytes))
+                _exit(4);
+            if (write(fds[1], &bytes, sizeof bytes) != (ssize_t)sizeof bytes)
+                _exit(5);
+            for (int k = 12; k < 21; k++)
+                if (gs_video_push(vid, &frames[k]))
+                    _exit(6);
+            raise(SIGKILL);
+        }
+        close(fds[1]);
+        uint64_t bytes = 0;
+        assert_int_equal(read(fds[0], &bytes, sizeof bytes), (ssize_t)sizeof bytes);
+        close(fds[0]);
+        int status;
+        waitpid(pid, &status, 0);
+        assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+        assert_true(bytes > 0);
+        assert_int_equal(truncate(part, (off_t)bytes), 0);
+        decoded d = decode(part, v.fps, frames, 12);
+        assert_int_equal(d.frames, 12);
+        assert_true(d.pts_ok);
+        assert_true(d.min_psnr > 35.0);
+        unlink(part);
+        /* the same with a normal close: the checkpoint's fresh encoder goes on in the file */
+        gs_video *vid = NULL;
+        assert_int_equal(gs_video_open(path, &v, W, H, &vid), GS_OK);
+        for (int k = 0; k < 12; k++)
+            assert_int_equal(gs_video_push(vid, &frames[k]), GS_OK);
+        assert_int_equal(gs_video_checkpoint(vid, &bytes), GS_OK);
+        for (int k = 12; k < 21; k++)
+            assert_int_equal(gs_video_push(vid, &frames[k]), GS_OK);
+        assert_int_equal(gs_video_close(vid), GS_OK);
+        d = decode(path, v.fps, frames, 21);
+        assert_int_equal(d.frames, 21);
+        assert_true(d.pts_ok);
+        assert_true(d.min_psnr > 35.0);
+        unlink(path);
+    }
+    for (int k = 0; k < 21; k++)
+        gs_image_free(&frames[k]);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
@@ -337,6 +408,7 @@ int main(void)
         cmocka_unit_test(vp9_and_av1_write_playable_files),
         cmocka_unit_test(odd_size_is_refused_by_the_encoder),
         cmocka_unit_test(sigterm_mid_video_leaves_a_playable_file),
+        cmocka_unit_test(a_kill_after_a_checkpoint_keeps_its_frames),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -183,6 +183,16 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
 /// movie_1.<ext> (movie_2, ... after later resumes), since movie.<ext> starts again at t.
 gs_status gs_visuals_resume(gs_visuals *vis, double t);
 
+/// At a checkpoint: the movie so far is made durable (gs_video_checkpoint); `*movie_bytes` is
+/// its length then (0 without a movie), which the checkpoint records.
+gs_status gs_visuals_checkpoint(gs_visuals *vis, uint64_t *movie_bytes);
+
+/// Before a resume opens its movie: a `movie.<ext>.part` that a killed run left is cut to the
+/// `movie_bytes` its checkpoint recorded (the frames before the checkpoint) and kept as
+/// movie_N.<ext>, as the movie of an interrupted run is by gs_visuals_resume.
+gs_status gs_visuals_keep_killed_movie(const gs_video_def *v, const char *out_dir,
+                                       uint64_t movie_bytes, double t);
+
 /// Flushes and closes the movie, waits for PNGs, writes the figure (and then removes the kept
 /// panels).
 gs_status gs_visuals_finish(gs_visuals *vis);

@@ -5,6 +5,7 @@
 
 #include "granseg/image.h"
 #include "granseg/render.h"
+#include <stdint.h>
 
 typedef struct gs_video_encoder gs_video_encoder;
 
@@ -18,6 +19,11 @@ gs_status gs_video_encoder_write(gs_video_encoder *enc, const gs_image *img);
 
 /// Flushes the encoder, writes the trailer (so the file plays) and frees (NULL is accepted).
 gs_status gs_video_encoder_close(gs_video_encoder *enc);
+
+/// Drains the encoder, ends the current MP4 fragment (Matroska/WebM cluster) and flushes it to
+/// the file, then goes on with a fresh encoder: the file's first `*bytes` bytes hold every
+/// frame written so far and stay as they are, so that a kill after this loses nothing before it.
+gs_status gs_video_encoder_checkpoint(gs_video_encoder *enc, uint64_t *bytes);
 
 typedef struct gs_video gs_video;
 
@@ -37,6 +43,10 @@ gs_status gs_video_push_swap(gs_video *v, gs_image *img);
 
 /// Encodes what is queued, finalises the file and frees (NULL is accepted).
 gs_status gs_video_close(gs_video *v);
+
+/// Waits for the queue to drain, then gs_video_encoder_checkpoint and fsync: `*bytes` of the
+/// `.part` file are durable and hold every frame pushed so far.
+gs_status gs_video_checkpoint(gs_video *v, uint64_t *bytes);
 
 /// The signal and error path: drops what is still queued, finalises the file with the frames
 /// already encoded, and frees (NULL is accepted). Call it from normal code once the signal

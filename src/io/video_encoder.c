@@ -18,6 +18,7 @@ struct gs_video_encoder {
     struct SwsContext *sws;
     int64_t next_pts;
     int header_written;
+    gs_video_def def;
 };
 
 static gs_status av_fail(int err, const char *what)
@@ -73,7 +74,9 @@ static void codec_options(const gs_video_def *def, AVDictionary **opts)
     }
 }
 
-static gs_status setup_codec(gs_video_encoder *e, const gs_video_def *def, int w, int h)
+/* A codec context opened for the definition; a checkpoint opens a fresh one after draining
+   the last, with the same settings, so that the stream's parameters stay valid. */
+static gs_status open_codec(gs_video_encoder *e, const gs_video_def *def, int w, int h)
 {
     const char *name = encoder_name(def->codec);
     const AVCodec *codec = avcodec_find_encoder_by_name(name);
@@ -103,6 +106,9 @@ static gs_status setup_codec(gs_video_encoder *e, const gs_video_def *def, int w
     }
     if (def->codec == GS_CODEC_FFV1)
         c->level = 3; /* slices, so the encoder can use threads */
+    /* No B-frames: a checkpoint drains the encoder and opens a fresh one, whose first decoding
+       time must not fall behind the last packet's (B-frames would put it frames back). */
+    c->max_b_frames = 0;
     if (e->fmt->oformat->flags & AVFMT_GLOBALHEADER)
         c->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
     AVDictionary *opts = NULL;
@@ -114,6 +120,17 @@ static gs_status setup_codec(gs_video_encoder *e, const gs_video_def *def, int w
     av_dict_free(&opts);
     if (err < 0)
         return av_fail(err, name);
+    return GS_OK;
+}
+
+static gs_status setup_codec(gs_video_encoder *e, const gs_video_def *def, int w, int h)
+{
+    gs_status s = open_codec(e, def, w, h);
+    if (s)
+        return s;
+    AVCodecContext *c = e->codec;
+    AVRational rate = c->framerate;
+    int err;
     e->stream = avformat_new_stream(e->fmt, NULL);
     if (!e->stream)
         return gs_error(GS_ERR_NOMEM, "video stream");
@@ -158,6 +175,7 @@ gs_status gs_video_encoder_open(const char *path, const gs_video_def *def, int w
     gs_video_encoder *e = calloc(1, sizeof *e);
     if (!e)
         return gs_error(GS_ERR_NOMEM, "video encoder");
+    e->def = *def;
     const char *container = def->codec == GS_CODEC_FFV1   ? "matroska"
                             : def->codec == GS_CODEC_H264 ? "mp4"
                                                           : "webm";
@@ -167,9 +185,10 @@ gs_status gs_video_encoder_open(const char *path, const gs_video_def *def, int w
         s = av_fail(err, path);
     if (!s) {
         AVDictionary *mux = NULL;
-        /* The index goes to the front, so a browser starts playing before the download ends. */
+        /* Fragmented MP4: a fragment at every key frame and every checkpoint, so that a killed
+           run keeps what was encoded (a plain MP4 is unreadable without its closing index). */
         if (def->codec == GS_CODEC_H264)
-            av_dict_set(&mux, "movflags", "+faststart", 0);
+            av_dict_set(&mux, "movflags", "+frag_keyframe+empty_moov+default_base_moof", 0);
         err = avformat_write_header(e->fmt, &mux);
         av_dict_free(&mux);
         if (err < 0)
@@ -218,6 +237,28 @@ gs_status gs_video_encoder_write(gs_video_encoder *e, const gs_image *img)
     sws_scale(e->sws, src, stride, 0, img->height, e->frame->data, e->frame->linesize);
     e->frame->pts = e->next_pts++;
     return encode(e, e->frame);
+}
+
+gs_status gs_video_encoder_checkpoint(gs_video_encoder *e, uint64_t *bytes)
+{
+    *bytes = 0;
+    gs_status s = encode(e, NULL);
+    if (s)
+        return s;
+    /* a NULL packet ends the MP4 fragment or the Matroska cluster now */
+    int err = av_write_frame(e->fmt, NULL);
+    if (err < 0)
+        return av_fail(err, "flushing a fragment");
+    avio_flush(e->fmt->pb);
+    if (e->fmt->pb->error < 0)
+        return av_fail(e->fmt->pb->error, "writing the video file");
+    int64_t at = avio_tell(e->fmt->pb);
+    if (at < 0)
+        return av_fail((int)at, "the video file's size");
+    *bytes = (uint64_t)at;
+    int w = e->codec->width, h = e->codec->height;
+    avcodec_free_context(&e->codec);
+    return open_codec(e, &e->def, w, h);
 }
 
 gs_status gs_video_encoder_close(gs_video_encoder *e)

@@ -95,6 +95,16 @@ void gs_frame_queue_pop(gs_frame_queue *q)
     pthread_mutex_unlock(&q->mutex);
 }
 
+int gs_frame_queue_wait_empty(gs_frame_queue *q)
+{
+    pthread_mutex_lock(&q->mutex);
+    while (q->count > 0 && !q->dropping)
+        pthread_cond_wait(&q->changed, &q->mutex);
+    int ok = !q->dropping;
+    pthread_mutex_unlock(&q->mutex);
+    return ok;
+}
+
 void gs_frame_queue_close(gs_frame_queue *q, int drop)
 {
     pthread_mutex_lock(&q->mutex);

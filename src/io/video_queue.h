@@ -30,6 +30,8 @@ void gs_frame_queue_push_swap(gs_frame_queue *q, gs_image *img);
 gs_image *gs_frame_queue_front(gs_frame_queue *q);
 /* Releases the slot that gs_frame_queue_front returned. */
 void gs_frame_queue_pop(gs_frame_queue *q);
+/* Blocks until the worker has released every queued slot; 0 if it is dropping (it failed). */
+int gs_frame_queue_wait_empty(gs_frame_queue *q);
 /* No more pushes; `drop` makes the worker skip what is still queued. */
 void gs_frame_queue_close(gs_frame_queue *q, int drop);
 void gs_frame_queue_destroy(gs_frame_queue *q);

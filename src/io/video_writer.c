@@ -1,4 +1,5 @@
 #include <errno.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -118,6 +119,29 @@ static gs_status finish(gs_video *v, int drop, int keep)
     gs_frame_queue_destroy(&v->queue);
     pthread_mutex_destroy(&v->error_mutex);
     free(v);
+    return s;
+}
+
+gs_status gs_video_checkpoint(gs_video *v, uint64_t *bytes)
+{
+    *bytes = 0;
+    /* the worker is idle once the queue is empty: the encoder is ours until the next push */
+    if (!gs_frame_queue_wait_empty(&v->queue) && !thread_error(v))
+        return gs_error(GS_ERR_IO, "%s: the encoder stopped", v->part);
+    gs_status s = thread_error(v);
+    if (!s)
+        s = gs_video_encoder_checkpoint(v->enc, bytes);
+    if (s) {
+        char why[512];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        return gs_error(s, "%s: %s", v->part, why);
+    }
+    int fd = open(v->part, O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || fsync(fd) != 0) {
+        s = gs_error(GS_ERR_IO, "cannot write %s: %s", v->part, strerror(errno));
+    }
+    if (fd >= 0)
+        close(fd);
     return s;
 }
 

@@ -355,6 +355,41 @@ void gs_visuals_abort(gs_visuals *vis)
     vis->frames = NULL;
 }
 
+gs_status gs_visuals_checkpoint(gs_visuals *vis, uint64_t *movie_bytes)
+{
+    *movie_bytes = 0;
+    if (!vis->movie || vis->closed)
+        return GS_OK;
+    return gs_video_checkpoint(vis->movie, movie_bytes);
+}
+
+gs_status gs_visuals_keep_killed_movie(const gs_video_def *v, const char *out_dir,
+                                       uint64_t movie_bytes, double t)
+{
+    const char *ext = gs_video_extension(v->codec);
+    char part[4200], kept[4200];
+    snprintf(part, sizeof part, "%s/movie.%s.part", out_dir, ext);
+    struct stat st;
+    if (stat(part, &st) != 0)
+        return GS_OK;
+    if (movie_bytes == 0 || (uint64_t)st.st_size < movie_bytes) {
+        /* nothing of it is vouched for by the checkpoint */
+        unlink(part);
+        return GS_OK;
+    }
+    if (truncate(part, (off_t)movie_bytes) != 0)
+        return gs_error(GS_ERR_IO, "cannot cut %s to the checkpoint: %s", part, strerror(errno));
+    int k = 1;
+    do
+        snprintf(kept, sizeof kept, "%s/movie_%d.%s", out_dir, k++, ext);
+    while (access(kept, F_OK) == 0);
+    if (rename(part, kept) != 0)
+        return gs_error(GS_ERR_IO, "cannot keep %s as %s: %s", part, kept, strerror(errno));
+    fprintf(stderr, "granseg: the movie before t = %.6g s (of a killed run) is kept as %s\n", t,
+            kept);
+    return GS_OK;
+}
+
 void gs_visuals_discard(gs_visuals *vis)
 {
     if (!vis || vis->closed)

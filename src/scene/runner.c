@@ -42,6 +42,7 @@ typedef struct run_marks {
     uint64_t traj_offset;
     double last_sample_time;
     double last_sample_virial;
+    uint64_t movie_bytes; /* of movie.<ext>.part, whose frames all precede the checkpoint */
 } run_marks;
 typedef struct runner {
     const gs_scene *scene;
@@ -159,6 +160,8 @@ static gs_status save_checkpoint(runner *r)
         s = gs_csv_sync(r->series);
     if (!s && r->traj)
         s = gs_traj_writer_sync(r->traj);
+    if (!s && r->visuals)
+        s = gs_visuals_checkpoint(r->visuals, &r->marks.movie_bytes);
     if (s)
         return s;
     r->marks.time = gs_sim_time(r->sim);
@@ -389,6 +392,9 @@ static gs_status open_outputs(runner *r)
     }
     if (!s && r->plan.trajectory)
         s = open_trajectory(r);
+    if (!s && r->plan.gl && r->opt->resume && (sc->output.products & GS_PRODUCT_MOVIE))
+        s = gs_visuals_keep_killed_movie(&sc->video, r->opt->out_dir, r->marks.movie_bytes,
+                                         gs_sim_time(r->sim));
     if (!s && r->plan.gl)
         s = gs_visuals_create(&sc->render, &sc->video, &sc->output, sc->sim.lx, sc->sim.ly,
                               r->opt->out_dir, &r->visuals);
