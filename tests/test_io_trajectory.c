@@ -37,8 +37,9 @@ static void fill(gs_frame *f, size_t n, double time)
         f->y[i] = fabs(awkward(0.09));
         f->vx[i] = awkward(1.0);
         f->vy[i] = awkward(1.0);
-        f->radius[i] = radius[f->species[i]] * (1 + awkward(1e-2));
-        f->mass[i] = mass[f->species[i]] * (1 + awkward(1e-2));
+        /* positive, as the reader requires of radii and masses */
+        f->radius[i] = radius[f->species[i]] * (1 + fabs(awkward(1e-2)));
+        f->mass[i] = mass[f->species[i]] * (1 + fabs(awkward(1e-2)));
     }
     /* Values whose text form is easy to get wrong. */
     f->vx[0] = -0.0;
@@ -210,6 +211,13 @@ static const bad_file bad_files[] = {
     {"1\n" HEADER "c 0 0 0 0 0\n", "3: too few columns for the Properties"},
     {"1\n" HEADER "c 0 0 0 0 0 0 9\n", "3: more columns than the Properties declare: '9'"},
     {"1\n" HEADER "c 0 0 0 0 0 0\n1\n" HEADER, "6: file ends after 0 of 1 particles"},
+    {"1\nLattice=\"1 0 0 0 1 0 0 0 0\" Properties=species:S:1:pos:R:2:radius:R:1\nc 0 0 0\n",
+     "3: radius is not > 0: '0'"},
+    {"1\nLattice=\"1 0 0 0 1 0 0 0 0\" Properties=species:S:1:pos:R:2:mass:R:1\nc 0 0 -1e-6\n",
+     "3: mass is not > 0: '-1e-6'"},
+    /* a lone vertical tab in the comment line once looped for ever (found by fuzz_xyz) */
+    {"1\nLattice=\"1 0 0 0 1 0 0 0 0\" \v Properties=species:S:1:pos:R:2\nc 0 0\n1\n",
+     "5: file ends before the comment line"},
 };
 
 static void malformed_frames_are_errors_naming_file_and_line(void **state)
