@@ -330,14 +330,14 @@ static void sigterm_mid_video_leaves_a_playable_file(void **state)
 /* A kill after a checkpoint keeps what was encoded: a child encodes 12 frames, checkpoints,
    encodes 9 more and is SIGKILLed before closing. Its .part, cut to the length the checkpoint
    reported, decodes to exactly the 12 frames at their times (and the first 12 frames match the
-   source), for MP4, WebM (VP9) and Matroska (FFV1). Frames after the checkpoint continue in
-   the same file: the file closed normally after a checkpoint holds all 21. */
+   source), for MP4 (H.264), WebM (VP9, AV1) and Matroska (FFV1). Frames after the checkpoint
+   continue in the same file: the file closed normally after a checkpoint holds all 21. */
 static void a_kill_after_a_checkpoint_keeps_its_frames(void **state)
 {
     (void)state;
     gs_image frames[21];
     render_frames(frames, 21);
-    const int codecs[] = {GS_CODEC_H264, GS_CODEC_VP9, GS_CODEC_FFV1};
+    const int codecs[] = {GS_CODEC_H264, GS_CODEC_VP9, GS_CODEC_AV1, GS_CODEC_FFV1};
     for (size_t c = 0; c < sizeof codecs / sizeof codecs[0]; c++) {
         gs_video_def v = gs_video_def_default();
         v.codec = codecs[c];
