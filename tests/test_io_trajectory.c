@@ -215,6 +215,9 @@ static const bad_file bad_files[] = {
      "3: radius is not > 0: '0'"},
     {"1\nLattice=\"1 0 0 0 1 0 0 0 0\" Properties=species:S:1:pos:R:2:mass:R:1\nc 0 0 -1e-6\n",
      "3: mass is not > 0: '-1e-6'"},
+    /* a column count near LONG_MAX once overflowed the column sum (found by fuzz_xyz) */
+    {"1\nLattice=\"1 0 0 0 1 0 0 0 0\" Properties=species:S:1:pos:R:2:x:R:9223372036854775807\n",
+     "2: malformed Properties near 'x'"},
     /* a lone vertical tab in the comment line once looped for ever (found by fuzz_xyz) */
     {"1\nLattice=\"1 0 0 0 1 0 0 0 0\" \v Properties=species:S:1:pos:R:2\nc 0 0\n1\n",
      "5: file ends before the comment line"},

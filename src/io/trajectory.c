@@ -141,7 +141,7 @@ static gs_status parse_properties(const gs_traj_reader *r, const char *v, size_t
         char *type = strtok_r(NULL, ":", &save), *count = strtok_r(NULL, ":", &save);
         char *end;
         long n = count ? strtol(count, &end, 10) : 0;
-        if (!type || !count || *end || n < 1 || h->n_columns + n > MAX_COLUMNS)
+        if (!type || !count || *end || n < 1 || n > MAX_COLUMNS - h->n_columns)
             return bad(r, "malformed Properties near", name);
         column_use first = USE_SKIP;
         int want = 1, numeric = strcmp(type, "R") == 0;
