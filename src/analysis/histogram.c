@@ -1,5 +1,6 @@
 #include "granseg/histogram.h"
 
+#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_histogram.h>
 #include <math.h>
@@ -154,15 +155,24 @@ gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, cons
         return gs_error(GS_ERR_INVALID, "histogram: path too long");
     FILE *f = fopen(tmp, "w");
     if (!f)
-        return gs_error(GS_ERR_IO, "histogram: cannot write %s", tmp);
+        return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", tmp, strerror(errno));
     int bad = fprintf(f, "%s,density\n", x_name ? x_name : "rho") < 0;
     for (size_t k = 0; k < h->h->n && !bad; k++)
         bad =
             fprintf(f, "%.17g,%.17g\n", gs_histogram_centre(h, k), gs_histogram_density(h, k)) < 0;
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
+    int err = bad ? errno : 0;
+    if (fclose(f) != 0 && !bad) {
+        bad = 1;
+        err = errno;
+    }
+    if (!bad && rename(tmp, path) != 0) {
+        bad = 1;
+        err = errno;
+    }
+    if (bad) {
         remove(tmp);
-        return gs_error(GS_ERR_IO, "histogram: cannot write %s", path);
+        return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", path,
+                        strerror(err ? err : EIO));
     }
     return GS_OK;
 }
