@@ -11,8 +11,9 @@ gs_status gs_neighbors_init(gs_neighbors *nb, const gs_sim *sim)
     nb->skin = sim->def.skin * sim->radius_min;
     nb->half_skin = 0.5 * nb->skin;
     double reach = 2 * sim->radius_max + nb->skin;
-    nb->ncx = (int)fmax(1.0, floor(sim->def.lx / reach));
-    nb->ncy = (int)fmax(1.0, floor(sim->def.ly / reach));
+    /* clamped before the conversion: a radius read from a damaged file may make the ratio huge */
+    nb->ncx = (int)fmin(1e6, fmax(1.0, floor(sim->def.lx / reach)));
+    nb->ncy = (int)fmin(1e6, fmax(1.0, floor(sim->def.ly / reach)));
     /* Guard against absurd grids for tiny particles in a huge box: memory, not correctness. */
     while ((double)nb->ncx * nb->ncy > 4.0 * (double)n + 64) {
         nb->ncx = nb->ncx > 1 ? nb->ncx / 2 : 1;

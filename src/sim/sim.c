@@ -173,6 +173,20 @@ static int ids_are_a_permutation(const gs_sim *sim)
     return ok;
 }
 
+/* What a damaged file could hold that the engine cannot take: a radius or mass <= 0 or not
+   finite, an unknown species, a position or velocity that is not finite. */
+static int particles_are_sane(const gs_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++) {
+        const gs_particle *p = &sim->p[i];
+        if (!(p->radius > 0) || !isfinite(p->radius) || !(sim->mass[i] > 0) ||
+            !isfinite(sim->mass[i]) || sim->species[i] >= GS_SPECIES_COUNT || !isfinite(p->x) ||
+            !isfinite(p->y) || !isfinite(p->vx) || !isfinite(p->vy))
+            return 0;
+    }
+    return 1;
+}
+
 static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
 {
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
@@ -215,7 +229,7 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     size_t count = state_arrays(sim, arrays);
     for (size_t k = 0; ok && k < count; k++)
         ok = get(in, arrays[k].data, arrays[k].size * sim->n);
-    ok = ok && ids_are_a_permutation(sim);
+    ok = ok && ids_are_a_permutation(sim) && particles_are_sane(sim);
     if (ok) {
         s = gs_engine_prepare(sim);
         ok = !s;
