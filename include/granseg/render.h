@@ -184,6 +184,16 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
 /// movie_1.<ext> (movie_2, ... after later resumes), since movie.<ext> starts again at t.
 gs_status gs_visuals_resume(gs_visuals *vis, double t);
 
+/// At a checkpoint: the movie so far is made durable (gs_video_checkpoint); `*movie_bytes` is
+/// its length then (0 without a movie), which the checkpoint records.
+gs_status gs_visuals_checkpoint(gs_visuals *vis, uint64_t *movie_bytes);
+
+/// Before a resume opens its movie: a `movie.<ext>.part` that a killed run left is cut to the
+/// `movie_bytes` its checkpoint recorded (the frames before the checkpoint) and kept as
+/// movie_N.<ext>, as the movie of an interrupted run is by gs_visuals_resume.
+gs_status gs_visuals_keep_killed_movie(const gs_video_def *v, const char *out_dir,
+                                       uint64_t movie_bytes, double t);
+
 /// Flushes and closes the movie, waits for PNGs, writes the figure (and then removes the kept
 /// panels).
 gs_status gs_visuals_finish(gs_visuals *vis);
@@ -191,6 +201,10 @@ gs_status gs_visuals_finish(gs_visuals *vis);
 /// Error or signal path: stops taking frames, closes the movie so that it plays, drops the
 /// figure. Safe to call after gs_visuals_finish or twice.
 void gs_visuals_abort(gs_visuals *vis);
+
+/// After an error: like gs_visuals_abort, but the unfinished movie is removed rather than
+/// finalised, so that nothing looks whole that is not.
+void gs_visuals_discard(gs_visuals *vis);
 
 /// Frees everything (calls gs_visuals_abort first if neither finish nor abort was called).
 void gs_visuals_free(gs_visuals *vis);

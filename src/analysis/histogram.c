@@ -1,5 +1,7 @@
 #include "granseg/histogram.h"
 
+#include <errno.h>
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_histogram.h>
 #include <math.h>
 #include <stdint.h>
@@ -25,7 +27,11 @@ gs_status gs_histogram_create(size_t bins, double lo, double hi, gs_histogram **
         free(h);
         return gs_error(GS_ERR_NOMEM, "histogram: cannot allocate %zu bins", bins);
     }
-    gsl_histogram_set_ranges_uniform(h->h, lo, hi);
+    if (gsl_histogram_set_ranges_uniform(h->h, lo, hi) != GSL_SUCCESS) {
+        gsl_histogram_free(h->h);
+        free(h);
+        return gs_error(GS_ERR_INVALID, "histogram: invalid range [%g, %g)", lo, hi);
+    }
     *out = h;
     return GS_OK;
 }
@@ -61,8 +67,10 @@ gs_status gs_histogram_add(gs_histogram *h, size_t n, const double *v)
         } else if (x < lo || x >= hi) {
             h->outside++;
         } else {
-            gsl_histogram_increment(h->h, x);
-            h->total++;
+            if (gsl_histogram_increment(h->h, x) == GSL_SUCCESS)
+                h->total++;
+            else
+                h->outside++;
         }
     }
     return GS_OK;
@@ -147,15 +155,24 @@ gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, cons
         return gs_error(GS_ERR_INVALID, "histogram: path too long");
     FILE *f = fopen(tmp, "w");
     if (!f)
-        return gs_error(GS_ERR_IO, "histogram: cannot write %s", tmp);
+        return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", tmp, strerror(errno));
     int bad = fprintf(f, "%s,density\n", x_name ? x_name : "rho") < 0;
     for (size_t k = 0; k < h->h->n && !bad; k++)
         bad =
             fprintf(f, "%.17g,%.17g\n", gs_histogram_centre(h, k), gs_histogram_density(h, k)) < 0;
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path) != 0) {
+    int err = bad ? errno : 0;
+    if (fclose(f) != 0 && !bad) {
+        bad = 1;
+        err = errno;
+    }
+    if (!bad && rename(tmp, path) != 0) {
+        bad = 1;
+        err = errno;
+    }
+    if (bad) {
         remove(tmp);
-        return gs_error(GS_ERR_IO, "histogram: cannot write %s", path);
+        return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", path,
+                        strerror(err ? err : EIO));
     }
     return GS_OK;
 }

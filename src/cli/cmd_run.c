@@ -13,17 +13,22 @@ static void on_signal(int sig)
     gs_scene_request_stop();
 }
 
-enum { RUN_SEED, RUN_RESUME };
+enum { RUN_SEED, RUN_RESUME, RUN_FORCE };
 static const gs_cli_option run_options[] = {
     {"--seed", NULL, "N", "random seed, the same as --set run.seed=N (0 to 4294967295)"},
     {"--resume", NULL, "DIR",
      "continue the interrupted run in DIR from DIR/checkpoint.bin, with DIR/params.ini\n"
-     "as its preset; the products come out byte for byte as an uninterrupted run's"},
+     "as its preset; the products come out byte for byte as an uninterrupted run's;\n"
+     "it takes no PRESET, --set, --seed, --out or --force (the checkpoint holds the\n"
+     "run's definition)"},
+    {"--force", NULL, NULL,
+     "a new run into a DIR that holds another run's products removes those products\n"
+     "first (without it such a DIR is refused, naming what is there)"},
 };
 
 const gs_cli_command gs_cli_run_command = {
     .name = "run",
-    .synopsis = "PRESET [--seed N] [--set section.key=value]... [--out DIR] [--quiet]\n"
+    .synopsis = "PRESET [--seed N] [--force] [--set section.key=value]... [--out DIR] [--quiet]\n"
                 "--resume DIR [--quiet]",
     .description =
         "Runs the simulation a preset describes and writes into DIR what its [output]\n"
@@ -111,9 +116,12 @@ int gs_cli_run(int argc, char **argv)
     gs_cli_args args;
     int code = gs_cli_parse(&gs_cli_run_command, argc, argv, &args);
     const char *seed = NULL, *resume_dir = NULL;
+    int force = 0;
     for (size_t i = 0; !code && i < args.n_matches; i++) {
         if (args.matches[i].option == RUN_SEED)
             seed = args.matches[i].value;
+        else if (args.matches[i].option == RUN_FORCE)
+            force = 1;
         else
             resume_dir = args.matches[i].value;
     }
@@ -121,9 +129,17 @@ int gs_cli_run(int argc, char **argv)
     const char *preset = args.n_positional ? args.positional[0] : NULL;
     const char *out_dir = args.out;
     if (!code && resume_dir) {
-        if (preset || args.out) {
-            fprintf(stderr, "granseg run: --resume DIR continues the run in DIR: give no PRESET "
-                            "or --out with it\n");
+        if (preset || args.out || args.n_sets || seed || force) {
+            /* the checkpoint holds the run's definition: a change would resume another run */
+            fprintf(stderr,
+                    "granseg run: --resume continues %s exactly as its params.ini says; it takes "
+                    "no %s (start a new run for other values)\n",
+                    resume_dir,
+                    preset        ? "PRESET"
+                    : args.out    ? "--out"
+                    : args.n_sets ? "--set"
+                    : seed        ? "--seed"
+                                  : "--force");
             code = GS_EXIT_USAGE;
         }
         snprintf(resume_preset, sizeof resume_preset, "%s/params.ini", resume_dir);
@@ -146,7 +162,8 @@ int gs_cli_run(int argc, char **argv)
         snprintf(default_dir, sizeof default_dir, "output/%s", scene.name);
         out_dir = default_dir;
     }
-    gs_run_options opt = {.out_dir = out_dir, .resume = resume_dir != NULL, .quiet = quiet};
+    gs_run_options opt = {
+        .out_dir = out_dir, .resume = resume_dir != NULL, .quiet = quiet, .force = force};
     gs_status s = gs_scene_run(&scene, &opt);
     if (s == GS_ERR_INTERRUPTED) {
         fprintf(stderr, "\ngranseg run: %s\n", gs_last_error());

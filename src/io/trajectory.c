@@ -2,10 +2,13 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 /* A frame count beyond this is taken for garbage rather than allocated. */
 #define MAX_PARTICLES 100000000ul
@@ -138,7 +141,7 @@ static gs_status parse_properties(const gs_traj_reader *r, const char *v, size_t
         char *type = strtok_r(NULL, ":", &save), *count = strtok_r(NULL, ":", &save);
         char *end;
         long n = count ? strtol(count, &end, 10) : 0;
-        if (!type || !count || *end || n < 1 || h->n_columns + n > MAX_COLUMNS)
+        if (!type || !count || *end || n < 1 || n > MAX_COLUMNS - h->n_columns)
             return bad(r, "malformed Properties near", name);
         column_use first = USE_SKIP;
         int want = 1, numeric = strcmp(type, "R") == 0;
@@ -171,8 +174,12 @@ static gs_status parse_header(const gs_traj_reader *r, frame_header *h)
         while (*s && *s != '=' && !isspace((unsigned char)*s))
             s++;
         size_t key_len = (size_t)(s - key);
-        if (*s != '=')
-            continue; /* a bare flag: nothing we use */
+        if (*s != '=') {
+            /* a bare flag: nothing we use; a lone control character (\v, \f) ends it too */
+            if (s == key)
+                s++;
+            continue;
+        }
         const char *v = ++s;
         size_t len;
         if (*v == '"') {
@@ -251,11 +258,18 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
         return st;
     if ((!h.have_radius && !radius) || (!h.have_mass && !mass))
         return bad(r, "no radius or mass column, and no per-species values given", NULL);
-    st = gs_frame_resize(frame, (size_t)n);
+    /* Storage grows with the lines actually read: a count that the file does not back with
+       particle lines costs no more memory than the lines that are there. */
+    st = gs_frame_resize(frame, n < 4096 ? (size_t)n : 4096);
     if (st)
         return st;
 
     for (size_t i = 0; i < n; i++) {
+        if (i == frame->capacity) {
+            st = gs_frame_resize(frame, 2 * i < n ? 2 * i : (size_t)n);
+            if (st)
+                return st;
+        }
         if (!next_line(r))
             return gs_error(GS_ERR_PARSE, "%s:%ld: file ends after %zu of %llu particles", r->path,
                             r->lineno + 1, i, n);
@@ -282,6 +296,9 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
                 double v = strtod(p, &end);
                 if (end == p || !at_token_end(end) || !isfinite(v))
                     return bad(r, "not a finite number:", p);
+                /* what every consumer (render, analyze, a start from a file) needs */
+                if ((use == USE_RADIUS || use == USE_MASS) && !(v > 0))
+                    return bad(r, use == USE_RADIUS ? "radius is not > 0:" : "mass is not > 0:", p);
                 *dst[use] = v;
                 p = end;
             }
@@ -294,6 +311,9 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
         if (!h.have_mass)
             frame->mass[i] = mass[frame->species[i]];
     }
+    st = gs_frame_resize(frame, (size_t)n);
+    if (st)
+        return st;
     frame->snap.time = h.time;
     frame->snap.lx = h.lx;
     frame->snap.ly = h.ly;
@@ -301,4 +321,110 @@ gs_status gs_traj_reader_next(gs_traj_reader *r, gs_frame *frame, const double r
     frame->snap.collisions = 0;
     *got = 1;
     return GS_OK;
+}
+
+struct gs_traj_writer {
+    int fd;
+    char *path;
+    uint64_t offset;
+};
+
+gs_status gs_traj_writer_open(const char *path, uint64_t resume_at, gs_traj_writer **out)
+{
+    *out = NULL;
+    gs_traj_writer *w = calloc(1, sizeof *w);
+    if (!w || !(w->path = strdup(path))) {
+        free(w);
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a trajectory writer");
+    }
+    int fresh = resume_at == UINT64_MAX;
+    w->fd = open(path, O_WRONLY | O_CLOEXEC | (fresh ? O_CREAT | O_TRUNC : 0), 0666);
+    gs_status s = GS_OK;
+    struct stat st;
+    char last = '\n';
+    if (w->fd < 0)
+        s = gs_error(GS_ERR_IO, "cannot %s %s: %s", fresh ? "create" : "reopen", path,
+                     strerror(errno));
+    else if (!fresh && fstat(w->fd, &st) != 0)
+        s = gs_error(GS_ERR_IO, "cannot read %s: %s", path, strerror(errno));
+    else if (!fresh && (uint64_t)st.st_size < resume_at)
+        s = gs_error(GS_ERR_INVALID, "%s holds %lld bytes, fewer than the %llu to resume from",
+                     path, (long long)st.st_size, (unsigned long long)resume_at);
+    if (!s && !fresh && resume_at > 0) {
+        int rfd = open(path, O_RDONLY | O_CLOEXEC);
+        if (rfd < 0 || pread(rfd, &last, 1, (off_t)resume_at - 1) != 1)
+            last = 0;
+        if (rfd >= 0)
+            close(rfd);
+        if (last != '\n')
+            s = gs_error(GS_ERR_INVALID, "%s: offset %llu is not at the end of a frame", path,
+                         (unsigned long long)resume_at);
+    }
+    if (!s && !fresh && ftruncate(w->fd, (off_t)resume_at) != 0)
+        s = gs_error(GS_ERR_IO, "cannot cut %s to %llu bytes: %s", path,
+                     (unsigned long long)resume_at, strerror(errno));
+    if (s) {
+        if (w->fd >= 0)
+            close(w->fd);
+        free(w->path);
+        free(w);
+        return s;
+    }
+    w->offset = fresh ? 0 : resume_at;
+    *out = w;
+    return GS_OK;
+}
+
+gs_status gs_traj_writer_frame(gs_traj_writer *w, const gs_snapshot *snap)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return gs_error(GS_ERR_NOMEM, "cannot format a frame of %s", w->path);
+    gs_status s = gs_traj_write_frame(mem, snap);
+    if (fclose(mem) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "cannot format a frame of %s", w->path);
+    for (size_t done = 0; !s && done < len;) {
+        ssize_t n = pwrite(w->fd, text + done, len - done, (off_t)(w->offset + done));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            int err = n < 0 ? errno : ENOSPC;
+            /* a frame is whole or absent: what part of it reached the file goes again */
+            if (ftruncate(w->fd, (off_t)w->offset) != 0) {
+            }
+            s = gs_error(GS_ERR_IO, "cannot write to %s: %s", w->path, strerror(err));
+            break;
+        }
+        done += (size_t)n;
+    }
+    if (!s)
+        w->offset += len;
+    free(text);
+    return s;
+}
+
+uint64_t gs_traj_writer_offset(const gs_traj_writer *w)
+{
+    return w->offset;
+}
+
+gs_status gs_traj_writer_sync(gs_traj_writer *w)
+{
+    if (fsync(w->fd) != 0)
+        return gs_error(GS_ERR_IO, "cannot write to %s: %s", w->path, strerror(errno));
+    return GS_OK;
+}
+
+gs_status gs_traj_writer_close(gs_traj_writer *w)
+{
+    if (!w)
+        return GS_OK;
+    gs_status s = GS_OK;
+    if (close(w->fd) != 0)
+        s = gs_error(GS_ERR_IO, "cannot write to %s: %s", w->path, strerror(errno));
+    free(w->path);
+    free(w);
+    return s;
 }

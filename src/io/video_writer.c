@@ -1,3 +1,5 @@
+#include <errno.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,7 +101,7 @@ gs_status gs_video_push_swap(gs_video *v, gs_image *img)
     return s;
 }
 
-static gs_status finish(gs_video *v, int drop)
+static gs_status finish(gs_video *v, int drop, int keep)
 {
     if (!v)
         return GS_OK;
@@ -110,20 +112,50 @@ static gs_status finish(gs_video *v, int drop)
     gs_status c = gs_video_encoder_close(v->enc);
     if (!s)
         s = c;
-    if (!c && rename(v->part, v->path) != 0 && !s)
-        s = gs_error(GS_ERR_IO, "cannot rename %s to %s", v->part, v->path);
+    if (!keep)
+        unlink(v->part);
+    else if (!c && rename(v->part, v->path) != 0 && !s)
+        s = gs_error(GS_ERR_IO, "cannot rename %s to %s: %s", v->part, v->path, strerror(errno));
     gs_frame_queue_destroy(&v->queue);
     pthread_mutex_destroy(&v->error_mutex);
     free(v);
     return s;
 }
 
+gs_status gs_video_checkpoint(gs_video *v, uint64_t *bytes)
+{
+    *bytes = 0;
+    /* the worker is idle once the queue is empty: the encoder is ours until the next push */
+    if (!gs_frame_queue_wait_empty(&v->queue) && !thread_error(v))
+        return gs_error(GS_ERR_IO, "%s: the encoder stopped", v->part);
+    gs_status s = thread_error(v);
+    if (!s)
+        s = gs_video_encoder_checkpoint(v->enc, bytes);
+    if (s) {
+        char why[512];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        return gs_error(s, "%s: %s", v->part, why);
+    }
+    int fd = open(v->part, O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || fsync(fd) != 0) {
+        s = gs_error(GS_ERR_IO, "cannot write %s: %s", v->part, strerror(errno));
+    }
+    if (fd >= 0)
+        close(fd);
+    return s;
+}
+
 gs_status gs_video_close(gs_video *v)
 {
-    return finish(v, 0);
+    return finish(v, 0, 1);
 }
 
 gs_status gs_video_abort(gs_video *v)
 {
-    return finish(v, 1);
+    return finish(v, 1, 1);
+}
+
+void gs_video_discard(gs_video *v)
+{
+    finish(v, 1, 0);
 }

@@ -9,7 +9,9 @@
    computed by the same arithmetic) and is visited only at its own stops, so that its files are
    the bytes its scene writes when it runs alone; the stops of the others only interrupt the
    simulation, which does not change the trajectory. */
+#include <dirent.h>
 #include <errno.h>
+#include <fnmatch.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -18,6 +20,7 @@
 #include <unistd.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/checkpoint.h"
 #include "granseg/clock.h"
 #include "granseg/csv.h"
 #include "granseg/fs_util.h"
@@ -42,20 +45,15 @@ static const char *const base_names[BASE_COLUMNS] = {"t",         "collisions", 
                                                      "ke_mean_c", "ke_mean_p",  "pressure"};
 
 /* What the runner saves next to the simulation state so that a resumed run writes exactly the
-   bytes the uninterrupted one would. */
+   bytes the uninterrupted one would (the checkpoint's "marks" section). */
 typedef struct run_marks {
-    uint64_t magic;
     double time;
     uint64_t series_offset;
     uint64_t traj_offset;
     double last_sample_time;
     double last_sample_virial;
+    uint64_t movie_bytes; /* of movie.<ext>.part, whose frames all precede the checkpoint */
 } run_marks;
-/* Version 2 adds the measure set's state (schedule, rho histogram) after the simulation's; a
-   version 1 checkpoint still resumes a run that has no measures, which lost nothing. */
-#define RUN_MARKS_MAGIC_V1 0x4753525531ull
-#define RUN_MARKS_MAGIC 0x4753525532ull
-
 typedef struct runner {
     const gs_scene *scene;
     const gs_run_options *opt;
@@ -68,16 +66,17 @@ typedef struct runner {
     gs_voronoi *ov_vor;
     gs_visuals *visuals;
     gs_csv *series;
-    FILE *traj;
+    gs_traj_writer *traj;
     size_t n_columns;
     gs_csv_column columns[64];
     double *row;
     run_marks marks;
     double t_end;
-    double t;    /* this observer's cursor: its last stop */
-    double next; /* its next stop */
-    int active;  /* started and not yet finished */
-    int closed;  /* its sinks are closed */
+    double t;          /* this observer's cursor: its last stop */
+    double next;       /* its next stop */
+    int active;        /* started and not yet finished */
+    int closed;        /* its sinks are closed */
+    gs_dir_lock *lock; /* held on the output directory from start to finish */
 } runner;
 
 static const char *path_in(runner *r, const char *name)
@@ -136,92 +135,233 @@ static gs_status write_series_row(runner *r, const gs_snapshot *snap)
     return GS_OK;
 }
 
+/* Before the checkpoint is read: the set's accumulated state is restored from it. */
+static gs_status create_measures(runner *r)
+{
+    if (!r->plan.measures)
+        return GS_OK;
+    gs_sample_def sample = r->scene->sample;
+    sample.measures = r->plan.measures;
+    return gs_measure_set_create(&sample, &r->scene->msw, &r->measures);
+}
+
+/* The bytes a writer left in a memory stream, as one checkpoint section. */
+typedef struct mem_section {
+    char *data;
+    size_t size;
+    FILE *fp;
+} mem_section;
+
+static gs_status definition_text(const gs_scene *scene, mem_section *m)
+{
+    m->fp = open_memstream(&m->data, &m->size);
+    if (!m->fp)
+        return gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint's definition");
+    gs_status s = gs_scene_write_definition(scene, m->fp);
+    if (fclose(m->fp) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint's definition");
+    m->fp = NULL;
+    return s;
+}
+
 static gs_status save_checkpoint(runner *r, const char *name)
 {
     gs_status s = GS_OK;
     if (r->series)
         s = gs_csv_sync(r->series);
-    if (!s && r->traj && fflush(r->traj) != 0)
-        s = gs_error(GS_ERR_IO, "cannot flush %s", path_in(r, "traj.xyz"));
+    if (!s && r->traj)
+        s = gs_traj_writer_sync(r->traj);
+    if (!s && r->visuals)
+        s = gs_visuals_checkpoint(r->visuals, &r->marks.movie_bytes);
     if (s)
         return s;
-    r->marks.magic = RUN_MARKS_MAGIC;
     /* the cursor, not the simulation's time: an observer of a shared run may have had its last
-       stop before the time another observer's checkpoint is due */
+       stop before the time another observer's checkpoint is due, and a stop between two events
+       leaves the simulation past the last stop */
     r->marks.time = r->t;
     r->marks.series_offset = r->series ? gs_csv_offset(r->series) : 0;
-    r->marks.traj_offset = r->traj ? (uint64_t)ftell(r->traj) : 0;
-    gs_atomic_file *f;
-    s = gs_atomic_open(path_in(r, name), &f);
-    if (s)
-        return s;
-    FILE *out = gs_atomic_stream(f);
-    if (fwrite(&r->marks, sizeof r->marks, 1, out) != 1)
-        s = gs_error(GS_ERR_IO, "cannot write the checkpoint");
+    r->marks.traj_offset = r->traj ? gs_traj_writer_offset(r->traj) : 0;
+    mem_section def = {0}, sim = {0}, meas = {0};
+    s = definition_text(r->scene, &def);
+    if (!s && !(sim.fp = open_memstream(&sim.data, &sim.size)))
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
     if (!s)
-        s = gs_sim_save(r->sim, out);
-    if (!s && r->measures)
-        s = gs_measure_set_save(r->measures, out);
-    if (s) {
-        gs_atomic_abort(f);
-        return s;
+        s = gs_sim_save(r->sim, sim.fp);
+    if (sim.fp && fclose(sim.fp) != 0 && !s)
+        s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
+    if (!s && r->measures) {
+        if (!(meas.fp = open_memstream(&meas.data, &meas.size)))
+            s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
+        if (!s)
+            s = gs_measure_set_save(r->measures, meas.fp);
+        if (meas.fp && fclose(meas.fp) != 0 && !s)
+            s = gs_error(GS_ERR_NOMEM, "cannot allocate the checkpoint");
     }
-    return gs_atomic_commit(f);
+    if (!s) {
+        gs_checkpoint_section sec[4] = {
+            {"definition", (const unsigned char *)def.data, def.size},
+            {"marks", (const unsigned char *)&r->marks, sizeof r->marks},
+            {"sim", (const unsigned char *)sim.data, sim.size},
+            {"measures", (const unsigned char *)meas.data, meas.size},
+        };
+        s = gs_checkpoint_write(path_in(r, name), sec, r->measures ? 4 : 3);
+    }
+    free(def.data);
+    free(sim.data);
+    free(meas.data);
+    return s;
+}
+
+/* A section read through a stream must be used up exactly: a size that disagrees with what its
+   reader took means the section belongs to another layout. */
+static gs_status section_stream(const gs_checkpoint *ck, const char *name, const char *what,
+                                FILE **out)
+{
+    *out = NULL;
+    const gs_checkpoint_section *sec = gs_checkpoint_find(ck, name);
+    if (!sec)
+        return gs_error(GS_ERR_PARSE, "%s has no '%s' section", what, name);
+    if (sec->size == 0)
+        return gs_error(GS_ERR_PARSE, "%s: the '%s' section is empty", what, name);
+    *out = fmemopen((void *)sec->data, sec->size, "rb");
+    if (!*out)
+        return gs_error(GS_ERR_NOMEM, "cannot read the '%s' section of %s", name, what);
+    return GS_OK;
+}
+
+static gs_status close_section(FILE *in, gs_status s, const char *what, const char *name)
+{
+    if (!s && fgetc(in) != EOF)
+        s = gs_error(GS_ERR_PARSE, "%s: the '%s' section is longer than its contents", what, name);
+    if (in)
+        fclose(in);
+    return s;
+}
+
+/* A definition's text without its [run] duration: a checkpoint continues to the duration that
+   params.ini gives (the run store extends a finished run from its final state this way);
+   every other key must agree. */
+static void drop_duration(char *text, size_t *size)
+{
+    for (char *line = text; line < text + *size;) {
+        char *end = memchr(line, '\n', (size_t)(text + *size - line));
+        end = end ? end + 1 : text + *size;
+        if (strncmp(line, "duration = ", 11) == 0) {
+            memmove(line, end, (size_t)(text + *size - end));
+            *size -= (size_t)(end - line);
+            continue;
+        }
+        line = end;
+    }
+}
+
+/* Everything a checkpoint holds, checked against the run's definition and restored into `r`
+   (r->measures, when the plan has measures, must exist already). The simulation read is kept
+   as r->sim when `keep`; the other observers of a shared run only check theirs. */
+static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, int keep)
+{
+    const gs_checkpoint_section *def = gs_checkpoint_find(ck, "definition");
+    if (!def)
+        return gs_error(GS_ERR_PARSE, "%s has no 'definition' section", what);
+    mem_section now = {0};
+    char *then = malloc(def->size + 1);
+    size_t then_size = def->size;
+    gs_status s = then ? definition_text(r->scene, &now)
+                       : gs_error(GS_ERR_NOMEM, "cannot compare the checkpoint's definition");
+    if (!s) {
+        memcpy(then, def->data, def->size);
+        drop_duration(then, &then_size);
+        drop_duration(now.data, &now.size);
+        char diff[1536];
+        size_t n = gs_scene_definition_diff(then, then_size, "checkpoint", now.data, now.size,
+                                            "params.ini", diff, sizeof diff);
+        if (n)
+            s = gs_error(GS_ERR_INVALID,
+                         "%s belongs to another definition than the run's params.ini "
+                         "(%zu %s: %s); restore params.ini, or start again with "
+                         "granseg run PRESET --force",
+                         what, n, n == 1 ? "key differs" : "keys differ", diff);
+    }
+    free(now.data);
+    free(then);
+    const gs_checkpoint_section *marks = s ? NULL : gs_checkpoint_find(ck, "marks");
+    if (!s && (!marks || marks->size != sizeof r->marks))
+        s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section is missing or of the wrong size", what);
+    if (!s)
+        memcpy(&r->marks, marks->data, sizeof r->marks);
+    FILE *in = NULL;
+    if (!s)
+        s = section_stream(ck, "sim", what, &in);
+    gs_sim *sim = NULL;
+    if (!s) {
+        s = gs_sim_load(&r->scene->sim, in, &sim);
+        s = close_section(in, s, what, "sim");
+    }
+    if (!s && !r->measures && gs_checkpoint_find(ck, "measures"))
+        s = gs_error(GS_ERR_PARSE, "%s holds measures that the run does not have", what);
+    if (!s && r->measures) {
+        s = section_stream(ck, "measures", what, &in);
+        if (!s) {
+            s = gs_measure_set_load(r->measures, in);
+            s = close_section(in, s, what, "measures");
+        }
+    }
+    /* the marks hold the observer's last stop, at or before the simulation's time */
+    if (!s && !(isfinite(r->marks.time) &&
+                r->marks.time <= gs_sim_time(sim) + 1e-9 * fmax(1, fabs(r->marks.time))))
+        s = gs_error(GS_ERR_PARSE, "%s: the marks' time disagrees with the simulation's", what);
+    if (!s)
+        r->t = r->marks.time;
+    if (!s && keep)
+        r->sim = sim;
+    else
+        gs_sim_free(sim);
+    if (s && s != GS_ERR_INVALID && s != GS_ERR_NOMEM) {
+        char why[1024];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        if (!strstr(why, what))
+            s = gs_error(s, "%s: %s", what, why);
+    }
+    return s;
 }
 
 /* Every observer's checkpoint holds the simulation's state; the first one read gives the
    shared simulation (`keep`), the others are read past. */
 static gs_status load_checkpoint(runner *r, int keep)
 {
-    FILE *in = fopen(path_in(r, "checkpoint.bin"), "rb");
-    if (!in)
-        return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", r->path, strerror(errno));
-    gs_status s = GS_OK;
-    int v1 = 0;
-    if (fread(&r->marks, sizeof r->marks, 1, in) != 1 ||
-        (r->marks.magic != RUN_MARKS_MAGIC && !(v1 = r->marks.magic == RUN_MARKS_MAGIC_V1)))
-        s = gs_error(GS_ERR_PARSE, "%s is not a granseg checkpoint", r->path);
-    if (!s && v1 && r->measures)
-        s = gs_error(GS_ERR_PARSE,
-                     "%s was written by an older granseg that did not save the measures' state "
-                     "(Voronoi histogram, measure times): its products would be wrong; run it "
-                     "again from the start",
-                     r->path);
-    gs_sim *sim = NULL;
+    const char *what = path_in(r, "checkpoint.bin");
+    char path[1024];
+    snprintf(path, sizeof path, "%s", what);
+    gs_checkpoint ck;
+    gs_status s = gs_checkpoint_read(path, &ck);
+    if (s == GS_ERR_IO && access(path, F_OK) != 0)
+        return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", path, strerror(ENOENT));
     if (!s)
-        s = gs_sim_load(&r->scene->sim, in, &sim);
-    if (!s && keep)
-        r->sim = sim;
-    else
-        gs_sim_free(sim);
+        s = restore(r, &ck, path, keep);
+    gs_checkpoint_free(&ck);
+    return s;
+}
+
+gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, size_t size)
+{
+    gs_run_options opt = {.out_dir = "."};
+    runner r = {.scene = scene, .opt = &opt};
+    gs_plan_make(scene, &r.plan);
+    gs_checkpoint ck;
+    gs_status s = gs_checkpoint_parse("checkpoint", data, size, &ck);
     if (!s)
-        r->t = r->marks.time;
-    if (!s && r->measures) {
-        s = gs_measure_set_load(r->measures, in);
-        if (s) {
-            char why[512];
-            snprintf(why, sizeof why, "%s", gs_last_error());
-            s = gs_error(s, "%s: %s", path_in(r, "checkpoint.bin"), why);
-        }
-    }
-    fclose(in);
+        s = create_measures(&r);
+    if (!s)
+        s = restore(&r, &ck, "checkpoint", 1);
+    gs_measure_set_free(r.measures);
+    gs_sim_free(r.sim);
     return s;
 }
 
 static gs_status open_trajectory(runner *r)
 {
-    const char *p = path_in(r, "traj.xyz");
-    if (r->opt->resume) {
-        if (truncate(p, (off_t)r->marks.traj_offset) != 0)
-            return gs_error(GS_ERR_IO, "%s: cannot truncate to the checkpoint: %s", p,
-                            strerror(errno));
-        r->traj = fopen(p, "ab");
-    } else {
-        r->traj = fopen(p, "wb");
-    }
-    if (!r->traj)
-        return gs_error(GS_ERR_IO, "%s: %s", p, strerror(errno));
-    return GS_OK;
+    return gs_traj_writer_open(path_in(r, "traj.xyz"),
+                               r->opt->resume ? r->marks.traj_offset : UINT64_MAX, &r->traj);
 }
 
 static gs_status start_sim(runner *r)
@@ -260,16 +400,6 @@ static gs_status start_sim(runner *r)
     return s;
 }
 
-/* Before the checkpoint is read: the set's accumulated state is restored from it. */
-static gs_status create_measures(runner *r)
-{
-    if (!r->plan.measures)
-        return GS_OK;
-    gs_sample_def sample = r->scene->sample;
-    sample.measures = r->plan.measures;
-    return gs_measure_set_create(&sample, &r->scene->msw, &r->measures);
-}
-
 static gs_status open_outputs(runner *r)
 {
     const gs_scene *sc = r->scene;
@@ -304,6 +434,9 @@ static gs_status open_outputs(runner *r)
     }
     if (!s && r->plan.trajectory)
         s = open_trajectory(r);
+    if (!s && r->plan.gl && r->opt->resume && (sc->output.products & GS_PRODUCT_MOVIE))
+        s = gs_visuals_keep_killed_movie(&sc->video, r->opt->out_dir, r->marks.movie_bytes,
+                                         gs_sim_time(r->sim));
     if (!s && r->plan.gl)
         s = gs_visuals_create(&sc->render, &sc->video, &sc->output, sc->sim.lx, sc->sim.ly,
                               r->opt->out_dir, &r->visuals);
@@ -378,7 +511,7 @@ static gs_status visit(runner *r, const gs_snapshot *snap, int first)
             s = gs_csv_row(r->series, r->row);
     }
     if (!s && r->traj && (due(sc->run.trajectory_interval, t) || first))
-        s = gs_traj_write_frame(r->traj, snap);
+        s = gs_traj_writer_frame(r->traj, snap);
     if (!s && frame_due) {
         gs_overlays ov = {0};
         s = frame_overlays(r, snap, evaluated, &ov);
@@ -403,10 +536,19 @@ static void progress(runner *r, double t, double t_end, double w0, uint64_t e0, 
 
 /* Opens an observer: its plan, params.ini, measures and sinks. The simulation is created (or
    read from the checkpoint) by the first observer, `sim` non-NULL for the others. */
+static gs_status claim_directory(runner *r);
+
 static gs_status observer_start(runner *r, gs_sim *sim)
 {
     gs_plan_make(r->scene, &r->plan);
     gs_status s = gs_fs_mkdir_p(r->opt->out_dir);
+    /* one writer per run directory, for the whole run */
+    if (!s)
+        s = gs_dir_lock_take(r->opt->out_dir, &r->lock);
+    if (!s)
+        gs_fs_remove_stale(r->opt->out_dir);
+    if (!s && !r->opt->resume)
+        s = claim_directory(r);
     if (!s && !r->opt->resume)
         s = gs_scene_write_params(r->scene, path_in(r, "params.ini"));
     if (!s)
@@ -418,15 +560,20 @@ static gs_status observer_start(runner *r, gs_sim *sim)
     if (!s && sim)
         r->sim = sim;
     if (!s)
+        gs_sim_set_stop_flag(r->sim, &stop_requested);
+    if (!s)
         s = open_outputs(r);
     return s;
 }
 
-/* Closes an observer's sinks; after success (`ok`) writes its end-of-run products and, when
-   `keep_final`, its state at the end as final.bin (what a longer run of it continues from). */
-static gs_status observer_finish(runner *r, int ok, int keep_final)
+/* Closes an observer's sinks; after success (`run_status` GS_OK) writes its end-of-run
+   products and, when `keep_final`, its state at the end as final.bin (what a longer run of it
+   continues from). An interrupted movie keeps its frames (movie_1 on resume); one that failed
+   otherwise is removed, so that nothing unfinished looks complete. */
+static gs_status observer_finish(runner *r, gs_status run_status, int keep_final)
 {
     const gs_scene *scene = r->scene;
+    int ok = run_status == GS_OK;
     gs_status close_s = GS_OK;
     if (ok && keep_final)
         close_s = save_checkpoint(r, "final.bin");
@@ -435,16 +582,18 @@ static gs_status observer_finish(runner *r, int ok, int keep_final)
         close_s = close_s ? close_s : c;
         r->series = NULL;
     }
-    if (r->traj && fclose(r->traj) != 0 && !close_s)
-        close_s = gs_error(GS_ERR_IO, "cannot close traj.xyz");
-    r->traj = NULL;
+    if (r->traj) {
+        gs_status c = gs_traj_writer_close(r->traj);
+        close_s = close_s ? close_s : c;
+        r->traj = NULL;
+    }
     if (r->visuals) {
-        if (!ok)
+        if (run_status == GS_ERR_INTERRUPTED)
             gs_visuals_abort(r->visuals);
-        else if (!close_s)
-            close_s = gs_visuals_finish(r->visuals);
+        else if (!ok || close_s)
+            gs_visuals_discard(r->visuals);
         else
-            gs_visuals_abort(r->visuals);
+            close_s = gs_visuals_finish(r->visuals);
         gs_visuals_free(r->visuals);
         r->visuals = NULL;
     }
@@ -470,6 +619,8 @@ static gs_status observer_finish(runner *r, int ok, int keep_final)
     r->row = NULL;
     r->active = 0;
     r->closed = 1;
+    gs_dir_lock_release(r->lock);
+    r->lock = NULL;
     return close_s;
 }
 
@@ -521,7 +672,7 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
     size_t active = s ? 0 : n;
     for (size_t i = 0; !s && i < n; i++)
         if (!(obs[i].t < scenes[i]->run.duration)) {
-            s = observer_finish(&obs[i], 1, keep_final);
+            s = observer_finish(&obs[i], GS_OK, keep_final);
             active--;
         }
     while (!s && active > 0) {
@@ -540,6 +691,12 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
             if (obs[i].active)
                 next = fmin(next, obs[i].next);
         s = gs_sim_advance(sim, next);
+        if (s == GS_ERR_INTERRUPTED) {
+            /* stopped between two events: the loop's head saves this very state, each
+               observer's marks at its last stop */
+            s = GS_OK;
+            continue;
+        }
         gs_snapshot snap;
         if (!s)
             s = gs_sim_snapshot(sim, &snap);
@@ -553,7 +710,7 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
             if (!s && due(scenes[i]->run.checkpoint_interval, r->t) && r->t < r->t_end)
                 checkpoint = 1;
             if (!s && !(r->t < r->t_end)) {
-                s = observer_finish(r, 1, keep_final);
+                s = observer_finish(r, GS_OK, keep_final);
                 active--;
             } else if (!s) {
                 r->next = next_time(r, r->t);
@@ -575,12 +732,59 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
     for (size_t i = 0; i < started; i++) {
         if (obs[i].closed)
             continue;
-        gs_status c = observer_finish(&obs[i], 0, 0);
+        gs_status c = observer_finish(&obs[i], s ? s : GS_ERR_INVALID, 0);
         close_s = close_s ? close_s : c;
     }
     gs_sim_free(sim);
     free(obs);
     return s ? s : close_s;
+}
+
+/* The files and directories a run writes into its directory (the lock file aside): a new run
+   refuses a directory that holds any of them, and --force removes exactly these. */
+static int is_product(const char *name)
+{
+    static const char *const patterns[] = {
+        "params.ini",       "checkpoint.bin", "series.csv",    "traj.xyz",
+        "voronoi_hist.csv", "figure.png",     "figure_panels", "frames",
+        "movie.*",          "movie_*.*",      "plot_*",        ".done",
+    };
+    for (size_t i = 0; i < sizeof patterns / sizeof patterns[0]; i++)
+        if (fnmatch(patterns[i], name, 0) == 0)
+            return 1;
+    return 0;
+}
+
+/* A fresh run into a directory of another run's products would leave a mixture of both. */
+static gs_status claim_directory(runner *r)
+{
+    DIR *d = opendir(r->opt->out_dir);
+    if (!d)
+        return gs_error(GS_ERR_IO, "cannot read %s: %s", r->opt->out_dir, strerror(errno));
+    char found[512] = "";
+    size_t used = 0, count = 0;
+    gs_status s = GS_OK;
+    for (struct dirent *e; !s && (e = readdir(d));) {
+        if (!is_product(e->d_name))
+            continue;
+        count++;
+        if (r->opt->force)
+            s = gs_fs_remove_tree(path_in(r, e->d_name));
+        else if (used < sizeof found)
+            used += (size_t)snprintf(found + used, sizeof found - used, "%s%s",
+                                     count > 1 ? ", " : "", e->d_name);
+    }
+    closedir(d);
+    if (s || !count || r->opt->force)
+        return s;
+    int resumable = access(path_in(r, "checkpoint.bin"), F_OK) == 0;
+    return gs_error(GS_ERR_INVALID,
+                    "%s holds the products of another run (%s): %s, or start again with --force, "
+                    "which removes them first",
+                    r->opt->out_dir, found,
+                    resumable ? "continue it with granseg run --resume DIR"
+                              : "it has no checkpoint.bin, so granseg run --resume DIR cannot "
+                                "continue it; choose another --out");
 }
 
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
@@ -591,20 +795,19 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
 
 gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time)
 {
-    FILE *in = fopen(path, "rb");
-    if (!in)
-        return gs_error(GS_ERR_IO, "%s: %s", path, strerror(errno));
-    run_marks marks;
-    gs_sim *sim = NULL;
-    gs_status s = GS_OK;
-    if (fread(&marks, sizeof marks, 1, in) != 1 ||
-        (marks.magic != RUN_MARKS_MAGIC && marks.magic != RUN_MARKS_MAGIC_V1))
-        s = gs_error(GS_ERR_PARSE, "%s is not a granseg checkpoint", path);
+    gs_checkpoint ck;
+    gs_status s = gs_checkpoint_read(path, &ck);
+    FILE *in = NULL;
     if (!s)
+        s = section_stream(&ck, "sim", path, &in);
+    gs_sim *sim = NULL;
+    if (!s) {
         s = gs_sim_load(&scene->sim, in, &sim);
+        s = close_section(in, s, path, "sim");
+    }
     if (!s)
         *time = gs_sim_time(sim);
     gs_sim_free(sim);
-    fclose(in);
+    gs_checkpoint_free(&ck);
     return s;
 }

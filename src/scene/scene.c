@@ -1,12 +1,14 @@
 /* Resolving a preset into a scene: every module's key table applied in one pass. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
 #include "granseg/atomic_file.h"
 #include "granseg/plan.h"
 #include "granseg/scene.h"
+#include "granseg/trajectory.h"
 
 static size_t scene_groups(gs_scene *s, gs_param_group *g);
 
@@ -84,6 +86,133 @@ static int last_of(const gs_preset *p, const char *section, const char *a, const
     return which;
 }
 
+/* The last entry of section.key in application order, or -1. */
+static long last_entry(const gs_preset *p, const char *section, const char *key)
+{
+    long at = -1;
+    for (size_t i = 0; i < gs_preset_count(p); i++) {
+        const gs_preset_entry *e = gs_preset_entry_at(p, i);
+        if (strcasecmp(e->section, section) == 0 && strcasecmp(e->key, key) == 0)
+            at = (long)i;
+    }
+    return at;
+}
+
+/* Where an entry came from, for messages: "file:line" or "--set". */
+static void entry_where(const gs_preset_entry *e, char *out, size_t size)
+{
+    if (e->line > 0)
+        snprintf(out, size, "%s:%d", e->file, e->line);
+    else
+        snprintf(out, size, "%s", e->file);
+}
+
+/* The particles' numbers as the file holds them: counts, and the mean radius and mass of each
+   species (exact when a species is monodisperse). */
+typedef struct file_particles {
+    long count[2];
+    double radius[2], mass[2];
+} file_particles;
+
+static gs_status read_file_particles(const gs_sim_def *d, file_particles *fp)
+{
+    gs_traj_reader *reader;
+    gs_status s = gs_traj_reader_open(d->init_file, &reader);
+    if (s)
+        return s;
+    double radius[2] = {d->species[0].radius, d->species[1].radius};
+    double mass[2] = {d->species[0].mass, d->species[1].mass};
+    gs_frame frame = {0};
+    int got = 0, any = 0;
+    memset(fp, 0, sizeof *fp);
+    while (!s) {
+        s = gs_traj_reader_next(reader, &frame, radius, mass, &got);
+        if (s || !got)
+            break;
+        any = 1;
+        memset(fp, 0, sizeof *fp);
+        for (size_t i = 0; i < frame.snap.n; i++) {
+            int k = frame.snap.species[i];
+            fp->count[k]++;
+            fp->radius[k] += frame.snap.radius[i];
+            fp->mass[k] += frame.snap.mass[i];
+        }
+    }
+    gs_traj_reader_close(reader);
+    gs_frame_free(&frame);
+    if (!s && !any)
+        s = gs_error(GS_ERR_PARSE, "init.file %s holds no frame to start from", d->init_file);
+    if (!s && fp->count[0] + fp->count[1] == 0)
+        s = gs_error(GS_ERR_PARSE, "init.file %s: its last frame holds no particles", d->init_file);
+    for (int k = 0; k < 2; k++)
+        if (fp->count[k]) {
+            fp->radius[k] /= (double)fp->count[k];
+            fp->mass[k] /= (double)fp->count[k];
+        } else {
+            fp->radius[k] = d->species[k].radius;
+            fp->mass[k] = d->species[k].mass;
+        }
+    return s;
+}
+
+static int differs(double a, double b)
+{
+    return fabs(a - b) > 1e-9 * fmax(fabs(a), fabs(b));
+}
+
+/* init.method = file: the file decides the particles, so that params.ini records what runs.
+   A value given after the method was chosen (later in the chain, or by --set) is a statement
+   about this run and must agree with the file; values before it (a base written for another
+   start) give way to the file's. */
+static gs_status take_particles_from_file(const gs_preset *p, gs_scene *scene)
+{
+    gs_sim_def *d = &scene->sim;
+    file_particles fp;
+    gs_status s = read_file_particles(d, &fp);
+    if (s)
+        return s;
+    long chosen = last_entry(p, "init", "method");
+    static const char *const species[2] = {"c", "p"};
+    static const char *const counts[2] = {"n_c", "n_p"};
+    long *count_field[2] = {&d->n_c, &d->n_p};
+    char where[600];
+    for (int k = 0; k < 2; k++) {
+        long at = last_entry(p, "system", counts[k]);
+        if (at > chosen && *count_field[k] != fp.count[k]) {
+            entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+            return gs_error(GS_ERR_INVALID,
+                            "%s: [system] %s = %ld, but init.file %s holds %ld %s particles "
+                            "(with init.method = file the file decides them)",
+                            where, counts[k], *count_field[k], d->init_file, fp.count[k],
+                            species[k]);
+        }
+        *count_field[k] = fp.count[k];
+        const char *keys[2] = {"radius", "mass"};
+        double *fields[2] = {&d->species[k].radius, &d->species[k].mass};
+        double file_values[2] = {fp.radius[k], fp.mass[k]};
+        for (int q = 0; q < 2; q++) {
+            at = last_entry(p, species[k], keys[q]);
+            if (fp.count[k] && at > chosen && differs(*fields[q], file_values[q])) {
+                entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+                return gs_error(GS_ERR_INVALID,
+                                "%s: [%s] %s = %.17g, but the %s particles of init.file %s have "
+                                "%s %.17g",
+                                where, species[k], keys[q], *fields[q], species[k], d->init_file,
+                                keys[q], file_values[q]);
+            }
+            *fields[q] = file_values[q];
+        }
+    }
+    long at = last_entry(p, "system", "compacity");
+    if (at > chosen) {
+        entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+        return gs_error(GS_ERR_INVALID,
+                        "%s: [system] compacity is set by init.file %s (init.method = file)", where,
+                        d->init_file);
+    }
+    return GS_OK;
+}
+
 static gs_status scene_load(const char *path, char *const *overrides, size_t n_overrides,
                             gs_scene *scene, int check)
 {
@@ -103,7 +232,10 @@ static gs_status scene_load(const char *path, char *const *overrides, size_t n_o
         int which = last_of(preset, "system", "n_p", "compacity");
         if (which == 2)
             scene->sim.n_p = -1;
-        s = gs_sim_def_resolve(&scene->sim);
+        if (scene->sim.init_method == GS_INIT_FILE && scene->sim.init_file[0])
+            s = take_particles_from_file(preset, scene);
+        if (!s)
+            s = gs_sim_def_resolve(&scene->sim);
         if (s && !check)
             s = GS_OK;
         if (s) {
@@ -133,25 +265,124 @@ gs_status gs_scene_load_base(const char *path, char *const *overrides, size_t n_
     return scene_load(path, overrides, n_overrides, scene, 0);
 }
 
+gs_status gs_scene_write_definition(const gs_scene *scene, FILE *out)
+{
+    gs_scene copy = *scene;
+    gs_param_group groups[8];
+    size_t ng = scene_groups(&copy, groups);
+    /* compacity is derived from n_p here; writing both would make n_p lose to it on reload */
+    return gs_preset_write_resolved(out, groups, ng - 1);
+}
+
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path)
 {
     gs_atomic_file *f;
     gs_status s = gs_atomic_open(path, &f);
     if (s)
         return s;
-    gs_scene copy = *scene;
-    gs_param_group groups[8];
-    size_t ng = scene_groups(&copy, groups);
     FILE *out = gs_atomic_stream(f);
     fprintf(out, "; every resolved value of preset '%s' (granseg run --resume reads it)\n",
             scene->name);
-    /* compacity is derived from n_p here; writing both would make n_p lose to it on reload */
-    s = gs_preset_write_resolved(out, groups, ng - 1);
+    s = gs_scene_write_definition(scene, out);
     if (s) {
         gs_atomic_abort(f);
         return s;
     }
     return gs_atomic_commit(f);
+}
+
+/* One "[section] key" -> value table of a resolved definition's text. */
+typedef struct def_line {
+    char name[160];
+    const char *value;
+    size_t value_len;
+} def_line;
+
+static size_t def_lines(const char *text, size_t len, def_line *out, size_t cap)
+{
+    size_t n = 0;
+    char section[64] = "";
+    const char *end = text + len;
+    for (const char *s = text; s < end && n < cap;) {
+        const char *nl = memchr(s, '\n', (size_t)(end - s));
+        const char *le = nl ? nl : end;
+        if (*s == '[') {
+            const char *close = memchr(s, ']', (size_t)(le - s));
+            if (close)
+                snprintf(section, sizeof section, "%.*s", (int)(close - s - 1), s + 1);
+        } else if (*s != ';' && le > s) {
+            const char *eq = memchr(s, '=', (size_t)(le - s));
+            if (eq) {
+                const char *k = eq;
+                while (k > s && k[-1] == ' ')
+                    k--;
+                const char *v = eq + 1;
+                while (v < le && *v == ' ')
+                    v++;
+                snprintf(out[n].name, sizeof out[n].name, "[%s] %.*s", section, (int)(k - s), s);
+                out[n].value = v;
+                out[n].value_len = (size_t)(le - v);
+                n++;
+            }
+        }
+        s = le + 1;
+    }
+    return n;
+}
+
+static const def_line *def_find(const def_line *lines, size_t n, const char *name)
+{
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(lines[i].name, name) == 0)
+            return &lines[i];
+    return NULL;
+}
+
+/* Appends "name: A (a_what) vs B (b_what)" for each key of `a` that `b` lacks or holds
+   otherwise; `both` also lists keys of b missing from a. */
+static size_t diff_into(const def_line *a, size_t na, const def_line *b, size_t nb,
+                        const char *a_what, const char *b_what, int only_missing, char *out,
+                        size_t size, size_t used, size_t *count)
+{
+    for (size_t i = 0; i < na; i++) {
+        const def_line *o = def_find(b, nb, a[i].name);
+        if (o && (only_missing || (o->value_len == a[i].value_len &&
+                                   memcmp(o->value, a[i].value, a[i].value_len) == 0)))
+            continue;
+        (*count)++;
+        if (used >= size)
+            continue;
+        if (o)
+            used += (size_t)snprintf(out + used, size - used, "%s%s = %.*s (%s) vs %.*s (%s)",
+                                     *count > 1 ? "; " : "", a[i].name, (int)a[i].value_len,
+                                     a[i].value, a_what, (int)o->value_len, o->value, b_what);
+        else
+            used += (size_t)snprintf(out + used, size - used, "%s%s only in %s",
+                                     *count > 1 ? "; " : "", a[i].name, a_what);
+    }
+    return used;
+}
+
+size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
+                                size_t b_len, const char *b_what, char *out, size_t size)
+{
+    enum { CAP = 512 };
+    def_line *la = malloc(CAP * sizeof *la), *lb = malloc(CAP * sizeof *lb);
+    if (!la || !lb) {
+        free(la);
+        free(lb);
+        snprintf(out, size, "(out of memory comparing definitions)");
+        return 1;
+    }
+    size_t na = def_lines(a, a_len, la, CAP), nb = def_lines(b, b_len, lb, CAP);
+    size_t count = 0;
+    if (size)
+        out[0] = '\0';
+    size_t used = diff_into(la, na, lb, nb, a_what, b_what, 0, out, size, 0, &count);
+    diff_into(lb, nb, la, na, b_what, a_what, 1, out, size, used, &count);
+    free(la);
+    free(lb);
+    return count;
 }
 
 void gs_scene_print_info(const gs_scene *scene, FILE *out)

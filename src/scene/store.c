@@ -652,7 +652,11 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
             gs_store_observer_dir(root, def0, texts[m], dirs[m], sizeof dirs[m]);
             state[m] = (int)st;
             opts[m] = (gs_run_options){
-                .out_dir = dirs[m], .resume = st == GS_STORE_RESUME, .quiet = quiet};
+                .out_dir = dirs[m],
+                .resume = st == GS_STORE_RESUME,
+                .quiet = quiet,
+                /* the store reruns this observer: what its directory holds is stale */
+                .force = st != GS_STORE_RESUME};
             if (st == GS_STORE_RESUME) {
                 char p[4200];
                 snprintf(p, sizeof p, "%s/checkpoint.bin", dirs[m]);

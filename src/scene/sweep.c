@@ -63,11 +63,21 @@ static int parse_number(const char *text, double *out)
     return 1;
 }
 
+static gs_status split_values(const gs_preset_entry *e, gs_sweep_axis *ax, char *buf);
+
 /* "start:stop:step" (stop included) or "a, b, c" into the axis' value strings. */
 static gs_status parse_values(const gs_preset_entry *e, gs_sweep_axis *ax)
 {
-    char buf[sizeof e->value];
-    snprintf(buf, sizeof buf, "%s", e->value);
+    char *buf = strdup(e->value);
+    if (!buf)
+        return gs_error(GS_ERR_NOMEM, "cannot copy [sweep] %s", e->key);
+    gs_status s = split_values(e, ax, buf);
+    free(buf);
+    return s;
+}
+
+static gs_status split_values(const gs_preset_entry *e, gs_sweep_axis *ax, char *buf)
+{
     char *colon = strchr(buf, ':');
     ax->n = 0;
     if (colon) {
@@ -197,7 +207,8 @@ gs_status gs_sweep_load(const char *path, char *const *sets, size_t n_sets, gs_s
     for (size_t i = 0; !s && i < gs_sweep_option_count; i++) {
         gs_preset_entry e = {.section = "sweep", .file = "(default)"};
         snprintf(e.key, sizeof e.key, "%s", gs_sweep_options[i].key);
-        snprintf(e.value, sizeof e.value, "%s", gs_sweep_options[i].default_value);
+        /* parse_option only reads the value */
+        e.value = (char *)gs_sweep_options[i].default_value;
         s = parse_option(&e, sw);
     }
     gs_preset *p = NULL;

@@ -186,6 +186,7 @@ struct gs_sim {
     gs_sim_def def;
     const gs_integrator_scheme *scheme; ///< gs_integrator_schemes[def.integrator]
     size_t n;
+    const volatile sig_atomic_t *stop; ///< read by gs_sim_advance; set by the caller's handler
     /* particle state; positions are valid at epoch-local time p[i].t */
     gs_particle *p;
     double *t_update;   ///< epoch-local time of the last velocity update

@@ -1,5 +1,6 @@
 /* Simulation-core benchmarks (make bench): collisions per CPU-second for elastic hard disks and
    simulated seconds per wall second for the paper's systems. */
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -129,6 +130,7 @@ static double number_arg(int argc, char **argv, int *a, double lo, double hi)
    the same system. */
 int main(int argc, char **argv)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     int quick = 0;
     const char *only = NULL;
     double phi = 0.70, n = 10000, collisions = 0;
