@@ -77,6 +77,7 @@ typedef struct runner {
     int active;        /* started and not yet finished */
     int closed;        /* its sinks are closed */
     gs_dir_lock *lock; /* held on the output directory from start to finish */
+    int keep_final;    /* a run of the run store: it keeps final.bin, continued to longer runs */
 } runner;
 
 static const char *path_in(runner *r, const char *name)
@@ -238,9 +239,9 @@ static gs_status close_section(FILE *in, gs_status s, const char *what, const ch
     return s;
 }
 
-/* A definition's text without its [run] duration: a checkpoint continues to the duration that
-   params.ini gives (the run store extends a finished run from its final state this way);
-   every other key must agree. */
+/* A definition's text without its [run] duration: the run store continues a finished run from
+   its final state to a longer duration, so there the checkpoint's duration may differ from
+   params.ini's; every other key must agree (and for `run --resume` the duration too). */
 static void drop_duration(char *text, size_t *size)
 {
     for (char *line = text; line < text + *size;) {
@@ -270,8 +271,10 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
                        : gs_error(GS_ERR_NOMEM, "cannot compare the checkpoint's definition");
     if (!s) {
         memcpy(then, def->data, def->size);
-        drop_duration(then, &then_size);
-        drop_duration(now.data, &now.size);
+        if (r->keep_final) {
+            drop_duration(then, &then_size);
+            drop_duration(now.data, &now.size);
+        }
         char diff[1536];
         size_t n = gs_scene_definition_diff(then, then_size, "checkpoint", now.data, now.size,
                                             "params.ini", diff, sizeof diff);
@@ -640,7 +643,10 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
     gs_sim *sim = NULL;
     size_t started = 0;
     for (size_t i = 0; !s && i < n; i++) {
-        obs[i] = (runner){.scene = scenes[i], .opt = &opts[i], .t_end = scenes[i]->run.duration};
+        obs[i] = (runner){.scene = scenes[i],
+                          .opt = &opts[i],
+                          .t_end = scenes[i]->run.duration,
+                          .keep_final = keep_final};
         s = observer_start(&obs[i], sim);
         started = i + 1;
         /* the first observer's simulation is the shared one, freed below even if its own

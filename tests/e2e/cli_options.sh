@@ -117,7 +117,7 @@ done
 "$G" run "$tmp/tiny.ini" extra.ini 2> "$tmp/err.txt"; rc=$?
 [ "$rc" -eq 2 ] && grep -q "unexpected argument 'extra.ini'" "$tmp/err.txt" || no "a second preset: exit $rc"
 "$G" run --resume "$tmp/run" --out "$tmp/x" 2> "$tmp/err.txt"; rc=$?
-[ "$rc" -eq 2 ] && grep -q "give no PRESET or --out" "$tmp/err.txt" || no "--resume with --out: exit $rc"
+[ "$rc" -eq 2 ] && grep -q "it takes no --out" "$tmp/err.txt" || no "--resume with --out: exit $rc"
 
 # a batch validates its members, not the unswept base: the base's n_p = 4800 does not fit a
 # 3 cm tray, the swept 100 and 300 do
