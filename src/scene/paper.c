@@ -20,6 +20,7 @@
 #include "granseg/paper.h"
 #include "granseg/plan.h"
 #include "granseg/store.h"
+#include "scene/slurm_script.h"
 
 static volatile sig_atomic_t paper_stop;
 
@@ -481,18 +482,6 @@ gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_di
     return s;
 }
 
-static void put_quoted(FILE *out, const char *w)
-{
-    fputc('\'', out);
-    for (const char *c = w; *c; c++) {
-        if (*c == '\'')
-            fputs("'\\''", out);
-        else
-            fputc(*c, out);
-    }
-    fputc('\'', out);
-}
-
 static gs_status write_script(const char *path, const char *out_dir, char *const *argv, size_t argc,
                               size_t n, int draw)
 {
@@ -516,34 +505,10 @@ static gs_status write_script(const char *path, const char *out_dir, char *const
     for (size_t i = 0; i < argc; i++) {
         if (i)
             fputc(' ', out);
-        put_quoted(out, argv[i]);
+        gs_slurm_put_quoted(out, argv[i]);
     }
     fputs(draw ? " --draw --quiet\n" : " --sim \"$SLURM_ARRAY_TASK_ID\" --quiet\n", out);
-    if (ferror(out)) {
-        gs_atomic_abort(f);
-        return gs_error(GS_ERR_IO, "slurm: cannot write %s", path);
-    }
-    s = gs_atomic_commit(f);
-    if (!s)
-        chmod(path, 0755);
-    return s;
-}
-
-static gs_status submit(const char *cmd, char *id, size_t size)
-{
-    FILE *pp = popen(cmd, "r");
-    if (!pp)
-        return gs_error(GS_ERR_UNAVAILABLE, "slurm: cannot run '%s': %s", cmd, strerror(errno));
-    char line[256] = {0};
-    if (!fgets(line, sizeof line, pp))
-        line[0] = 0;
-    int rc = pclose(pp);
-    line[strcspn(line, ";\r\n")] = 0;
-    if (rc != 0 || !line[0])
-        return gs_error(GS_ERR_UNAVAILABLE, "slurm: '%s' failed (exit %d); is Slurm reachable?",
-                        cmd, rc);
-    snprintf(id, size, "%s", line);
-    return GS_OK;
+    return gs_slurm_script_commit(f, path);
 }
 
 gs_status gs_paper_write_slurm(const gs_paper *p, const char *out_dir, char *const *argv,
@@ -567,11 +532,11 @@ gs_status gs_paper_write_slurm(const gs_paper *p, const char *out_dir, char *con
         return s;
     char cmd[3 * PATH_MAX], array_id[128], draw_id[128];
     snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
-    s = submit(cmd, array_id, sizeof array_id);
+    s = gs_slurm_submit(cmd, array_id, sizeof array_id);
     if (!s) {
         snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
                  draw);
-        s = submit(cmd, draw_id, sizeof draw_id);
+        s = gs_slurm_submit(cmd, draw_id, sizeof draw_id);
     }
     if (s)
         return s;

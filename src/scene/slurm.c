@@ -12,9 +12,11 @@
 #include "granseg/atomic_file.h"
 #include "granseg/batch.h"
 #include "granseg/fs_util.h"
+#include "scene/slurm_script.h"
 
 /* Single-quotes a word for sh. */
-static void put_quoted(FILE *out, const char *w)
+/* A word for sh, in single quotes. */
+void gs_slurm_put_quoted(FILE *out, const char *w)
 {
     fputc('\'', out);
     for (const char *c = w; *c; c++) {
@@ -26,19 +28,32 @@ static void put_quoted(FILE *out, const char *w)
     fputc('\'', out);
 }
 
+/* Closes a script written through `f`: whole and executable, or not there at all. */
+gs_status gs_slurm_script_commit(gs_atomic_file *f, const char *path)
+{
+    if (ferror(gs_atomic_stream(f))) {
+        gs_atomic_abort(f);
+        return gs_error(GS_ERR_IO, "slurm: cannot write %s", path);
+    }
+    gs_status s = gs_atomic_commit(f);
+    if (!s)
+        chmod(path, 0755);
+    return s;
+}
+
 /* The batch command line that the scripts run, with absolute paths (jobs start elsewhere). */
 static void put_batch_command(FILE *out, const gs_batch_options *opt, const char *preset_abs,
                               const char *out_abs)
 {
-    put_quoted(out, opt->exe);
+    gs_slurm_put_quoted(out, opt->exe);
     fputs(" batch ", out);
-    put_quoted(out, preset_abs);
+    gs_slurm_put_quoted(out, preset_abs);
     for (size_t i = 0; i < opt->n_sets; i++) {
         fputs(" --set ", out);
-        put_quoted(out, opt->sets[i]);
+        gs_slurm_put_quoted(out, opt->sets[i]);
     }
     fputs(" --out ", out);
-    put_quoted(out, out_abs);
+    gs_slurm_put_quoted(out, out_abs);
     fputs(" --quiet", out);
 }
 
@@ -69,18 +84,11 @@ static gs_status write_script(const char *path, const gs_batch_options *opt, con
         put_batch_command(out, opt, preset, out_dir);
         fputs(" --member \"$SLURM_ARRAY_TASK_ID\"\n", out);
     }
-    if (ferror(out)) {
-        gs_atomic_abort(f);
-        return gs_error(GS_ERR_IO, "slurm: cannot write %s", path);
-    }
-    s = gs_atomic_commit(f);
-    if (!s)
-        chmod(path, 0755);
-    return s;
+    return gs_slurm_script_commit(f, path);
 }
 
 /* Runs `cmd` and reads the job id that `sbatch --parsable` prints. */
-static gs_status submit(const char *cmd, char *id, size_t size)
+gs_status gs_slurm_submit(const char *cmd, char *id, size_t size)
 {
     FILE *p = popen(cmd, "r");
     if (!p)
@@ -121,11 +129,11 @@ gs_status gs_batch_write_slurm(const gs_batch_options *opt, const gs_member *mem
         return s;
     char cmd[3 * PATH_MAX], array_id[128], collect_id[128];
     snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
-    s = submit(cmd, array_id, sizeof array_id);
+    s = gs_slurm_submit(cmd, array_id, sizeof array_id);
     if (!s) {
         snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
                  collect);
-        s = submit(cmd, collect_id, sizeof collect_id);
+        s = gs_slurm_submit(cmd, collect_id, sizeof collect_id);
     }
     if (s)
         return s;
