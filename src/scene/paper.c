@@ -530,23 +530,10 @@ gs_status gs_paper_write_slurm(const gs_paper *p, const char *out_dir, char *con
         s = write_script(draw, abs, argv, argc, p->n_sims, 1);
     if (s || !do_submit)
         return s;
-    char cmd[3 * PATH_MAX], array_id[128], draw_id[128];
-    snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
-    s = gs_slurm_submit(cmd, array_id, sizeof array_id);
-    if (!s) {
-        snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
-                 draw);
-        s = gs_slurm_submit(cmd, draw_id, sizeof draw_id);
-    }
+    char array_id[128], draw_id[128];
+    s = gs_slurm_submit_pair(abs, array, draw, "draw", array_id, draw_id, sizeof array_id);
     if (s)
         return s;
-    char ids[PATH_MAX + 32];
-    snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", abs);
-    FILE *f = fopen(ids, "w");
-    if (!f)
-        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
-    fprintf(f, "array %s\ndraw %s\n", array_id, draw_id);
-    fclose(f);
     if (!quiet)
         fprintf(stderr, "granseg paper: submitted job array %s (%zu tasks) and draw job %s\n",
                 array_id, p->n_sims, draw_id);

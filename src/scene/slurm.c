@@ -105,6 +105,32 @@ gs_status gs_slurm_submit(const char *cmd, char *id, size_t size)
     return GS_OK;
 }
 
+/* The array, then the job that runs after all of it, whatever its tasks' exit codes (afterany:
+   the aggregate or drawing reports what is missing); their ids go to DIR/slurm_jobs.txt. */
+gs_status gs_slurm_submit_pair(const char *dir, const char *array, const char *after,
+                               const char *after_name, char *array_id, char *after_id, size_t size)
+{
+    char cmd[3 * PATH_MAX];
+    snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
+    gs_status s = gs_slurm_submit(cmd, array_id, size);
+    if (!s) {
+        snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
+                 after);
+        s = gs_slurm_submit(cmd, after_id, size);
+    }
+    if (s)
+        return s;
+    char ids[PATH_MAX + 32];
+    snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", dir);
+    FILE *f = fopen(ids, "w");
+    if (!f)
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
+    fprintf(f, "array %s\n%s %s\n", array_id, after_name, after_id);
+    if (fclose(f) != 0)
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
+    return GS_OK;
+}
+
 gs_status gs_batch_write_slurm(const gs_batch_options *opt, const gs_member *members, size_t n,
                                int do_submit)
 {
@@ -127,23 +153,11 @@ gs_status gs_batch_write_slurm(const gs_batch_options *opt, const gs_member *mem
         s = write_script(collect, opt, preset, out_dir, n, 1);
     if (s || !do_submit)
         return s;
-    char cmd[3 * PATH_MAX], array_id[128], collect_id[128];
-    snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
-    s = gs_slurm_submit(cmd, array_id, sizeof array_id);
-    if (!s) {
-        snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
-                 collect);
-        s = gs_slurm_submit(cmd, collect_id, sizeof collect_id);
-    }
+    char array_id[128], collect_id[128];
+    s = gs_slurm_submit_pair(out_dir, array, collect, "collect", array_id, collect_id,
+                             sizeof array_id);
     if (s)
         return s;
-    char ids[PATH_MAX + 32];
-    snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", out_dir);
-    FILE *f = fopen(ids, "w");
-    if (!f)
-        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
-    fprintf(f, "array %s\ncollect %s\n", array_id, collect_id);
-    fclose(f);
     if (!opt->quiet)
         fprintf(stderr, "granseg batch: submitted job array %s (%zu tasks) and collect job %s\n",
                 array_id, n, collect_id);
