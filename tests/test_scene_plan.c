@@ -201,6 +201,37 @@ static void product_of_keys_varies_the_first_slowest_and_scales_sigma(void **sta
     free(m);
 }
 
+/* scale.restitution multiplies the five coefficients and stops each at 1 (0.9 x 1.5 would be
+   1.35); scale.drive takes the tray and the end walls together, 0 the undriven system */
+static void restitution_scale_caps_at_one_and_drive_scale_stops_both_walls(void **state)
+{
+    (void)state;
+    char *sets[] = {"sweep.scale.restitution=1.5", "sweep.scale.drive=0"};
+    gs_sweep sw;
+    gs_member *m;
+    size_t n;
+    expand("presets/standard.ini", sets, 2, &sw, &m, &n);
+    assert_int_equal(n, 1);
+    assert_int_equal(m[0].n_sets, 7);
+    assert_string_equal(m[0].sets[0], "restitution.cc=1");
+    assert_string_equal(m[0].sets[1], "restitution.cp=0.3");
+    assert_string_equal(m[0].sets[2], "restitution.pp=0.15");
+    assert_string_equal(m[0].sets[3], "restitution.cw=1");
+    assert_string_equal(m[0].sets[4], "restitution.pw=0.3");
+    assert_string_equal(m[0].sets[5], "tray.amplitude=0");
+    assert_string_equal(m[0].sets[6], "tray.end_wall_amplitude=0");
+    free(m);
+    char *half[] = {"sweep.scale.drive=0.5"};
+    expand("presets/standard.ini", half, 1, &sw, &m, &n);
+    assert_string_equal(m[0].sets[0], "tray.amplitude=0.00087");
+    assert_string_equal(m[0].sets[1], "tray.end_wall_amplitude=8.7e-05");
+    free(m);
+    char *negative[] = {"sweep.scale.drive=-1"};
+    assert_int_equal(gs_sweep_load("presets/standard.ini", negative, 1, &sw), GS_OK);
+    assert_int_not_equal(gs_sweep_expand(&sw, "presets/standard.ini", negative, 1, &m, &n), GS_OK);
+    assert_non_null(strstr(gs_last_error(), "negative"));
+}
+
 static void linked_keys_and_lists(void **state)
 {
     (void)state;
@@ -371,6 +402,7 @@ int main(void)
         cmocka_unit_test(range_sweep_with_two_runs_gives_sixteen_members),
         cmocka_unit_test(command_line_overrides_a_sweep_key),
         cmocka_unit_test(product_of_keys_varies_the_first_slowest_and_scales_sigma),
+        cmocka_unit_test(restitution_scale_caps_at_one_and_drive_scale_stops_both_walls),
         cmocka_unit_test(linked_keys_and_lists),
         cmocka_unit_test(collision_estimate_follows_the_density),
         cmocka_unit_test(batch_eta_scales_each_members_estimate),

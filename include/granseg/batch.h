@@ -4,8 +4,10 @@
 ///
 /// `[sweep]` keys with a dot are swept parameters: `system.n_p = 4000:9600:800` (start:stop:step,
 /// stop included), `system.n_p = 4000, 4800, 7200` (a list), `c.sigma_x+c.sigma_y = 1e-8, 1e-7`
-/// (linked keys: every key gets the value), `scale.sigma = 0.1, 1` and `scale.gamma = 2`
-/// (multiply all four sigmas, or both gammas, of the resolved preset). Several swept keys give
+/// (linked keys: every key gets the value), `scale.sigma = 0.1, 1`, `scale.gamma = 2`,
+/// `scale.restitution = 1.5` and `scale.drive = 0` (multiply all four sigmas, both gammas, the
+/// five restitutions, each at most 1, or the tray's and end walls' amplitudes, of the resolved
+/// preset). Several swept keys give
 /// their product, the first key varying slowest. Keys without a dot are options: `runs` (runs per
 /// value, seeds seed, seed+1, ...), `aggregate` (late, series, histogram, none), `measure` (the
 /// series.csv column aggregated), `x` (compacity, or a swept key), `x_scale`, `x_label`,

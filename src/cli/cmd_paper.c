@@ -1,6 +1,7 @@
 /* granseg paper: the figure presets as one study, each distinct simulation run once in the run
    store, then every figure drawn from it. */
 #include <dirent.h>
+#include <errno.h>
 #include <limits.h>
 #include <signal.h>
 #include <stdio.h>
@@ -48,6 +49,7 @@ static const gs_cli_option paper_options[] = {
 const gs_cli_command gs_cli_paper_command = {
     .name = "paper",
     .synopsis = "[--figures LIST] [--set section.key=value]... [-j N] [--out DIR] [--quiet]\n"
+                "PRESET... [--set section.key=value]... [-j N] [--out DIR] [--quiet]\n"
                 "... --slurm [--submit]\n"
                 "... --sim K\n"
                 "... --draw",
@@ -58,14 +60,16 @@ const gs_cli_command gs_cli_paper_command = {
         "attached, then draws every figure from the store into DIR/figNN/, as `granseg batch`\n"
         "(or `granseg run`, for a preset without [sweep]) of that preset writes into its --out.\n"
         "`granseg plan` of the same presets prints the plan. A stored simulation is reused:\n"
-        "an interrupted one resumes from its checkpoints, a finished one is not run again.",
+        "an interrupted one resumes from its checkpoints, a finished one is not run again.\n"
+        "Preset files named on the command line are the set instead of the figure presets\n"
+        "(each drawn into DIR/<its name>/, or DIR/figNN/ for a figNN_*.ini).",
     .options = paper_options,
     .n_options = sizeof paper_options / sizeof paper_options[0],
     .set_help = "overrides one preset key in every figure's members (repeatable), as for batch",
     .out_help = "where the figures are drawn, DIR/figNN/ (default output/paper)",
     .quiet_help = "no progress lines and no closing message on stderr; errors are still printed",
     .min_positional = 0,
-    .max_positional = 0,
+    .max_positional = 4096,
     .exit_codes = GS_CLI_EXIT_OK
     "1    a simulation failed, or drawing a figure or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
         GS_CLI_EXIT_INTERRUPTED " (each running simulation saves its checkpoints)",
@@ -152,6 +156,28 @@ static int find_presets(const char *dir, const int *wanted, int any, char ***out
     return 0;
 }
 
+/* The preset files named on the command line, as absolute paths (the simulations' processes
+   and Slurm tasks may start elsewhere). */
+static int absolute_presets(const char **names, size_t n, char ***out, size_t *n_out)
+{
+    char **list = calloc(n, sizeof *list);
+    if (!list)
+        return GS_EXIT_FAILED;
+    *out = list;
+    for (size_t i = 0; i < n; i++) {
+        char abs[PATH_MAX];
+        if (!realpath(names[i], abs)) {
+            fprintf(stderr, "granseg paper: %s: %s\n", names[i], strerror(errno));
+            return GS_EXIT_USAGE;
+        }
+        list[i] = strdup(abs);
+        if (!list[i])
+            return GS_EXIT_FAILED;
+        *n_out = i + 1;
+    }
+    return 0;
+}
+
 /* An absolute path for a directory that the scripts and the simulations' processes name
    (they may start elsewhere): created first, so that realpath can resolve it. */
 static int absolute_dir(const char *dir, char *abs)
@@ -169,7 +195,7 @@ int gs_cli_paper(int argc, char **argv)
     int code = gs_cli_parse(&gs_cli_paper_command, argc, argv, &args);
     const char *figures = NULL, *presets_dir = "presets", *store = "output/runs";
     const char *out_dir = args.out ? args.out : "output/paper";
-    int slurm = 0, do_submit = 0, draw_only = 0;
+    int slurm = 0, do_submit = 0, draw_only = 0, presets_dir_given = 0;
     long jobs = 0, sim = -1;
     int wanted[100] = {0};
     /* from the start: a signal while the presets load still stops the run cleanly */
@@ -190,6 +216,7 @@ int gs_cli_paper(int argc, char **argv)
             break;
         case P_PRESETS:
             presets_dir = m->value;
+            presets_dir_given = 1;
             break;
         case P_STORE:
             store = m->value;
@@ -214,7 +241,15 @@ int gs_cli_paper(int argc, char **argv)
     }
     char **presets = NULL;
     size_t n_presets = 0;
-    if (!code)
+    int named = !code && args.n_positional > 0;
+    if (named && (figures || presets_dir_given)) {
+        fprintf(stderr, "granseg paper: preset files and --figures or --presets exclude each "
+                        "other: name the presets, or pick figures\n");
+        code = GS_EXIT_USAGE;
+    }
+    if (!code && named)
+        code = absolute_presets(args.positional, args.n_positional, &presets, &n_presets);
+    else if (!code)
         code = find_presets(presets_dir, wanted, figures == NULL, &presets, &n_presets);
     static gs_paper paper;
     if (!code &&
@@ -224,7 +259,7 @@ int gs_cli_paper(int argc, char **argv)
     }
     static char store_abs[PATH_MAX], out_abs[PATH_MAX], presets_abs[PATH_MAX], exe[PATH_MAX];
     if (!code && (!absolute_dir(store, store_abs) || !absolute_dir(out_dir, out_abs) ||
-                  !realpath(presets_dir, presets_abs)))
+                  (!named && !realpath(presets_dir, presets_abs))))
         code = GS_EXIT_FAILED;
     if (!code) {
         ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
@@ -236,15 +271,20 @@ int gs_cli_paper(int argc, char **argv)
         }
     }
     /* the command line each simulation's process (or Slurm task) runs, with absolute paths */
-    char **cmd = calloc(2 * args.n_sets + 16, sizeof *cmd);
+    char **cmd = calloc(2 * args.n_sets + n_presets + 16, sizeof *cmd);
     size_t nc = 0;
     if (!code && !cmd)
         code = GS_EXIT_FAILED;
     if (!code) {
         cmd[nc++] = exe;
         cmd[nc++] = (char *)"paper";
-        cmd[nc++] = (char *)"--presets";
-        cmd[nc++] = presets_abs;
+        if (named) {
+            for (size_t i = 0; i < n_presets; i++)
+                cmd[nc++] = presets[i];
+        } else {
+            cmd[nc++] = (char *)"--presets";
+            cmd[nc++] = presets_abs;
+        }
         cmd[nc++] = (char *)"--store";
         cmd[nc++] = store_abs;
         cmd[nc++] = (char *)"--out";

@@ -270,8 +270,10 @@ static gs_status axis_sets(const gs_sweep_axis *ax, const char *value, const gs_
         const gs_species_def *c = &base->sim.species[GS_SPECIES_C];
         const gs_species_def *p = &base->sim.species[GS_SPECIES_P];
         const char *what = keys + 6;
-        scaled list[4];
+        const gs_sim_def *d = &base->sim;
+        scaled list[5];
         size_t n = 0;
+        double cap = INFINITY;
         if (strcasecmp(what, "sigma") == 0) {
             list[n++] = (scaled){"c.sigma_x", c->sigma_x};
             list[n++] = (scaled){"c.sigma_y", c->sigma_y};
@@ -280,15 +282,33 @@ static gs_status axis_sets(const gs_sweep_axis *ax, const char *value, const gs_
         } else if (strcasecmp(what, "gamma") == 0) {
             list[n++] = (scaled){"c.gamma", c->gamma};
             list[n++] = (scaled){"p.gamma", p->gamma};
+        } else if (strcasecmp(what, "restitution") == 0) {
+            /* a coefficient of restitution above 1 would create energy: raised ones stop at 1 */
+            list[n++] = (scaled){"restitution.cc", d->r_cc};
+            list[n++] = (scaled){"restitution.cp", d->r_cp};
+            list[n++] = (scaled){"restitution.pp", d->r_pp};
+            list[n++] = (scaled){"restitution.cw", d->r_cw};
+            list[n++] = (scaled){"restitution.pw", d->r_pw};
+            cap = 1;
+        } else if (strcasecmp(what, "drive") == 0) {
+            /* the tray and the end walls together: scale.drive = 0 is the undriven system */
+            double a1 = d->end_wall_amplitude < 0 ? d->tray_amplitude / 10 : d->end_wall_amplitude;
+            list[n++] = (scaled){"tray.amplitude", d->tray_amplitude};
+            list[n++] = (scaled){"tray.end_wall_amplitude", a1};
         } else {
-            return gs_error(GS_ERR_INVALID, "[sweep] %s: unknown scale (scale.sigma, scale.gamma)",
+            return gs_error(GS_ERR_INVALID,
+                            "[sweep] %s: unknown scale (scale.sigma, scale.gamma, "
+                            "scale.restitution, scale.drive)",
                             ax->key);
         }
+        if (f < 0)
+            return gs_error(GS_ERR_INVALID, "[sweep] %s: the factor %s is negative", ax->key,
+                            value);
         for (size_t i = 0; i < n; i++) {
             if (m->n_sets == GS_SWEEP_MAX_SETS)
                 return gs_error(GS_ERR_INVALID, "[sweep]: too many keys per member");
             snprintf(m->sets[m->n_sets++], sizeof m->sets[0], "%s=%.12g", list[i].key,
-                     list[i].v * f);
+                     fmin(list[i].v * f, cap));
         }
         return GS_OK;
     }
