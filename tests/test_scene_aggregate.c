@@ -164,6 +164,56 @@ static void late_values_give_mean_and_half_difference(void **state)
     free(m);
 }
 
+/* `measure = a/b` aggregates the ratio row by row: msw / pressure (pressure 0.5 in every row)
+   gives twice the msw limits; its figure is figure_msw_over_pressure; a missing column is
+   named. */
+static void a_ratio_measure_divides_row_by_row(void **state)
+{
+    (void)state;
+    gs_sweep sw;
+    gs_member *m;
+    size_t n;
+    char *rs[N_SETS + 2];
+    for (size_t i = 0; i < N_SETS; i++)
+        rs[i] = sets[i];
+    rs[N_SETS] = "sweep.measure=msw/pressure";
+    rs[N_SETS + 1] = "sweep.runs=1";
+    assert_int_equal(gs_sweep_load("presets/fig05_msw_vs_c.ini", rs, N_SETS + 2, &sw), GS_OK);
+    assert_int_equal(gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", rs, N_SETS + 2, &m, &n),
+                     GS_OK);
+    assert_int_equal(n, 2);
+    fake_member(&m[0], 2.0e-3, 1.0e-3, 2.0, 1);
+    fake_member(&m[1], 4.0e-3, 1.0e-3, 2.0, 1);
+    char path[256];
+    for (size_t i = 0; i < n; i++) { /* halve every pressure: the ratio doubles */
+        snprintf(path, sizeof path, "%s/%s/series.csv", dir, m[i].dir);
+        char cmd[400];
+        snprintf(cmd, sizeof cmd, "sed -i 's/^\\([^,]*,[^,]*\\),1,/\\1,0.5,/' '%s'", path);
+        assert_int_equal(system(cmd), 0);
+    }
+    gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini",
+                            .sets = rs,
+                            .n_sets = N_SETS + 2,
+                            .out_dir = dir,
+                            .quiet = 1};
+    if (gs_batch_aggregate(&opt, &sw, m, n))
+        fail_msg("%s", gs_last_error());
+    gs_csv_table t = {0};
+    snprintf(path, sizeof path, "%s/aggregate.csv", dir);
+    assert_int_equal(gs_csv_read(path, &t), GS_OK);
+    assert_true(fabs(column(&t, "mean")[0] - 4.0e-3) < 1e-9);
+    assert_true(fabs(column(&t, "mean")[1] - 8.0e-3) < 1e-9);
+    gs_csv_table_free(&t);
+    snprintf(path, sizeof path, "%s/figure_msw_over_pressure.csv", dir);
+    assert_int_equal(gs_csv_read(path, &t), GS_OK);
+    assert_true(fabs(column(&t, "y")[1] - 8.0e-3) < 1e-9);
+    gs_csv_table_free(&t);
+    snprintf(sw.measure, sizeof sw.measure, "msw/temp_c");
+    assert_int_not_equal(gs_batch_aggregate(&opt, &sw, m, n), GS_OK);
+    assert_non_null(strstr(gs_last_error(), "no column 'temp_c'"));
+    free(m);
+}
+
 /* `fit = sigmoid, sqrt`: late values that follow a sigmoid in C give back its midpoint and
    width, and fit the square root worse; a curve of too few points is reported as not fitted
    without failing the figure. */
@@ -377,6 +427,7 @@ int main(void)
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(late_values_give_mean_and_half_difference),
+        cmocka_unit_test(a_ratio_measure_divides_row_by_row),
         cmocka_unit_test(sigmoid_fit_finds_the_midpoint_of_the_rise),
         cmocka_unit_test(series_curves_keep_only_evaluated_rows),
         cmocka_unit_test(nothing_finished_is_an_error),

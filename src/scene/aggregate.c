@@ -128,6 +128,51 @@ static size_t curve_of(const gs_sweep *sw, const gs_member *m, int xa)
     return id;
 }
 
+/* `measure = a/b` aggregates the ratio of two columns row by row (figure 15's T_p / T_c): it
+   is added to the member's table under that name, NaN where either is missing or b is 0. */
+static gs_status add_ratio_column(gs_csv_table *tab, const char *measure, const char *path)
+{
+    const char *slash = strchr(measure, '/');
+    if (!slash || gs_csv_table_column(tab, measure))
+        return GS_OK;
+    char num[64], den[64];
+    snprintf(num, sizeof num, "%.*s", (int)(slash - measure), measure);
+    snprintf(den, sizeof den, "%s", slash + 1);
+    const double *a = gs_csv_table_column(tab, num), *b = gs_csv_table_column(tab, den);
+    if (!a || !b)
+        return gs_error(GS_ERR_INVALID, "aggregate: %s has no column '%s' ([sweep] measure %s)",
+                        path, a ? den : num, measure);
+    char **names = realloc(tab->names, (tab->n_columns + 1) * sizeof *names);
+    if (names)
+        tab->names = names;
+    double **cols = realloc(tab->columns, (tab->n_columns + 1) * sizeof *cols);
+    if (cols)
+        tab->columns = cols;
+    double *ratio = malloc((tab->n_rows + 1) * sizeof *ratio);
+    char *name = strdup(measure);
+    if (!names || !cols || !ratio || !name) {
+        free(ratio);
+        free(name);
+        return gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate");
+    }
+    for (size_t r = 0; r < tab->n_rows; r++)
+        ratio[r] = isfinite(a[r]) && isfinite(b[r]) && b[r] != 0 ? a[r] / b[r] : NAN;
+    tab->names[tab->n_columns] = name;
+    tab->columns[tab->n_columns++] = ratio;
+    return GS_OK;
+}
+
+/* The figure's file stem for a measure: a ratio's '/' becomes "_over_". */
+static void figure_stem(const char *out_dir, const char *measure, char *path, size_t size)
+{
+    const char *slash = strchr(measure, '/');
+    if (slash)
+        snprintf(path, size, "%s/figure_%.*s_over_%s", out_dir, (int)(slash - measure), measure,
+                 slash + 1);
+    else
+        snprintf(path, size, "%s/figure_%s", out_dir, measure);
+}
+
 static const char *default_y_label(const char *measure)
 {
     if (strcmp(measure, "msw") == 0)
@@ -331,7 +376,7 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
                           ? sw->x_label
                           : (strcasecmp(sw->x, "compacity") == 0 ? "compacity C [1]" : sw->x);
         def.y_label = sw->y_label[0] ? sw->y_label : default_y_label(sw->measure);
-        snprintf(path, sizeof path, "%s/figure_%s", opt->out_dir, sw->measure);
+        figure_stem(opt->out_dir, sw->measure, path, sizeof path);
         s = gs_plot_write(&def, cv, n_curves + n_fits, path);
     }
     free(gx), free(gy), free(ge), free(gn), free(gcurve);
@@ -386,7 +431,7 @@ static gs_status aggregate_series(const gs_batch_options *opt, const gs_sweep *s
     def.x_label = "t [s]";
     def.y_label = sw->y_label[0] ? sw->y_label : sw->measure;
     char path[1200];
-    snprintf(path, sizeof path, "%s/figure_%s", opt->out_dir, sw->measure);
+    figure_stem(opt->out_dir, sw->measure, path, sizeof path);
     if (!s)
         s = gs_plot_write(&def, cv, k, path);
     for (size_t c = 0; c < 2 * n; c++)
@@ -571,6 +616,8 @@ gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sw,
         char p[1200];
         snprintf(p, sizeof p, "%s/%s/%s", opt->out_dir, members[i].dir, file);
         s = gs_csv_read(p, &d[i].tab);
+        if (!s && sw->aggregate != GS_AGGREGATE_HISTOGRAM)
+            s = add_ratio_column(&d[i].tab, sw->measure, p);
         if (!s)
             s = member_x(opt, sw, &members[i], &d[i].x);
         if (s)
