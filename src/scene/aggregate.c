@@ -634,7 +634,15 @@ gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sw,
                 late_value(t, y, d[i].tab.n_rows, &d[i]);
         }
     }
-    const char *title = strrchr(opt->out_dir, '/') ? strrchr(opt->out_dir, '/') + 1 : opt->out_dir;
+    /* the preset's name (its file name without .ini), not the directory's: `granseg paper`'s
+       fig05/ and a batch's fig05_msw_vs_c/ are the same figure */
+    const char *from = opt->preset ? opt->preset : opt->out_dir;
+    const char *base = strrchr(from, '/') ? strrchr(from, '/') + 1 : from;
+    char title[256];
+    size_t len = strlen(base);
+    if (len > 4 && strcasecmp(base + len - 4, ".ini") == 0)
+        len -= 4;
+    snprintf(title, sizeof title, "%.*s", (int)len, base);
     if (!s && finished == 0)
         s = gs_error(GS_ERR_INVALID, "aggregate: none of the %zu members in %s has finished", n,
                      opt->out_dir);
