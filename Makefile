@@ -55,7 +55,7 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full \
+.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full gallery-claims \
         keys paper paper-quick fuzz fuzz-build fuzz-regressions fuzz-targets
 
 all: deps
@@ -148,6 +148,10 @@ gallery: all
 # The full-size runs' plots, where those runs exist under output/ (src/scene/gallery_full.sh).
 gallery-full: all
 	sh src/scene/gallery_full.sh $(BUILD)/granseg
+
+# The claims runs' plots and snapshot panels (src/scene/gallery_claims.sh).
+gallery-claims: all
+	sh src/scene/gallery_claims.sh $(BUILD)/granseg
 
 # The key reference, generated from the program's key tables (tests/e2e/keys_reference.sh
 # checks that the committed file is this output).
