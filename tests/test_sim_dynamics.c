@@ -28,8 +28,9 @@ static double kinetic(gs_sim *sim)
     return ke;
 }
 
-/* n equal disks of radius 1, mass 1, at area fraction phi, in a square box. */
-static gs_sim *equal_disks(long n, double phi, double r, uint64_t seed)
+/* n equal disks of radius 1, mass 1, at area fraction phi, in a square box, n_c of them
+   labelled c and the others p. */
+static gs_sim *equal_disks_split(long n, long n_c, double phi, double r, uint64_t seed)
 {
     gs_sim_def d = hard_disks(1, 1, r);
     for (int s = 0; s < GS_SPECIES_COUNT; s++) {
@@ -38,8 +39,8 @@ static gs_sim *equal_disks(long n, double phi, double r, uint64_t seed)
     }
     double side = sqrt((double)n * M_PI / phi);
     d.lx = d.ly = side;
-    d.n_c = n / 2;
-    d.n_p = n - n / 2;
+    d.n_c = n_c;
+    d.n_p = n - n_c;
     d.velocity_rms = 1;
     d.init_method = phi < 0.3 ? GS_INIT_RANDOM : GS_INIT_PAPER;
     d.r_cw = d.r_pw = 1;
@@ -50,6 +51,95 @@ static gs_sim *equal_disks(long n, double phi, double r, uint64_t seed)
         fprintf(stderr, "%s\n", gs_last_error());
     assert_int_equal(st, GS_OK);
     return sim;
+}
+
+static gs_sim *equal_disks(long n, double phi, double r, uint64_t seed)
+{
+    return equal_disks_split(n, n / 2, phi, r, seed);
+}
+
+/* The by-species counters add up to the totals: c-c + c-p + p-p pair collisions are all of
+   them, c-wall + p-wall all the wall collisions. */
+static void assert_species_counts_sum(const gs_sim_stats *st)
+{
+    assert_true(st->pair_by_species[GS_PAIR_CC] + st->pair_by_species[GS_PAIR_CP] +
+                    st->pair_by_species[GS_PAIR_PP] ==
+                st->pair_collisions);
+    assert_true(st->wall_by_species[GS_SPECIES_C] + st->wall_by_species[GS_SPECIES_P] ==
+                st->wall_collisions);
+}
+
+/* Labels that do not change the dynamics (equal disks, elastic, no bath) are exchangeable, so
+   the expected share of c-c collisions is the share of c-c pairs, N_c (N_c - 1) / (N (N - 1)),
+   that of c-p pairs 2 N_c N_p / (N (N - 1)), and a wall meets a c with probability N_c / N;
+   Enskog's rates n_a n_b sigma g(sigma) sqrt(T) give the same to O(1/N). With N_c = N / 4 the
+   three pair shares are 0.0624, 0.3752, 0.5624 and the c's wall share 0.25: a split by one
+   partner's species only, or the c-p count taken twice, misses them by far more than the
+   tolerances. Those are 5 standard deviations of the shares' relative errors over 16 seeds of
+   this run (0.7 %, 0.23 %, 0.11 %; walls 3 %), 1.3 to 3.5 times the binomial error of independent
+   collisions: recollisions, and a disk near a wall striking it again and again, correlate them. */
+static void equal_disks_collide_by_species_in_proportion_to_their_pairs(void **state)
+{
+    (void)state;
+    const long n = 2000, n_c = 500;
+    gs_sim *sim = equal_disks_split(n, n_c, 0.25, 1.0, 13);
+    double t = 0;
+    while (gs_sim_stats_get(sim).pair_collisions < 1000000)
+        assert_int_equal(gs_sim_advance(sim, (t += 1)), GS_OK);
+    gs_sim_stats st = gs_sim_stats_get(sim);
+    assert_species_counts_sum(&st);
+    double pairs = (double)n * (double)(n - 1), np = (double)(n - n_c);
+    double want[GS_PAIR_COUNT] = {(double)n_c * (double)(n_c - 1) / pairs,
+                                  2.0 * (double)n_c * np / pairs, np * (np - 1) / pairs};
+    double tol[GS_PAIR_COUNT] = {0.035, 0.012, 0.006};
+    for (int k = 0; k < GS_PAIR_COUNT; k++) {
+        double got = (double)st.pair_by_species[k] / (double)st.pair_collisions;
+        printf("pair kind %d: share %.5f, pairs' share %.5f (%+.2f %%)\n", k, got, want[k],
+               100 * (got / want[k] - 1));
+        assert_true(fabs(got / want[k] - 1) < tol[k]);
+    }
+    double wall_c = (double)st.wall_by_species[GS_SPECIES_C] / (double)st.wall_collisions;
+    printf("walls: c share %.5f of %llu, N_c / N %.5f\n", wall_c,
+           (unsigned long long)st.wall_collisions, (double)n_c / (double)n);
+    assert_true(st.wall_collisions > 30000);
+    assert_true(fabs(wall_c / ((double)n_c / (double)n) - 1) < 0.15);
+    gs_sim_free(sim);
+}
+
+/* A run of one species has only that species' pairs and walls; in a driven mixture of the
+   standard parameters the counters still add up to the totals at every stop. */
+static void one_species_runs_count_only_their_own_pairs(void **state)
+{
+    (void)state;
+    for (int only = 0; only < GS_SPECIES_COUNT; only++) {
+        gs_sim_def d = standard_box(0.045, 0.0225, only == GS_SPECIES_C ? 300 : 0,
+                                    only == GS_SPECIES_P ? 500 : 0);
+        d.init_method = GS_INIT_LATTICE;
+        assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+        gs_sim *sim;
+        assert_int_equal(gs_sim_create(&d, 3, &sim), GS_OK);
+        assert_int_equal(gs_sim_advance(sim, 0.2), GS_OK);
+        gs_sim_stats st = gs_sim_stats_get(sim);
+        int own = only == GS_SPECIES_C ? GS_PAIR_CC : GS_PAIR_PP;
+        assert_true(st.pair_collisions > 1000 && st.wall_collisions > 10);
+        assert_true(st.pair_by_species[own] == st.pair_collisions);
+        assert_true(st.pair_by_species[GS_PAIR_CP] == 0);
+        assert_true(st.wall_by_species[only] == st.wall_collisions);
+        assert_int_equal(gs_sim_species_counts_complete(sim), 1);
+        gs_sim_free(sim);
+    }
+    gs_sim_def d = standard_box(0.045, 0.0225, 100, 400);
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    gs_sim *sim;
+    assert_int_equal(gs_sim_create(&d, 5, &sim), GS_OK);
+    for (int k = 1; k <= 10; k++) {
+        assert_int_equal(gs_sim_advance(sim, 0.02 * k), GS_OK);
+        gs_sim_stats st = gs_sim_stats_get(sim);
+        assert_species_counts_sum(&st);
+        for (int p = 0; p < GS_PAIR_COUNT; p++)
+            assert_true(st.pair_by_species[p] > 0);
+    }
+    gs_sim_free(sim);
 }
 
 static void elastic_disks_conserve_energy_over_a_million_collisions(void **state)
@@ -221,7 +311,7 @@ static void resumes_bit_for_bit(int integrator)
     assert_int_equal(gs_sim_advance(a, 0.123456), GS_OK);
     char version;
     gs_sim *c = reloaded(&d, a, &version);
-    assert_int_equal(version, '3');
+    assert_int_equal(version, '4');
     /* a: straight on; b: same seed, stopping at other times; c: restored */
     assert_int_equal(gs_sim_advance(a, 0.5), GS_OK);
     for (int k = 1; k <= 37; k++)
@@ -236,6 +326,10 @@ static void resumes_bit_for_bit(int integrator)
     assert_memory_equal(sa.x, sc.x, sizeof(double) * sa.n);
     assert_memory_equal(sa.vx, sc.vx, sizeof(double) * sa.n);
     assert_true(sa.collisions == sc.collisions && sa.collisions > 0);
+    gs_sim_stats st_a = gs_sim_stats_get(a), st_c = gs_sim_stats_get(c);
+    assert_memory_equal(&st_a, &st_c, sizeof st_a);
+    assert_species_counts_sum(&st_c);
+    assert_int_equal(gs_sim_species_counts_complete(c), 1);
     gs_sim_free(a);
     gs_sim_free(b);
     gs_sim_free(c);
@@ -364,7 +458,7 @@ static void checkpoints_keep_their_sweep_generator(void **state)
     for (int k = 0; k < 2; k++) {
         char version;
         resumed[k] = reloaded(&d, writers[k], &version);
-        assert_int_equal(version, k == 0 ? '2' : '3');
+        assert_int_equal(version, '4');
         for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
             assert_ptr_equal(resumed[k]->block_ctx[b].rng->type, expected[k]);
     }
@@ -387,6 +481,90 @@ static void checkpoints_keep_their_sweep_generator(void **state)
     for (int k = 0; k < 2; k++) {
         gs_sim_free(writers[k]);
         gs_sim_free(resumed[k]);
+    }
+}
+
+/* A GSSMCHK4 checkpoint (in `f`) rewritten in the older layout (magic digit '3', or '2' for
+   MT19937 sweep streams): 16 bytes of magic and particle count, then the scalars, whose
+   counters stop at the virial (96 bytes with the calendar's size and padding, against 136),
+   then everything else unchanged (src/sim/README.md, Checkpoints). */
+static FILE *in_older_layout(FILE *f, char digit)
+{
+    enum { HEAD = 16, FIRST = 40, STATS_V3 = 48, SCALARS = 136 };
+    assert_int_equal(fseek(f, 0, SEEK_END), 0);
+    long size = ftell(f);
+    unsigned char *b = malloc((size_t)size);
+    rewind(f);
+    assert_int_equal(fread(b, 1, (size_t)size, f), (size_t)size);
+    assert_memory_equal(b, "4KHCMSSG", 8);
+    FILE *out = tmpfile();
+    assert_non_null(out);
+    b[0] = (unsigned char)digit;
+    const unsigned char pad[4] = {0};
+    fwrite(b, 1, HEAD + FIRST + STATS_V3, out);
+    fwrite(b + HEAD + SCALARS - 8, 1, 4, out); /* the calendar's size */
+    fwrite(pad, 1, 4, out);
+    fwrite(b + HEAD + SCALARS, 1, (size_t)size - HEAD - SCALARS, out);
+    free(b);
+    rewind(out);
+    return out;
+}
+
+/* Checkpoints of the layouts without the by-species counts (GSSMCHK3, and GSSMCHK2 with its
+   MT19937 sweep streams) still load and continue the run bit for bit, totals included; the
+   split counts start from zero there, and the simulation says that they do not cover the
+   run, also after it has been saved again in the present layout. */
+static void older_checkpoints_resume_without_the_species_counts(void **state)
+{
+    (void)state;
+    for (int k = 0; k < 2; k++) {
+        gs_sim *a, *b;
+        gs_sim_def d = twin_sims(&a, &b);
+        if (k == 1)
+            use_mt_sweep_streams(a);
+        assert_int_equal(gs_sim_advance(a, 0.05), GS_OK);
+        gs_sim_stats at_save = gs_sim_stats_get(a);
+        FILE *f = tmpfile();
+        assert_int_equal(gs_sim_save(a, f), GS_OK);
+        FILE *old = in_older_layout(f, k == 0 ? '3' : '2');
+        fclose(f);
+        gs_sim *c = NULL;
+        gs_status s = gs_sim_load(&d, old, &c);
+        if (s)
+            fprintf(stderr, "%s\n", gs_last_error());
+        assert_int_equal(s, GS_OK);
+        fclose(old);
+        assert_int_equal(gs_sim_species_counts_complete(c), 0);
+        gs_sim_stats st = gs_sim_stats_get(c);
+        assert_true(st.pair_collisions == at_save.pair_collisions &&
+                    st.wall_collisions == at_save.wall_collisions && st.virial == at_save.virial);
+        for (int p = 0; p < GS_PAIR_COUNT; p++)
+            assert_true(st.pair_by_species[p] == 0);
+        assert_int_equal(gs_sim_advance(a, 0.1), GS_OK);
+        assert_int_equal(gs_sim_advance(c, 0.1), GS_OK);
+        gs_snapshot sa, sc;
+        gs_sim_snapshot(a, &sa);
+        gs_sim_snapshot(c, &sc);
+        assert_memory_equal(sa.x, sc.x, sizeof(double) * sa.n);
+        assert_memory_equal(sa.vy, sc.vy, sizeof(double) * sa.n);
+        assert_true(sa.collisions == sc.collisions && sc.collisions > at_save.pair_collisions);
+        st = gs_sim_stats_get(c);
+        gs_sim_stats full = gs_sim_stats_get(a);
+        /* the split counts hold what happened since the resume */
+        for (int p = 0; p < GS_PAIR_COUNT; p++)
+            assert_true(st.pair_by_species[p] ==
+                        full.pair_by_species[p] - at_save.pair_by_species[p]);
+        char version;
+        gs_sim *e = reloaded(&d, c, &version);
+        assert_int_equal(version, '4');
+        assert_int_equal(gs_sim_species_counts_complete(e), 0);
+        if (k == 1)
+            for (int bl = 0; bl < GS_SWEEP_BLOCKS; bl++)
+                assert_ptr_equal(e->block_ctx[bl].rng->type, gsl_rng_mt19937);
+        gs_sim_free(a);
+        gs_sim_free(b);
+        gs_sim_free(c);
+        gs_sim_free(e);
     }
 }
 
@@ -598,6 +776,9 @@ int main(void)
         cmocka_unit_test(without_tc_inelastic_collapse_is_reported),
         cmocka_unit_test(checkpoint_resumes_bit_for_bit),
         cmocka_unit_test(checkpoints_keep_their_sweep_generator),
+        cmocka_unit_test(older_checkpoints_resume_without_the_species_counts),
+        cmocka_unit_test(equal_disks_collide_by_species_in_proportion_to_their_pairs),
+        cmocka_unit_test(one_species_runs_count_only_their_own_pairs),
         cmocka_unit_test(thread_count_does_not_change_results),
         cmocka_unit_test(sweep_checkpoint_resumes_bit_for_bit),
         cmocka_unit_test(sweep_results_do_not_depend_on_the_thread_count),

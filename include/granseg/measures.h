@@ -18,10 +18,14 @@ enum {
     GS_MEASURE_AVAILABLE_AREA = 1u << 1, ///< "available_area"
     GS_MEASURE_VORONOI = 1u << 2,        ///< "voronoi"
     GS_MEASURE_TEMPERATURE = 1u << 3,    ///< "temperature"
+    GS_MEASURE_WALLS = 1u << 4,          ///< "walls" (every series row: no interval key)
 };
 
+/// How many measures there are (the bits above).
+enum { GS_MEASURE_COUNT = 5 };
+
 typedef struct gs_sample_def {
-    unsigned measures; ///< bit set over "msw","available_area","voronoi","temperature"
+    unsigned measures; ///< bit set over "msw","available_area","voronoi","temperature","walls"
     double msw_interval, area_interval, voronoi_interval,
         temperature_interval; ///< [s]; 0 = every sample
     long voronoi_bins;        ///< bins of the rho histogram over [0, 1]
@@ -43,10 +47,11 @@ gs_status gs_measure_set_create(const gs_sample_def *sample, const gs_msw_def *m
                                 gs_measure_set **out);
 
 /// Columns the set fills, in order: "msw"; "available_area"; "rho_mean", "rho_std", "rho_cells";
-/// "temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y" (only those of named
-/// measures). temp_s is the mean kinetic energy per particle of species s's velocity
-/// fluctuations about its mass-weighted mean velocity [J]; temp_s_x and temp_s_y are its x and
-/// y parts (temp_s = temp_s_x + temp_s_y).
+/// "temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y"; "c_x_walls", "c_y_walls"
+/// (only those of named measures). temp_s is the mean kinetic energy per particle of species
+/// s's velocity fluctuations about its mass-weighted mean velocity [J]; temp_s_x and temp_s_y
+/// are its x and y parts (temp_s = temp_s_x + temp_s_y). c_x_walls and c_y_walls are the c's
+/// first-layer enrichment at the x and y walls (gs_walls_compute).
 size_t gs_measure_set_column_count(const gs_measure_set *set);
 const char *gs_measure_set_column_name(const gs_measure_set *set, size_t k);
 

@@ -22,14 +22,14 @@ typedef struct gs_plan {
     int series;           ///< whether series.csv is written
     int plot;             ///< whether plots of the series are drawn at the end
     double measure_start; ///< [s] measures start here (steady state)
-    double interval[4];   ///< [s] per GS_MEASURE_* bit (0: every series row)
-    size_t n_rows;        ///< series rows
-    size_t n_eval[4];     ///< evaluations per measure
-    size_t n_frames;      ///< rendered frames (movie/frames/figure panels together)
-    size_t n_traj;        ///< trajectory frames
-    double n_sweeps;      ///< update sweeps of the core
-    double n_collisions;  ///< estimated collisions (Enskog-like rate, see plan.c)
-    double cost_sim;      ///< estimated CPU seconds (one core) of the simulation
+    double interval[GS_MEASURE_COUNT]; ///< [s] per GS_MEASURE_* bit (0: every series row)
+    size_t n_rows;                     ///< series rows
+    size_t n_eval[GS_MEASURE_COUNT];   ///< evaluations per measure
+    size_t n_frames;                   ///< rendered frames (movie/frames/figure panels together)
+    size_t n_traj;                     ///< trajectory frames
+    double n_sweeps;                   ///< update sweeps of the core
+    double n_collisions;               ///< estimated collisions (Enskog-like rate, see plan.c)
+    double cost_sim;                   ///< estimated CPU seconds (one core) of the simulation
     double cost_measures; ///< estimated CPU seconds (one core) of the measures and overlays
     double cost_images;   ///< estimated CPU seconds (one core) of rendering and encoding
     double cost_io;       ///< estimated CPU seconds (one core) of trajectory output

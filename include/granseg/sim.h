@@ -97,6 +97,14 @@ double gs_sim_def_bath_variance(const gs_sim_def *def, gs_species s, int axis);
 /// The interval between update sweeps, t_minupdate / 2 [s].
 double gs_sim_def_sweep_interval(const gs_sim_def *def);
 
+/// Indices of gs_sim_stats.pair_by_species: the sum of the two partners' gs_species.
+typedef enum gs_species_pair {
+    GS_PAIR_CC = 0, ///< c-c
+    GS_PAIR_CP = 1, ///< c-p
+    GS_PAIR_PP = 2, ///< p-p
+    GS_PAIR_COUNT = 3
+} gs_species_pair;
+
 /// Counters since the start of the run.
 typedef struct gs_sim_stats {
     uint64_t pair_collisions;
@@ -105,6 +113,11 @@ typedef struct gs_sim_stats {
     uint64_t velocity_updates;
     uint64_t list_rebuilds;
     double virial; ///< sum over pair collisions of r_ij . dp_i [J]
+    /// pair_collisions split by gs_species_pair; they sum to pair_collisions when
+    /// gs_sim_species_counts_complete says so
+    uint64_t pair_by_species[GS_PAIR_COUNT];
+    /// wall_collisions split by the species of the disk (GS_SPECIES_C, GS_SPECIES_P)
+    uint64_t wall_by_species[GS_SPECIES_COUNT];
 } gs_sim_stats;
 
 typedef struct gs_sim gs_sim;
@@ -139,6 +152,12 @@ double gs_sim_time(const gs_sim *sim);
 
 /// Counters since t = 0.
 gs_sim_stats gs_sim_stats_get(const gs_sim *sim);
+
+/// Whether the by-species counters of gs_sim_stats cover the whole run since t = 0: 1 for a
+/// simulation created here or restored from a checkpoint that holds them, 0 for one restored
+/// from a checkpoint layout without them (GSSMCHK3, GSSMCHK2), whose split counts start at 0
+/// at the resume while pair_collisions and wall_collisions go on from the saved totals.
+int gs_sim_species_counts_complete(const gs_sim *sim);
 
 /// Verifies the state: finite numbers, every particle inside the tray, and no pair
 /// overlapping by more than `tolerance` times the smaller radius.

@@ -9,8 +9,12 @@
 #include "granseg/histogram.h"
 #include "granseg/temperature.h"
 #include "granseg/voronoi.h"
+#include "granseg/walls.h"
 
-enum { M_MSW, M_AREA, M_VORONOI, M_TEMP, M_COUNT };
+/* M_TIMED: the measures with an interval key of their own, whose schedules a checkpoint saves;
+   the ones after it are due at every row (they cost O(N) a sample) and have no schedule. */
+enum { M_MSW, M_AREA, M_VORONOI, M_TEMP, M_TIMED, M_WALLS = M_TIMED, M_COUNT };
+_Static_assert((int)M_COUNT == (int)GS_MEASURE_COUNT, "one bit per measure");
 
 static const char *const msw_cols[] = {"msw"};
 static const char *const area_cols[] = {"available_area"};
@@ -20,8 +24,11 @@ static const char *const vor_cols[] = {"rho_mean", "rho_std", "rho_cells"};
    energies, so a column name means the same with or without this measure. */
 static const char *const temp_cols[] = {"temp_c",   "temp_p",   "temp_c_x",
                                         "temp_c_y", "temp_p_x", "temp_p_y"};
-static const char *const *const cols_of[M_COUNT] = {msw_cols, area_cols, vor_cols, temp_cols};
-static const size_t ncols_of[M_COUNT] = {1, 1, 3, 6};
+/* c_x_walls, c_y_walls: first-layer enrichment of the c's at the end and side walls */
+static const char *const walls_cols[] = {"c_x_walls", "c_y_walls"};
+static const char *const *const cols_of[M_COUNT] = {msw_cols, area_cols, vor_cols, temp_cols,
+                                                    walls_cols};
+static const size_t ncols_of[M_COUNT] = {1, 1, 3, 6, 2};
 
 struct gs_measure_set {
     unsigned measures;
@@ -54,10 +61,10 @@ gs_status gs_measure_set_create(const gs_sample_def *sample, const gs_msw_def *m
     if (!sample || !out)
         return gs_error(GS_ERR_INVALID, "measures: no sample definition or output");
     *out = NULL;
-    if (sample->measures & ~0xFu)
+    if (sample->measures & ~((1u << M_COUNT) - 1))
         return gs_error(GS_ERR_INVALID, "measures: unknown measure bits 0x%x", sample->measures);
     const double iv[M_COUNT] = {sample->msw_interval, sample->area_interval,
-                                sample->voronoi_interval, sample->temperature_interval};
+                                sample->voronoi_interval, sample->temperature_interval, 0.0};
     for (int k = 0; k < M_COUNT; k++)
         if (!(isfinite(iv[k]) && iv[k] >= 0))
             return gs_error(GS_ERR_INVALID, "measures: interval %g must be >= 0", iv[k]);
@@ -208,6 +215,14 @@ gs_status gs_measure_set_evaluate(gs_measure_set *set, const gs_snapshot *snap, 
         for (int k = 0; k < 6; k++)
             o[k] = v[k];
     }
+    if (d[M_WALLS]) {
+        gs_walls w;
+        if ((s = gs_walls_compute(snap, &w)))
+            return s;
+        double *o = row + set->first_col[M_WALLS];
+        o[0] = w.x_walls;
+        o[1] = w.y_walls;
+    }
     return GS_OK;
 }
 
@@ -231,7 +246,7 @@ gs_status gs_measure_set_save(const gs_measure_set *set, FILE *out)
         return gs_error(GS_ERR_INVALID, "measures: no set or stream");
     uint64_t head[3] = {MEASURE_STATE_MAGIC, set->measures, set->hist != NULL};
     if (fwrite(head, sizeof head, 1, out) != 1 ||
-        fwrite(set->next_due, sizeof set->next_due, 1, out) != 1)
+        fwrite(set->next_due, sizeof(double) * M_TIMED, 1, out) != 1)
         return gs_error(GS_ERR_IO, "measures: cannot write the state");
     return set->hist ? gs_histogram_save(set->hist, out) : GS_OK;
 }
@@ -241,7 +256,7 @@ gs_status gs_measure_set_load(gs_measure_set *set, FILE *in)
     if (!set || !in)
         return gs_error(GS_ERR_INVALID, "measures: no set or stream");
     uint64_t head[3];
-    double next_due[M_COUNT];
+    double next_due[M_TIMED];
     if (fread(head, sizeof head, 1, in) != 1 || head[0] != MEASURE_STATE_MAGIC ||
         fread(next_due, sizeof next_due, 1, in) != 1)
         return gs_error(GS_ERR_PARSE, "measures: no saved measure state (truncated or damaged)");
@@ -252,7 +267,7 @@ gs_status gs_measure_set_load(gs_measure_set *set, FILE *in)
                         (unsigned long long)head[1], set->measures);
     gs_status s = set->hist ? gs_histogram_load(set->hist, in) : GS_OK;
     if (!s)
-        memcpy(set->next_due, next_due, sizeof next_due);
+        memcpy(set->next_due, next_due, sizeof next_due); /* the others have no schedule */
     return s;
 }
 

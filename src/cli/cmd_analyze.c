@@ -27,7 +27,8 @@ const gs_cli_command gs_cli_analyze_command = {
     .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
     .description =
         "Computes the measures named by [sample] measures (msw, available_area, voronoi,\n"
-        "temperature; msw and available_area when the preset names none) on the frames of a\n"
+        "temperature, walls; msw and available_area when the preset names none) on the frames of "
+        "a\n"
         "saved trajectory, at the [sample] intervals, and writes DIR/series.csv (t and one\n"
         "column per value) and, with voronoi, DIR/voronoi_hist.csv. Radii and masses come\n"
         "from the preset's species [c], [p] where the file does not give them.",

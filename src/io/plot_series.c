@@ -25,6 +25,8 @@ static const char *column_label(const char *name)
         {"temp_p_x", "fluctuation kinetic energy per p, x part [J]"},
         {"temp_p_y", "fluctuation kinetic energy per p, y part [J]"},
         {"pressure", "pressure [N/m]"},
+        {"c_x_walls", "c's at the end walls / uniform [1]"},
+        {"c_y_walls", "c's at the side walls / uniform [1]"},
     };
     for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
         if (strcmp(known[i].name, name) == 0)
@@ -32,10 +34,22 @@ static const char *column_label(const char *name)
     return NULL;
 }
 
+/* The runner's own columns, not a measure's: the base columns, and the cumulative collision
+   counts by species pair that runs with the temperature measure add. */
 static int is_contract(const char *name)
 {
-    static const char *const base[] = {"t",         "collisions", "ke_c",    "ke_p",
-                                       "ke_mean_c", "ke_mean_p",  "pressure"};
+    static const char *const base[] = {"t",
+                                       "collisions",
+                                       "ke_c",
+                                       "ke_p",
+                                       "ke_mean_c",
+                                       "ke_mean_p",
+                                       "pressure",
+                                       "collisions_cc",
+                                       "collisions_cp",
+                                       "collisions_pp",
+                                       "collisions_cw",
+                                       "collisions_pw"};
     for (size_t i = 0; i < sizeof base / sizeof base[0]; i++)
         if (strcmp(base[i], name) == 0)
             return 1;

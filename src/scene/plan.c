@@ -110,10 +110,12 @@ void gs_plan_make(const gs_scene *sc, gs_plan *p)
     }
     if (p->series)
         p->n_rows = count_multiples(sc->run.sample_interval, T);
-    const double iv[4] = {sc->sample.msw_interval, sc->sample.area_interval,
-                          sc->sample.voronoi_interval, sc->sample.temperature_interval};
+    /* walls has no interval key: it is due at every series row */
+    const double iv[GS_MEASURE_COUNT] = {sc->sample.msw_interval, sc->sample.area_interval,
+                                         sc->sample.voronoi_interval,
+                                         sc->sample.temperature_interval, 0.0};
     double measured = fmax(0, T - fmax(0, p->measure_start));
-    for (int k = 0; k < 4; k++) {
+    for (int k = 0; k < GS_MEASURE_COUNT; k++) {
         if (!(p->measures & (1u << k)))
             continue;
         p->interval[k] = iv[k];
@@ -164,7 +166,8 @@ static const char *yes(int b)
 
 void gs_plan_print(const gs_plan *p, FILE *out)
 {
-    static const char *const mnames[4] = {"msw", "available_area", "voronoi", "temperature"};
+    static const char *const mnames[GS_MEASURE_COUNT] = {"msw", "available_area", "voronoi",
+                                                         "temperature", "walls"};
     fprintf(out, "[plan]\n");
     fprintf(out, "products =");
     int any = 0;
@@ -173,7 +176,7 @@ void gs_plan_print(const gs_plan *p, FILE *out)
             fprintf(out, "%s %s", any++ ? "," : "", gs_output_product_names[k]);
     fprintf(out, "%s\n", any ? "" : " none");
     fprintf(out, "series = %s (%zu rows)\n", yes(p->series), p->n_rows);
-    for (int k = 0; k < 4; k++) {
+    for (int k = 0; k < GS_MEASURE_COUNT; k++) {
         if (!(p->measures & (1u << k)))
             fprintf(out, "measure %s = no\n", mnames[k]);
         else if (p->interval[k] > 0)

@@ -43,6 +43,12 @@ enum { BASE_COLUMNS = 7 };
    [N/m]. */
 static const char *const base_names[BASE_COLUMNS] = {"t",         "collisions", "ke_c",    "ke_p",
                                                      "ke_mean_c", "ke_mean_p",  "pressure"};
+enum { PAIR_COLUMNS = 5 };
+/* Written after the base columns when the temperature measure is on (the runs that study how
+   the species exchange energy), and only then, so that every other run's series keeps its
+   columns: cumulative collisions c-c, c-p, p-p, c-wall, p-wall, which sum to `collisions`. */
+static const char *const pair_names[PAIR_COLUMNS] = {
+    "collisions_cc", "collisions_cp", "collisions_pp", "collisions_cw", "collisions_pw"};
 
 /* What the runner saves next to the simulation state so that a resumed run writes exactly the
    bytes the uninterrupted one would (the checkpoint's "marks" section). */
@@ -69,6 +75,7 @@ typedef struct runner {
     gs_traj_writer *traj;
     size_t n_columns;
     gs_csv_column columns[64];
+    int pair_columns; /* the by-species collision columns follow the base columns */
     double *row;
     run_marks marks;
     double t_end;
@@ -129,6 +136,12 @@ static gs_status write_series_row(runner *r, const gs_snapshot *snap)
     row[k++] = count[0] ? ke[0] / (double)count[0] : NAN;
     row[k++] = count[1] ? ke[1] / (double)count[1] : NAN;
     row[k++] = pressure;
+    if (r->pair_columns) {
+        for (int p = 0; p < GS_PAIR_COUNT; p++)
+            row[k++] = (double)st.pair_by_species[p];
+        for (int sp = 0; sp < GS_SPECIES_COUNT; sp++)
+            row[k++] = (double)st.wall_by_species[sp];
+    }
     if (r->measures) {
         for (size_t c = 0; c < gs_measure_set_column_count(r->measures); c++)
             row[k + c] = NAN;
@@ -300,6 +313,17 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
         s = gs_sim_load(&r->scene->sim, in, &sim);
         s = close_section(in, s, what, "sim");
     }
+    /* a simulation state without the by-species counts would continue collisions_cc, ... from
+       zero while `collisions` goes on from its total: no column may be wrong silently */
+    if (!s && (r->plan.measures & GS_MEASURE_TEMPERATURE) && !gs_sim_species_counts_complete(sim))
+        s = gs_error(GS_ERR_INVALID,
+                     "%s holds a simulation state without collision counts by species pair (a "
+                     "GSSMCHK3 or GSSMCHK2 layout, written by an older granseg), so the "
+                     "temperature measure's columns "
+                     "collisions_cc, collisions_cp, collisions_pp, collisions_cw, collisions_pw "
+                     "cannot be continued from it; start the run again with granseg run PRESET "
+                     "--force",
+                     what);
     if (!s && !r->measures && gs_checkpoint_find(ck, "measures"))
         s = gs_error(GS_ERR_PARSE, "%s holds measures that the run does not have", what);
     if (!s && r->measures) {
@@ -417,6 +441,9 @@ static gs_status open_outputs(runner *r)
     size_t k = 0;
     for (size_t c = 0; c < BASE_COLUMNS; c++)
         r->columns[k++] = (gs_csv_column){base_names[c], c == 1};
+    r->pair_columns = (r->plan.measures & GS_MEASURE_TEMPERATURE) != 0;
+    for (size_t c = 0; r->pair_columns && c < PAIR_COLUMNS; c++)
+        r->columns[k++] = (gs_csv_column){pair_names[c], 1};
     size_t base = k;
     for (size_t c = 0; r->measures && c < gs_measure_set_column_count(r->measures) && k < 64; c++) {
         const char *name = gs_measure_set_column_name(r->measures, c);

@@ -225,6 +225,7 @@ static gs_status collide_pair(gs_sim *sim, uint32_t i, uint32_t j, double now)
         sim->counter[i]++;
         sim->counter[j]++;
         sim->stats.pair_collisions++;
+        sim->stats.pair_by_species[sim->species[i] + sim->species[j]]++;
         sim->epoch_collisions++;
     }
     /* Re-predict both even when the velocity update made them recede: their flights changed. */
@@ -251,6 +252,7 @@ static gs_status collide_wall(gs_sim *sim, uint32_t i, int kind, double now)
         sim->t_collide[i] = now;
         sim->counter[i]++;
         sim->stats.wall_collisions++;
+        sim->stats.wall_by_species[sim->species[i]]++;
         sim->epoch_collisions++;
     }
     return after_change(sim, i, now);
@@ -493,6 +495,11 @@ gs_status gs_sim_snapshot(gs_sim *sim, gs_snapshot *snap)
 gs_sim_stats gs_sim_stats_get(const gs_sim *sim)
 {
     return sim->stats;
+}
+
+int gs_sim_species_counts_complete(const gs_sim *sim)
+{
+    return sim->species_counts_complete;
 }
 
 gs_status gs_sim_check(gs_sim *sim, double tolerance)

@@ -224,6 +224,7 @@ struct gs_sim {
     gs_workers *workers; ///< threads for the end of an epoch (NULL: this thread alone)
     gs_offers offers[GS_SWEEP_BLOCKS]; ///< the sweep's pair events, per block
     gs_sim_stats stats;
+    int species_counts_complete; ///< stats' by-species counters cover the whole run
     /* Diagnostics: when set, called after every velocity step with the velocity held before it
        and the time d it was held; the stepped velocity is in p[i]. Never saved; the engine
        runs on one thread while it is set. */

@@ -19,6 +19,7 @@ static gs_status new_sim(const gs_sim_def *def, uint64_t seed, size_t n, gs_sim 
         return s;
     }
     gsl_rng_set(sim->rng, (unsigned long)seed);
+    sim->species_counts_complete = 1;
     *out = sim;
     return GS_OK;
 }
@@ -82,14 +83,23 @@ gs_status gs_sim_create_from(const gs_sim_def *def, uint64_t seed, const gs_snap
     return GS_OK;
 }
 
-/* Checkpoint layout: magic, version, particle count, scalars, the arrays, the calendar,
-   the neighbour-list build positions (the list is rebuilt from them identically), then the
-   generator state. Native byte order: checkpoints resume on the machine that wrote them. */
-#define CHECKPOINT_MAGIC 0x4753534d43484b33ull /* "GSSMCHK3": sweep streams GS_SWEEP_RNG */
-/* "GSSMCHK2": the same layout with MT19937 sweep streams, which a resumed run keeps, so that it
+/* Checkpoint layout: magic, particle count, scalars, the arrays, the calendar, the
+   neighbour-list build positions (the list is rebuilt from them identically), then the
+   generator states. Native byte order: checkpoints resume on the machine that wrote them. */
+#define CHECKPOINT_MAGIC 0x4753534d43484b34ull /* "GSSMCHK4": scalars with the by-species counts   \
+                                                */
+/* "GSSMCHK3": the scalars without the by-species counts (stats_v3), sweep streams GS_SWEEP_RNG */
+#define CHECKPOINT_MAGIC_V3 0x4753534d43484b33ull
+/* "GSSMCHK2": as GSSMCHK3 with MT19937 sweep streams, which a resumed run keeps, so that it
    still ends as the run that wrote it would have */
 #define CHECKPOINT_MAGIC_V2 0x4753534d43484b32ull
 #define CHECKPOINT_MAGIC_V1 0x4753534d43484b31ull
+
+/* scalars.flags */
+enum {
+    FLAG_MT_STREAMS = 1u << 0,    /* the sweep streams are MT19937 (a run begun as GSSMCHK2) */
+    FLAG_SPECIES_COUNTS = 1u << 1 /* the by-species counts cover the whole run */
+};
 
 typedef struct scalars {
     int64_t epoch_index;
@@ -97,7 +107,49 @@ typedef struct scalars {
     uint64_t epoch_collisions;
     gs_sim_stats stats;
     uint32_t heap_size;
+    uint32_t flags;
 } scalars;
+
+/* The counters as GSSMCHK3 and GSSMCHK2 hold them: gs_sim_stats up to the virial. */
+typedef struct stats_v3 {
+    uint64_t pair_collisions, wall_collisions, events, velocity_updates, list_rebuilds;
+    double virial;
+} stats_v3;
+
+typedef struct scalars_v3 {
+    int64_t epoch_index;
+    double epoch_length, now, phase0;
+    uint64_t epoch_collisions;
+    stats_v3 stats;
+    uint32_t heap_size;
+} scalars_v3;
+
+/* The raw layouts are the files' layouts: no padding inside them, a size that only grows. */
+_Static_assert(sizeof(scalars) == 5 * 8 + sizeof(gs_sim_stats) + 8, "scalars are packed");
+_Static_assert(sizeof(gs_sim_stats) == 11 * 8, "gs_sim_stats is 11 words");
+_Static_assert(sizeof(scalars_v3) == 12 * 8, "GSSMCHK3 scalars are 96 bytes");
+
+/* The older scalars in the present form: the by-species counts are unknown (zero, and the
+   simulation says so through gs_sim_species_counts_complete). */
+static scalars scalars_from_v3(const scalars_v3 *o, int mt_streams)
+{
+    scalars sc;
+    memset(&sc, 0, sizeof sc);
+    sc.epoch_index = o->epoch_index;
+    sc.epoch_length = o->epoch_length;
+    sc.now = o->now;
+    sc.phase0 = o->phase0;
+    sc.epoch_collisions = o->epoch_collisions;
+    sc.stats.pair_collisions = o->stats.pair_collisions;
+    sc.stats.wall_collisions = o->stats.wall_collisions;
+    sc.stats.events = o->stats.events;
+    sc.stats.velocity_updates = o->stats.velocity_updates;
+    sc.stats.list_rebuilds = o->stats.list_rebuilds;
+    sc.stats.virial = o->stats.virial;
+    sc.heap_size = o->heap_size;
+    sc.flags = mt_streams ? FLAG_MT_STREAMS : 0;
+    return sc;
+}
 
 static int put(FILE *f, const void *p, size_t size)
 {
@@ -133,10 +185,18 @@ static size_t state_arrays(gs_sim *sim, array_ref out[14])
 
 gs_status gs_sim_save(const gs_sim *sim, FILE *out)
 {
-    int mt_streams = sim->block_ctx[0].rng->type == gsl_rng_mt19937;
-    uint64_t head[2] = {mt_streams ? CHECKPOINT_MAGIC_V2 : CHECKPOINT_MAGIC, sim->n};
-    scalars sc = {sim->epoch_index,      sim->epoch_length, sim->now,     sim->phase0,
-                  sim->epoch_collisions, sim->stats,        sim->cal.size};
+    uint64_t head[2] = {CHECKPOINT_MAGIC, sim->n};
+    scalars sc;
+    memset(&sc, 0, sizeof sc);
+    sc.epoch_index = sim->epoch_index;
+    sc.epoch_length = sim->epoch_length;
+    sc.now = sim->now;
+    sc.phase0 = sim->phase0;
+    sc.epoch_collisions = sim->epoch_collisions;
+    sc.stats = sim->stats;
+    sc.heap_size = sim->cal.size;
+    sc.flags = (sim->block_ctx[0].rng->type == gsl_rng_mt19937 ? FLAG_MT_STREAMS : 0) |
+               (sim->species_counts_complete ? FLAG_SPECIES_COUNTS : 0);
     int ok = put(out, head, sizeof head) && put(out, &sc, sizeof sc);
     array_ref arrays[14];
     size_t count = state_arrays((gs_sim *)sim, arrays);
@@ -212,9 +272,9 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (head[0] == CHECKPOINT_MAGIC_V1)
         return gs_error(GS_ERR_PARSE, "the checkpoint was written by an older granseg (one random "
                                       "stream, no sweep streams): rerun without --resume");
-    if (head[0] != CHECKPOINT_MAGIC && head[0] != CHECKPOINT_MAGIC_V2)
+    if (head[0] != CHECKPOINT_MAGIC && head[0] != CHECKPOINT_MAGIC_V3 &&
+        head[0] != CHECKPOINT_MAGIC_V2)
         return gs_error(GS_ERR_PARSE, "not a granseg simulation checkpoint");
-    int mt_streams = head[0] == CHECKPOINT_MAGIC_V2;
     if (head[1] != (uint64_t)(def->n_c + def->n_p))
         return gs_error(GS_ERR_INVALID, "checkpoint holds %llu particles but the preset has %ld",
                         (unsigned long long)head[1], def->n_c + def->n_p);
@@ -223,7 +283,16 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (s)
         return s;
     scalars sc;
-    int ok = get(in, &sc, sizeof sc);
+    int ok;
+    if (head[0] == CHECKPOINT_MAGIC) {
+        ok = get(in, &sc, sizeof sc) &&
+             !(sc.flags & ~(uint32_t)(FLAG_MT_STREAMS | FLAG_SPECIES_COUNTS));
+    } else {
+        scalars_v3 old;
+        ok = get(in, &old, sizeof old);
+        sc = scalars_from_v3(&old, head[0] == CHECKPOINT_MAGIC_V2);
+    }
+    int mt_streams = (sc.flags & FLAG_MT_STREAMS) != 0;
     /* radii are needed before the neighbour storage can be sized */
     array_ref arrays[14];
     size_t count = state_arrays(sim, arrays);
@@ -246,6 +315,7 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
         sim->epoch_cos = cos(sc.phase0);
         sim->epoch_collisions = sc.epoch_collisions;
         sim->stats = sc.stats;
+        sim->species_counts_complete = (sc.flags & FLAG_SPECIES_COUNTS) != 0;
         gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
         ok = entries != NULL && sc.heap_size <= sim->n &&
              get(in, entries, sizeof *entries * sc.heap_size) && gsl_rng_fread(in, sim->rng) == 0 &&
