@@ -13,6 +13,7 @@
 #include "granseg/measures.h"
 #include "granseg/params.h"
 #include "granseg/voronoi.h"
+#include "granseg/walls.h"
 #include "test_analysis_fixtures.h"
 
 static void columns_follow_the_named_measures(void **state)
@@ -187,6 +188,54 @@ static void temperature_columns_are_fluctuations_per_particle(void **state)
     gs_frame_free(&f);
 }
 
+/* The walls measure: named "walls" in a preset, its two columns last, due at every row
+   whatever the other measures' intervals (it has no interval key), equal to gs_walls_compute;
+   its set saves the same 56-byte state as one without it, the layout a checkpoint written
+   before the measure holds. */
+static void walls_columns_come_every_row_and_keep_the_saved_state(void **state)
+{
+    (void)state;
+    gs_sample_def d = gs_sample_def_default();
+    char why[256];
+    const gs_param *p =
+        gs_param_find(gs_sample_params, gs_sample_param_count, "sample", "measures");
+    assert_int_equal(gs_param_parse(p, &d, "msw, walls", why, sizeof why), GS_OK);
+    assert_int_equal(d.measures, GS_MEASURE_MSW | GS_MEASURE_WALLS);
+    assert_null(gs_param_find(gs_sample_params, gs_sample_param_count, "sample", "walls_interval"));
+    gs_measure_set *set;
+    assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_OK);
+    assert_int_equal(gs_measure_set_column_count(set), 3);
+    assert_string_equal(gs_measure_set_column_name(set, 1), "c_x_walls");
+    assert_string_equal(gs_measure_set_column_name(set, 2), "c_y_walls");
+    gs_frame f = {0};
+    fx_random_mix(&f, 0.03, 0.02, 60, 120, 7);
+    gs_walls w;
+    assert_int_equal(gs_walls_compute(&f.snap, &w), GS_OK);
+    assert_true(w.n_x > 0 && w.n_y > 0);
+    double row[3];
+    const double times[3] = {0, 0.01, 0.0209};
+    for (int k = 0; k < 3; k++) {
+        f.snap.time = times[k];
+        assert_int_equal(gs_measure_set_evaluate(set, &f.snap, row), GS_OK);
+        /* msw only on its 0.0209 s grid, walls at every row */
+        assert_true(!!isnan(row[0]) == (k == 1));
+        assert_true(row[1] == w.x_walls && row[2] == w.y_walls);
+    }
+    char *buf = NULL;
+    size_t size = 0;
+    FILE *out = open_memstream(&buf, &size);
+    assert_int_equal(gs_measure_set_save(set, out), GS_OK);
+    fclose(out);
+    assert_int_equal(size, 56);
+    FILE *in = fmemopen(buf, size, "rb");
+    assert_int_equal(gs_measure_set_load(set, in), GS_OK);
+    assert_int_equal(fgetc(in), EOF);
+    fclose(in);
+    free(buf);
+    gs_measure_set_free(set);
+    gs_frame_free(&f);
+}
+
 static void bad_definitions_and_snapshots_are_rejected(void **state)
 {
     (void)state;
@@ -199,6 +248,8 @@ static void bad_definitions_and_snapshots_are_rejected(void **state)
     m.pixel = 0;
     assert_int_equal(gs_measure_set_create(&d, &m, &set), GS_ERR_INVALID);
     d.measures = 1u << 7;
+    assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_ERR_INVALID);
+    d.measures = 1u << GS_MEASURE_COUNT;
     assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_ERR_INVALID);
     d = gs_sample_def_default();
     d.measures |= GS_MEASURE_VORONOI;
@@ -227,6 +278,7 @@ int main(void)
         cmocka_unit_test(intervals_schedule_and_mask_the_measures),
         cmocka_unit_test(values_equal_the_direct_computations),
         cmocka_unit_test(temperature_columns_are_fluctuations_per_particle),
+        cmocka_unit_test(walls_columns_come_every_row_and_keep_the_saved_state),
         cmocka_unit_test(bad_definitions_and_snapshots_are_rejected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -36,7 +36,11 @@ for f in fig01_coarsening fig13_no_drive_cold_c fig14_no_drive_end_walls fig15_t
   has_columns "$tmp/$f/series.csv" "t,collisions,.*msw"
   [ "$(rows "$tmp/$f/series.csv")" -eq 9 ] || fail "$f: $(rows "$tmp/$f/series.csv") rows"
 done
-has_columns "$tmp/fig15_temperature/series.csv" "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure,msw,temp_c,temp_p,temp_c_x,temp_c_y,temp_p_x,temp_p_y$"
+has_columns "$tmp/fig15_temperature/series.csv" "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure,collisions_cc,collisions_cp,collisions_pp,collisions_cw,collisions_pw,msw,temp_c,temp_p,temp_c_x,temp_c_y,temp_p_x,temp_p_y$"
+# the counts by species pair add up to the collisions; runs without the temperature measure lack them
+awk -F, 'NR > 1 && $8 + $9 + $10 + $11 + $12 != $2 { exit 1 }' "$tmp/fig15_temperature/series.csv" ||
+  fail "fig15: the collision counts by species pair do not add up"
+has_columns "$tmp/fig01_coarsening/series.csv" "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,pressure,msw$"
 set -- $(png_size "$tmp/fig01_coarsening/plot_msw.png")
 [ "$1" -eq 800 ] && [ "$2" -eq 560 ] || fail "fig01 plot is $1 x $2"
 is_pdf "$tmp/fig01_coarsening/plot_msw.pdf"
