@@ -86,8 +86,8 @@ gs_status gs_sim_create_from(const gs_sim_def *def, uint64_t seed, const gs_snap
 /* Checkpoint layout: magic, particle count, scalars, the arrays, the calendar, the
    neighbour-list build positions (the list is rebuilt from them identically), then the
    generator states. Native byte order: checkpoints resume on the machine that wrote them. */
-#define CHECKPOINT_MAGIC 0x4753534d43484b34ull /* "GSSMCHK4": scalars with the by-species counts   \
-                                                */
+/* "GSSMCHK4": the scalars with the by-species counts and the flags */
+#define CHECKPOINT_MAGIC 0x4753534d43484b34ull
 /* "GSSMCHK3": the scalars without the by-species counts (stats_v3), sweep streams GS_SWEEP_RNG */
 #define CHECKPOINT_MAGIC_V3 0x4753534d43484b33ull
 /* "GSSMCHK2": as GSSMCHK3 with MT19937 sweep streams, which a resumed run keeps, so that it
@@ -283,6 +283,7 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (s)
         return s;
     scalars sc;
+    memset(&sc, 0, sizeof sc);
     int ok;
     if (head[0] == CHECKPOINT_MAGIC) {
         ok = get(in, &sc, sizeof sc) &&
@@ -290,7 +291,8 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     } else {
         scalars_v3 old;
         ok = get(in, &old, sizeof old);
-        sc = scalars_from_v3(&old, head[0] == CHECKPOINT_MAGIC_V2);
+        if (ok)
+            sc = scalars_from_v3(&old, head[0] == CHECKPOINT_MAGIC_V2);
     }
     int mt_streams = (sc.flags & FLAG_MT_STREAMS) != 0;
     /* radii are needed before the neighbour storage can be sized */
