@@ -14,6 +14,7 @@
 #include <cmocka.h>
 
 #include "granseg/batch.h"
+#include "granseg/paper.h"
 #include "granseg/plan.h"
 
 static gs_scene scene;
@@ -250,14 +251,24 @@ static void slurm_scripts_hold_the_array_and_the_collect_step(void **state)
     gs_member *m;
     size_t n;
     expand("presets/fig05_msw_vs_c.ini", sets, 1, &sw, &m, &n);
+    char store[600];
+    snprintf(store, sizeof store, "%s/runs", dir);
     gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini",
                             .sets = sets,
                             .n_sets = 1,
                             .out_dir = dir,
+                            .store = store,
                             .exe = "/usr/bin/granseg",
-                            .jobs = 1,
                             .quiet = 1};
-    assert_int_equal(gs_batch_write_slurm(&opt, m, n, 0), GS_OK);
+    /* one task per distinct simulation: here every member is one (two seeds of two N_p) */
+    const char *presets[] = {"presets/fig05_msw_vs_c.ini"};
+    static gs_paper paper;
+    if (gs_paper_load(presets, 1, sets, 1, &paper))
+        fail_msg("%s", gs_last_error());
+    assert_int_equal(n, 4);
+    assert_int_equal(paper.n_sims, 4);
+    assert_int_equal(gs_batch_write_slurm(&opt, paper.n_sims, 0), GS_OK);
+    gs_paper_free(&paper);
     char path[512], text[4096];
     snprintf(path, sizeof path, "%s/batch.sbatch", dir);
     FILE *f = fopen(path, "r");
@@ -266,7 +277,8 @@ static void slurm_scripts_hold_the_array_and_the_collect_step(void **state)
     text[len] = 0;
     fclose(f);
     assert_non_null(strstr(text, "#SBATCH --array=0-3"));
-    assert_non_null(strstr(text, "--member \"$SLURM_ARRAY_TASK_ID\""));
+    assert_non_null(strstr(text, "--sim \"$SLURM_ARRAY_TASK_ID\""));
+    assert_non_null(strstr(text, "/runs' --out '")); /* the store, absolute */
     assert_non_null(strstr(text, "'sweep.system.n_p=4000:4800:800'"));
     assert_non_null(strstr(text, "/presets/fig05_msw_vs_c.ini'")); /* made absolute */
     snprintf(path, sizeof path, "%s/aggregate.sbatch", dir);
@@ -322,10 +334,9 @@ static void collision_estimate_follows_the_density(void **state)
 static void batch_eta_scales_each_members_estimate(void **state)
 {
     (void)state;
-    gs_member m[4];
-    memset(m, 0, sizeof m);
+    double m[4];
     for (int i = 0; i < 4; i++)
-        m[i].cost = 100.0 * (i + 1);
+        m[i] = 100.0 * (i + 1);
     gs_member_state st[4] = {GS_MEMBER_FINISHED, GS_MEMBER_RUNNING, GS_MEMBER_PENDING,
                              GS_MEMBER_PENDING};
     double elapsed[4] = {0, 50, 0, 0};

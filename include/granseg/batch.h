@@ -1,6 +1,7 @@
-/// Batches: a preset's `[sweep]` section expanded into members (one run each), run as
-/// independent processes on local workers or as a Slurm job array, and aggregated into the
-/// figure the sweep is for.
+/// Batches: a preset's `[sweep]` section expanded into members, their distinct simulations run
+/// in the run store (granseg/store.h) as independent processes on local workers or as a Slurm
+/// job array, the members drawn from the store and aggregated into the figure the sweep is
+/// for. The process pool (gs_batch_run) serves `granseg paper` as well.
 ///
 /// `[sweep]` keys with a dot are swept parameters: `system.n_p = 4000:9600:800` (start:stop:step,
 /// stop included), `system.n_p = 4000, 4800, 7200` (a list), `c.sigma_x+c.sigma_y = 1e-8, 1e-7`
@@ -88,38 +89,55 @@ typedef struct gs_batch_options {
     char *const *sets;  ///< the command line's --set overrides (sweep ones included)
     size_t n_sets;
     const char *out_dir; ///< the batch directory; members in out_dir/mNNN
-    const char *exe;     ///< the granseg binary members run (/proc/self/exe)
-    int jobs;            ///< local workers
+    const char *store;   ///< the run store the members' simulations live in
+    const char *exe;     ///< the granseg binary the Slurm scripts run (/proc/self/exe)
     int quiet;
 } gs_batch_options;
 
-/// Counts after a batch.
+/// A study's members merged into distinct simulations (granseg/paper.h).
+typedef struct gs_paper gs_paper;
+
+/// How gs_batch_run runs a study's distinct simulations: each in a process of its own, as
+/// `argv` followed by `--sim K --quiet`, its output appended to the store's
+/// ROOT/<key>/log.txt.
+typedef struct gs_batch_pool {
+    const char *command; ///< "batch" or "paper": the messages' prefix; a batch names its
+                         ///< members mNNN, a paper figNN/mNNN
+    const char *store;   ///< the run store (absolute: the processes may start elsewhere)
+    const char *exe;     ///< the granseg binary (/proc/self/exe)
+    char *const *argv;   ///< argv[0] is exe
+    size_t argc;
+    const unsigned char *skip; ///< one flag per distinct simulation: not run (NULL: none)
+    int jobs;                  ///< processes at once
+    int quiet;
+} gs_batch_pool;
+
+/// Counts after gs_batch_run, in distinct simulations.
 typedef struct gs_batch_report {
     size_t done, skipped, failed, interrupted;
 } gs_batch_report;
 
-/// Runs the unfinished members on `jobs` local workers, each `granseg run` in its own process
-/// (log in mNNN/log.txt, `.done` marker when it succeeds; one with a checkpoint resumes).
-/// A failed member is reported with the end of its log and the others go on (GS_ERR_NUMERIC at
-/// the end when any failed). SIGINT/SIGTERM (see gs_batch_request_stop) stop the members, which
-/// checkpoint, and return GS_ERR_INTERRUPTED; the next call resumes.
-gs_status gs_batch_run(const gs_batch_options *opt, const gs_member *members, size_t n,
-                       gs_batch_report *report);
+/// Runs every distinct simulation of `paper` that the store has not completed, `jobs` at a
+/// time, longest first by the plan. A progress line shows the simulations done, running and
+/// failed and the ETA (gs_batch_eta). A failed simulation is reported with the members it
+/// serves and the end of its log, and the others go on (GS_ERR_NUMERIC at the end when any
+/// failed). SIGINT/SIGTERM (see gs_batch_request_stop) stop the processes, which checkpoint,
+/// and return GS_ERR_INTERRUPTED; the next call resumes. Every stored definition that runs is
+/// checked first (gs_store_claim).
+gs_status gs_batch_run(const gs_paper *paper, const gs_batch_pool *pool, gs_batch_report *report);
 
-/// Runs one member in the foreground (what a Slurm array task does).
-gs_status gs_batch_run_member(const gs_batch_options *opt, const gs_member *member);
-
-/// A member's place in a running batch, for the ETA.
+/// A task's place in a running pool, for the ETA.
 typedef enum { GS_MEMBER_PENDING, GS_MEMBER_RUNNING, GS_MEMBER_FINISHED } gs_member_state;
 
-/// Seconds until the batch ends: every unfinished member's plan cost times `ratio` (what the
-/// finished members took against their estimates; 1 before any has finished), less what a
-/// running one has had (`elapsed`), shared among `jobs` workers, and never less than the
-/// longest running member's rest.
-double gs_batch_eta(const gs_member *members, const gs_member_state *state, const double *elapsed,
+/// Seconds until the pool ends: every unfinished task's plan cost (`cost`, CPU s) times
+/// `ratio` (what the finished tasks took against their estimates; 1 before any has finished),
+/// less what a running one has had (`elapsed`), shared among `jobs` workers, and never less
+/// than the longest running task's rest.
+double gs_batch_eta(const double *cost, const gs_member_state *state, const double *elapsed,
                     size_t n, int jobs, double ratio);
 
-/// Set from a signal handler: gs_batch_run stops its members and returns.
+/// Set from a signal handler: gs_batch_run stops its processes and returns, and a simulation
+/// run in this process (gs_paper_run_sim) checkpoints and stops.
 void gs_batch_request_stop(void);
 
 /// Aggregates the finished members in opt->out_dir: members.csv, aggregate.csv and the figure
@@ -128,10 +146,10 @@ void gs_batch_request_stop(void);
 gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sweep,
                              const gs_member *members, size_t n);
 
-/// Writes out_dir/batch.sbatch (a job array, one task per member) and out_dir/aggregate.sbatch
-/// (the collect step); with `submit`, submits both with sbatch, the second dependent on the
-/// first, and writes the job ids to out_dir/slurm_jobs.txt.
-gs_status gs_batch_write_slurm(const gs_batch_options *opt, const gs_member *members, size_t n,
-                               int submit);
+/// Writes out_dir/batch.sbatch (a job array, one task per distinct simulation: `granseg batch
+/// ... --sim K`) and out_dir/aggregate.sbatch (the collect step, `--collect`); with `submit`,
+/// submits both with sbatch, the second dependent on the first, and writes the job ids to
+/// out_dir/slurm_jobs.txt.
+gs_status gs_batch_write_slurm(const gs_batch_options *opt, size_t n_sims, int submit);
 
 #endif

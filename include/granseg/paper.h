@@ -71,24 +71,36 @@ void gs_paper_print(const gs_paper *paper, FILE *out);
 /// The distinct simulations ordered by cost, longest first (`order` has n_sims entries).
 void gs_paper_order(const gs_paper *paper, size_t *order);
 
-/// Runs distinct simulation `k` (every observer it lacks) in the store at `store`.
+/// Runs distinct simulation `k` (every observer it lacks) in the store at `store`, in this
+/// process (a pool's task, or a Slurm array task). SIGINT/SIGTERM (gs_batch_request_stop)
+/// make it checkpoint and return GS_ERR_INTERRUPTED.
 gs_status gs_paper_run_sim(const gs_paper *paper, size_t k, const char *store, int quiet);
 
 /// Whether distinct simulation `k` is complete in the store.
 int gs_paper_sim_done(const gs_paper *paper, size_t k, const char *store);
 
-/// Runs every unfinished distinct simulation, `jobs` at a time, each as `argv` followed by
-/// `--sim K` in a process of its own (log in the store's run directory), longest first.
-/// SIGINT/SIGTERM (gs_paper_request_stop) stop them; each keeps its checkpoints.
-gs_status gs_paper_run_all(const gs_paper *paper, const char *store, const char *exe,
-                           char *const *argv, size_t argc, int jobs, int quiet);
-
-void gs_paper_request_stop(void);
-
 /// Draws every figure from the store into out_dir/figNN/: each member's products, then the
-/// figure's aggregate as `granseg batch` makes it.
+/// figure's aggregate as `granseg batch` makes it. Every member must be complete in the store.
 gs_status gs_paper_draw(const gs_paper *paper, const char *store, const char *out_dir,
                         char *const *sets, size_t n_sets, int quiet);
+
+/// Draws figure `fi` as `granseg batch` of its preset writes it into opt->out_dir: each
+/// member that the store (opt->store) has completed into mNNN/ with `.done` (a preset without
+/// [sweep] too: its one member is m000), then the aggregate (unless `aggregate = none`). A
+/// member already finished in the directory (its `.done`, e.g. a directory linked from another
+/// batch) is kept as it is; one that neither has is left out, and the aggregate says how many
+/// are missing. With `sim` >= 0, only the members of that distinct simulation are drawn and
+/// nothing is aggregated.
+gs_status gs_paper_draw_batch(const gs_paper *paper, size_t fi, const gs_batch_options *opt,
+                              long sim);
+
+/// Whether member `mi` of figure `fi` is finished in the batch directory `dir` (its `.done`).
+int gs_paper_member_present(const gs_paper *paper, size_t fi, size_t mi, const char *dir);
+
+/// The members that distinct simulation `k` serves, for messages: "m001, m003" (`short_names`,
+/// one figure's members) or "fig03/m001, fig05/m001".
+void gs_paper_sim_members(const gs_paper *paper, size_t k, int short_names, char *text,
+                          size_t size);
 
 /// Writes out_dir/paper.sbatch (one array task per distinct simulation, `argv --sim K`) and
 /// out_dir/draw.sbatch (`argv --draw`); with `submit`, submits both, the second after the

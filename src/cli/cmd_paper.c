@@ -15,7 +15,7 @@
 static void on_signal(int sig)
 {
     (void)sig;
-    gs_paper_request_stop();
+    gs_batch_request_stop();
 }
 
 /* Without SA_RESTART, so that a signal interrupts the wait for a simulation's process. */
@@ -279,7 +279,15 @@ int gs_cli_paper(int argc, char **argv)
                     "estimated cost = %.1e s shared, %.1e s separately\n",
                     paper.n_figures, paper.n_sims, paper.n_items, paper.cost_shared,
                     paper.cost_separate);
-        s = gs_paper_run_all(&paper, store_abs, exe, cmd, nc, (int)jobs, args.quiet);
+        gs_batch_pool pool = {.command = "paper",
+                              .store = store_abs,
+                              .exe = exe,
+                              .argv = cmd,
+                              .argc = nc,
+                              .jobs = (int)jobs,
+                              .quiet = args.quiet};
+        gs_batch_report rep;
+        s = gs_batch_run(&paper, &pool, &rep);
         if (!s)
             s = gs_paper_draw(&paper, store_abs, out_abs, args.sets, args.n_sets, args.quiet);
         if (!s && !args.quiet)

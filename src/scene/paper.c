@@ -4,16 +4,11 @@
    plus each distinct observer's own measures, images and output (the observers read the one
    trajectory); run separately, every member pays its whole plan. */
 #include <errno.h>
-#include <fcntl.h>
 #include <limits.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <time.h>
-#include <unistd.h>
 
 #include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
@@ -21,14 +16,6 @@
 #include "granseg/plan.h"
 #include "granseg/store.h"
 #include "scene/slurm_script.h"
-
-static volatile sig_atomic_t paper_stop;
-
-void gs_paper_request_stop(void)
-{
-    paper_stop = 1;
-    gs_scene_request_stop();
-}
 
 /* "fig07" from "fig07_voronoi_hist", else the whole name. */
 static void figure_dir(const char *name, char *dir, size_t size)
@@ -282,165 +269,75 @@ int gs_paper_sim_done(const gs_paper *p, size_t k, const char *store)
     return done;
 }
 
-/* One distinct simulation as a process of its own; its output goes to the run's log.txt. */
-static gs_status spawn(const gs_paper *p, size_t k, const char *store, const char *exe,
-                       char *const *argv, size_t argc, pid_t *pid)
+void gs_paper_sim_members(const gs_paper *p, size_t k, int short_names, char *text, size_t size)
 {
-    char dir[2048], log[2100], num[32];
-    gs_store_run_dir(store, p->items[p->sims[k].items[0]].definition, dir, sizeof dir);
-    gs_status s = gs_fs_mkdir_p(dir);
-    if (s)
-        return s;
-    snprintf(log, sizeof log, "%s/log.txt", dir);
-    snprintf(num, sizeof num, "%zu", k);
-    char **av = calloc(argc + 5, sizeof *av);
-    if (!av)
-        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
-    for (size_t i = 0; i < argc; i++)
-        av[i] = argv[i];
-    av[argc] = (char *)"--sim";
-    av[argc + 1] = num;
-    av[argc + 2] = (char *)"--quiet";
-    av[argc + 3] = NULL;
-    int fd = open(log, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd < 0) {
-        free(av);
-        return gs_error(GS_ERR_IO, "paper: %s: %s", log, strerror(errno));
+    size_t used = 0;
+    text[0] = 0;
+    const gs_paper_sim *sim = &p->sims[k];
+    for (size_t j = 0; j < sim->n_items && used < size; j++) {
+        const gs_paper_item *it = &p->items[sim->items[j]];
+        const gs_paper_figure *f = &p->figures[it->figure];
+        const char *m = f->members[it->member].dir;
+        int n;
+        if (short_names)
+            n = snprintf(text + used, size - used, "%s%s", j ? ", " : "", m);
+        else
+            n = snprintf(text + used, size - used, "%s%s%s%s", j ? ", " : "", f->dir,
+                         f->is_run ? "" : "/", f->is_run ? "" : m);
+        used += n > 0 ? (size_t)n : 0;
     }
-    fflush(NULL);
-    pid_t c = fork();
-    if (c < 0) {
-        close(fd);
-        free(av);
-        return gs_error(GS_ERR_IO, "paper: fork: %s", strerror(errno));
-    }
-    if (c == 0) {
-        signal(SIGINT, SIG_DFL);
-        signal(SIGTERM, SIG_DFL);
-        dup2(fd, 1);
-        dup2(fd, 2);
-        execv(exe, av);
-        dprintf(2, "granseg paper: cannot run %s: %s\n", exe, strerror(errno));
-        _exit(127); /* only the child ends here: an exec that failed */
-    }
-    close(fd);
-    free(av);
-    *pid = c;
-    return GS_OK;
 }
 
-gs_status gs_paper_run_all(const gs_paper *p, const char *store, const char *exe, char *const *argv,
-                           size_t argc, int jobs, int quiet)
+static int exists(const char *path)
 {
-    if (jobs < 1)
-        jobs = 1;
-    size_t *order = calloc(p->n_sims ? p->n_sims : 1, sizeof *order);
-    pid_t *pids = calloc((size_t)jobs, sizeof *pids);
-    size_t *which = calloc((size_t)jobs, sizeof *which);
-    if (!order || !pids || !which) {
-        free(order);
-        free(pids);
-        free(which);
-        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate the worker table");
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+int gs_paper_member_present(const gs_paper *p, size_t fi, size_t mi, const char *dir)
+{
+    char path[2400];
+    snprintf(path, sizeof path, "%s/%s/.done", dir, p->figures[fi].members[mi].dir);
+    return exists(path);
+}
+
+/* One member's products from the store into `dest`, with the batch's `.done` marker. */
+static gs_status draw_member(const gs_paper_item *it, const char *store, const char *dest)
+{
+    gs_status s = gs_store_copy_out(store, it->scene, dest);
+    if (!s) {
+        char done[2300];
+        snprintf(done, sizeof done, "%s/.done", dest);
+        s = gs_write_file_atomic(done, "finished\n", 9);
     }
-    gs_paper_order(p, order);
-    /* every stored definition is checked before anything runs */
-    for (size_t k = 0; k < p->n_sims; k++) {
-        gs_status c = gs_store_claim(store, p->items[p->sims[k].items[0]].definition);
-        if (c) {
-            free(order);
-            free(pids);
-            free(which);
-            return c;
-        }
-    }
-    /* the sweep's threads: each process gets its share of the cores (results do not depend on
-       the count) */
-    long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    char threads[32];
-    snprintf(threads, sizeof threads, "%ld", cores / jobs > 1 ? cores / jobs : 1);
-    setenv("GRANSEG_THREADS", threads, 0);
-    size_t next = 0, running = 0, done = 0, failed = 0, interrupted = 0, skipped = 0;
-    gs_status s = GS_OK;
-    while (!s) {
-        while (!paper_stop && running < (size_t)jobs && next < p->n_sims) {
-            size_t k = order[next++];
-            if (gs_paper_sim_done(p, k, store)) {
-                skipped++;
-                continue;
-            }
-            int slot = 0;
-            while (pids[slot])
-                slot++;
-            gs_status ss = spawn(p, k, store, exe, argv, argc, &pids[slot]);
-            if (ss) {
-                fprintf(stderr, "\ngranseg paper: sim %zu: %s\n", k, gs_last_error());
-                failed++;
-                continue;
-            }
-            which[slot] = k;
-            running++;
-        }
-        if (running == 0)
-            break;
-        if (paper_stop)
-            for (int j = 0; j < jobs; j++)
-                if (pids[j])
-                    kill(pids[j], SIGTERM);
-        int status;
-        pid_t got = waitpid(-1, &status, WNOHANG);
-        if (got < 0 && errno != EINTR && errno != ECHILD) {
-            s = gs_error(GS_ERR_IO, "paper: waitpid: %s", strerror(errno));
-            break;
-        }
-        if (got > 0) {
-            int slot = 0;
-            while (slot < jobs && pids[slot] != got)
-                slot++;
-            if (slot < jobs) {
-                pids[slot] = 0;
-                running--;
-                if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-                    done++;
-                } else if (paper_stop || (WIFEXITED(status) && WEXITSTATUS(status) == 130)) {
-                    interrupted++;
-                } else {
-                    char dir[2048];
-                    gs_store_run_dir(store, p->items[p->sims[which[slot]].items[0]].definition, dir,
-                                     sizeof dir);
-                    fprintf(stderr, "\ngranseg paper: sim %zu failed (exit %d); log %s/log.txt\n",
-                            which[slot], WIFEXITED(status) ? WEXITSTATUS(status) : -1, dir);
-                    failed++;
-                }
-                if (!quiet)
-                    fprintf(stderr,
-                            "\rgranseg paper: %zu/%zu simulations done, %zu running, "
-                            "%zu failed   ",
-                            done + skipped, p->n_sims, running, failed);
-            }
-        } else {
-            struct timespec nap = {0, 50 * 1000 * 1000};
-            nanosleep(&nap, NULL);
+    return s;
+}
+
+gs_status gs_paper_draw_batch(const gs_paper *p, size_t fi, const gs_batch_options *opt, long sim)
+{
+    const gs_paper_figure *f = &p->figures[fi];
+    gs_status s = gs_fs_mkdir_p(opt->out_dir);
+    for (size_t mi = 0; !s && mi < f->n_members; mi++) {
+        const gs_paper_item *it = &p->items[f->first_item + mi];
+        if (sim >= 0 && it->sim != (size_t)sim)
+            continue;
+        if (gs_paper_member_present(p, fi, mi, opt->out_dir))
+            continue;
+        const gs_scene *one[1] = {it->scene};
+        if (!gs_store_complete(opt->store, one, 1))
+            continue;
+        char dest[2200];
+        snprintf(dest, sizeof dest, "%s/%s", opt->out_dir, f->members[mi].dir);
+        s = draw_member(it, opt->store, dest);
+        if (s) {
+            char why[1500];
+            snprintf(why, sizeof why, "%s", gs_last_error());
+            s = gs_error(s, "member %s: %s", f->members[mi].dir, why);
         }
     }
-    if (!quiet)
-        fprintf(stderr, "\n");
-    free(order);
-    free(pids);
-    free(which);
-    if (s)
-        return s;
-    if (paper_stop || interrupted)
-        return gs_error(GS_ERR_INTERRUPTED,
-                        "paper interrupted: %zu simulations finished, %zu stopped at a "
-                        "checkpoint; run the same command again to resume",
-                        done + skipped, interrupted);
-    if (failed)
-        return gs_error(GS_ERR_NUMERIC,
-                        "%zu of %zu simulations failed (their logs are named "
-                        "above)",
-                        failed, p->n_sims);
-    return GS_OK;
+    if (!s && sim < 0 && f->sweep.aggregate != GS_AGGREGATE_NONE)
+        s = gs_batch_aggregate(opt, &f->sweep, f->members, f->n_members);
+    return s;
 }
 
 gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_dir,
@@ -458,12 +355,8 @@ gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_di
                 snprintf(dest, sizeof dest, "%s", dir);
             else
                 snprintf(dest, sizeof dest, "%s/%s", dir, f->members[mi].dir);
-            s = gs_store_copy_out(store, it->scene, dest);
-            if (!s && !f->is_run) {
-                char done[2300];
-                snprintf(done, sizeof done, "%s/.done", dest);
-                s = gs_write_file_atomic(done, "finished\n", 9);
-            }
+            s = f->is_run ? gs_store_copy_out(store, it->scene, dest)
+                          : draw_member(it, store, dest);
         }
         if (!s && !f->is_run && f->sweep.aggregate != GS_AGGREGATE_NONE) {
             gs_batch_options opt = {.preset = f->preset,

@@ -1,6 +1,7 @@
-/* Slurm: the batch as a job array (task i runs member i with `granseg batch --member i`, which
-   resumes a member that a preempted task left with a checkpoint) plus an aggregation job that
-   waits for the whole array (afterany: members that failed are reported, not waited on). */
+/* Slurm: the batch as a job array (task k runs distinct simulation k in the run store with
+   `granseg batch --sim k`, which resumes what a preempted task left with checkpoints) plus a
+   collect job that waits for the whole array (afterany: members that failed are reported, not
+   waited on) and draws the members from the store and aggregates them. */
 #include <errno.h>
 #include <limits.h>
 #include <stdio.h>
@@ -14,7 +15,6 @@
 #include "granseg/fs_util.h"
 #include "scene/slurm_script.h"
 
-/* Single-quotes a word for sh. */
 /* A word for sh, in single quotes. */
 void gs_slurm_put_quoted(FILE *out, const char *w)
 {
@@ -43,7 +43,7 @@ gs_status gs_slurm_script_commit(gs_atomic_file *f, const char *path)
 
 /* The batch command line that the scripts run, with absolute paths (jobs start elsewhere). */
 static void put_batch_command(FILE *out, const gs_batch_options *opt, const char *preset_abs,
-                              const char *out_abs)
+                              const char *out_abs, const char *store_abs)
 {
     gs_slurm_put_quoted(out, opt->exe);
     fputs(" batch ", out);
@@ -52,13 +52,15 @@ static void put_batch_command(FILE *out, const gs_batch_options *opt, const char
         fputs(" --set ", out);
         gs_slurm_put_quoted(out, opt->sets[i]);
     }
+    fputs(" --store ", out);
+    gs_slurm_put_quoted(out, store_abs);
     fputs(" --out ", out);
     gs_slurm_put_quoted(out, out_abs);
     fputs(" --quiet", out);
 }
 
 static gs_status write_script(const char *path, const gs_batch_options *opt, const char *preset,
-                              const char *out_dir, size_t n, int collect)
+                              const char *out_dir, const char *store, size_t n, int collect)
 {
     gs_atomic_file *f;
     gs_status s = gs_atomic_open(path, &f);
@@ -77,13 +79,8 @@ static gs_status write_script(const char *path, const gs_batch_options *opt, con
     }
     fprintf(out, "# written by granseg batch --slurm; submit with sbatch (or use --submit)\n");
     fprintf(out, "set -e\n");
-    if (collect) {
-        put_batch_command(out, opt, preset, out_dir);
-        fputs(" --collect\n", out);
-    } else {
-        put_batch_command(out, opt, preset, out_dir);
-        fputs(" --member \"$SLURM_ARRAY_TASK_ID\"\n", out);
-    }
+    put_batch_command(out, opt, preset, out_dir, store);
+    fputs(collect ? " --collect\n" : " --sim \"$SLURM_ARRAY_TASK_ID\"\n", out);
     return gs_slurm_script_commit(f, path);
 }
 
@@ -131,16 +128,18 @@ gs_status gs_slurm_submit_pair(const char *dir, const char *array, const char *a
     return GS_OK;
 }
 
-gs_status gs_batch_write_slurm(const gs_batch_options *opt, const gs_member *members, size_t n,
-                               int do_submit)
+gs_status gs_batch_write_slurm(const gs_batch_options *opt, size_t n, int do_submit)
 {
-    (void)members;
     if (n == 0)
-        return gs_error(GS_ERR_INVALID, "slurm: no members");
+        return gs_error(GS_ERR_INVALID, "slurm: no simulations");
     gs_status s = gs_fs_mkdir_p(opt->out_dir);
+    if (!s)
+        s = gs_fs_mkdir_p(opt->store);
     if (s)
         return s;
-    char preset[PATH_MAX], out_dir[PATH_MAX];
+    char preset[PATH_MAX], out_dir[PATH_MAX], store[PATH_MAX];
+    if (!realpath(opt->store, store))
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", opt->store, strerror(errno));
     if (!realpath(opt->preset, preset))
         return gs_error(GS_ERR_IO, "slurm: %s: %s", opt->preset, strerror(errno));
     if (!realpath(opt->out_dir, out_dir))
@@ -148,9 +147,9 @@ gs_status gs_batch_write_slurm(const gs_batch_options *opt, const gs_member *mem
     char array[PATH_MAX + 32], collect[PATH_MAX + 32];
     snprintf(array, sizeof array, "%s/batch.sbatch", out_dir);
     snprintf(collect, sizeof collect, "%s/aggregate.sbatch", out_dir);
-    s = write_script(array, opt, preset, out_dir, n, 0);
+    s = write_script(array, opt, preset, out_dir, store, n, 0);
     if (!s)
-        s = write_script(collect, opt, preset, out_dir, n, 1);
+        s = write_script(collect, opt, preset, out_dir, store, n, 1);
     if (s || !do_submit)
         return s;
     char array_id[128], collect_id[128];

@@ -1,8 +1,10 @@
 #!/bin/sh
-# granseg batch: members run as processes on two workers; a batch killed at a random moment and
-# run again keeps its finished members, resumes the others from their checkpoints and ends with
-# the bytes of an uninterrupted batch; a failing member is reported with its log while the
-# others finish; --list shows the expansion with a --set sweep override.
+# granseg batch: the members' simulations run as processes on two workers, each in its own run
+# store here (--store); a batch killed at a random moment and run again keeps what finished,
+# resumes the others from their checkpoints in the store and ends with the bytes of an
+# uninterrupted batch; a failing member is reported, named, with its log in the store while the
+# others finish; --member K runs in the foreground and checkpoints on SIGINT; --list shows the
+# expansion with a --set sweep override.
 set -eu
 G=${GRANSEG:-build/granseg}
 root=$(pwd)
@@ -30,7 +32,7 @@ INI
 [ "$(wc -l < "$tmp/list")" -eq 6 ] || { cat "$tmp/list"; echo "expected 6 members"; exit 1; }
 grep -q '^m005 system.n_p=700 run.seed=2$' "$tmp/list"
 
-"$G" batch "$tmp/s.ini" --out "$tmp/ref" -j 2 --quiet
+"$G" batch "$tmp/s.ini" --out "$tmp/ref" --store "$tmp/runs_ref" -j 2 --quiet
 for m in m000 m001 m002 m003; do [ -f "$tmp/ref/$m/.done" ]; done
 [ "$(($(wc -l < "$tmp/ref/aggregate.csv") - 1))" -eq 2 ]
 head -c 8 "$tmp/ref/figure_msw.png" | od -An -c | grep -q 'P   N   G'
@@ -38,15 +40,15 @@ head -c 4 "$tmp/ref/figure_msw.pdf" | grep -q '%PDF'
 
 # interrupt after a random delay, then run the same command again
 delay=$(awk 'BEGIN { srand(); printf "%.2f", 1.0 + rand() * 1.5 }')
-"$G" batch "$tmp/s.ini" --out "$tmp/b" -j 2 --quiet &
+"$G" batch "$tmp/s.ini" --out "$tmp/b" --store "$tmp/runs_b" -j 2 --quiet &
 pid=$!
 sleep "$delay"
 kill -TERM "$pid" 2>/dev/null || true
 krc=0
 wait "$pid" || krc=$?
-kept=$(ls "$tmp"/b/m*/.done 2>/dev/null | wc -l)
-ckpt=$(ls "$tmp"/b/m*/checkpoint.bin 2>/dev/null | wc -l)
-"$G" batch "$tmp/s.ini" --out "$tmp/b" -j 2 --quiet
+kept=$(ls "$tmp"/runs_b/*/o-*/.done 2>/dev/null | wc -l)
+ckpt=$(ls "$tmp"/runs_b/*/o-*/checkpoint.bin 2>/dev/null | wc -l)
+"$G" batch "$tmp/s.ini" --out "$tmp/b" --store "$tmp/runs_b" -j 2 --quiet
 for m in m000 m001 m002 m003; do
   cmp "$tmp/ref/$m/series.csv" "$tmp/b/$m/series.csv"
 done
@@ -54,25 +56,27 @@ cmp "$tmp/ref/aggregate.csv" "$tmp/b/aggregate.csv"
 
 # a member that fails (too few p's for the paper's initial condition) is reported, others go on
 rc=0
-"$G" batch "$tmp/s.ini" --out "$tmp/f" -j 2 --quiet --set sweep.system.n_p=300,5 --set sweep.runs=1 \
+"$G" batch "$tmp/s.ini" --out "$tmp/f" --store "$tmp/runs_f" -j 2 --quiet --set sweep.system.n_p=300,5 --set sweep.runs=1 \
   2> "$tmp/err" || rc=$?
 [ "$rc" -eq 1 ] || { cat "$tmp/err"; echo "expected exit 1, got $rc"; exit 1; }
 grep -q 'member m001 failed' "$tmp/err"
-grep -q 'log .*m001/log.txt' "$tmp/err"
+grep -q "log .*/runs_f/[0-9a-f]\{16\}/log.txt" "$tmp/err"
 [ -f "$tmp/f/m000/.done" ] && [ ! -f "$tmp/f/m001/.done" ]
 [ "$(($(wc -l < "$tmp/f/aggregate.csv") - 1))" -eq 1 ]
-# --member K (a Slurm task): SIGINT to the batch process alone reaches its run, which
-# checkpoints and stops; the same command then finishes the member
-"$G" batch "$tmp/s.ini" --out "$tmp/m" --member 0 --quiet --set run.duration=30 &
+# --member K: its simulation runs in the batch process itself, so SIGINT to it reaches the run,
+# which checkpoints in the store and stops with exit 130
+"$G" batch "$tmp/s.ini" --out "$tmp/m" --store "$tmp/runs_m" --member 0 --quiet --set run.duration=30 &
 mpid=$!
 sleep 1
 kill -INT "$mpid"
 mrc=0
 wait "$mpid" || mrc=$?
-[ "$mrc" -ne 0 ] || { echo "--member finished before the signal"; exit 1; }
-[ -f "$tmp/m/m000/checkpoint.bin" ] || { echo "--member: no checkpoint after SIGINT"; exit 1; }
+[ "$mrc" -eq 130 ] || { echo "--member: exit $mrc after SIGINT, not 130"; exit 1; }
+[ "$(ls "$tmp"/runs_m/*/o-*/checkpoint.bin | wc -l)" -eq 1 ] ||
+  { echo "--member: no checkpoint in the store after SIGINT"; exit 1; }
 [ ! -f "$tmp/m/m000/.done" ]
-if pgrep -f "run --resume $tmp/m/m000|--out $tmp/m/m000" > /dev/null; then
-  echo "--member: its run goes on after SIGINT"; exit 1
-fi
+# --member 1 runs that member's simulation and draws it: the bytes of the batch's member
+"$G" batch "$tmp/s.ini" --out "$tmp/m" --store "$tmp/runs_m" --member 1 --quiet
+[ -f "$tmp/m/m001/.done" ] && cmp "$tmp/ref/m001/series.csv" "$tmp/m/m001/series.csv" ||
+  { echo "--member 1: not drawn, or not the batch's bytes"; exit 1; }
 echo "ok (killed after ${delay}s with exit $krc: $kept finished, $ckpt checkpoints)"

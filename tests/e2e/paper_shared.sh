@@ -4,7 +4,7 @@
 # from 0.5 s): the plan merges them into 6 distinct simulations of 14 members; the CSV outputs
 # drawn from the shared runs (every member's series.csv and voronoi_hist.csv, aggregate.csv,
 # members.csv, the fits, the figures' plot data) are the bytes of `granseg batch` of each
-# preset alone. Then the run store: a second paper runs nothing; a shorter request is served
+# preset alone (each in a store of its own). Then the run store: a second paper runs nothing; a shorter request is served
 # from the stored rows, a longer one continues from the stored final states, both the bytes of
 # separate batches; an edited params.ini (the run's or an observer's) is refused with its file
 # and key; an interrupted paper resumes and ends with the same bytes.
@@ -82,7 +82,7 @@ grep -q '^  m000: C = 0.3555, sim 0, shared with fig04/m000 fig05/m000 fig07/m00
 
 "$G" paper --presets presets --store runs --out paper -j 2 --quiet
 for f in fig03_t fig04_t fig05_t fig07_t; do
-  "$G" batch "presets/$f.ini" --out "sep/${f%_t}" -j 2 --quiet
+  "$G" batch "presets/$f.ini" --out "sep/${f%_t}" --store "sep_runs/$f" -j 2 --quiet
 done
 same_csv sep paper
 [ "$(ls -d runs/*/ | wc -l)" -eq 6 ] || fail "store: not 6 runs"
@@ -90,16 +90,15 @@ same_csv sep paper
 grep -q '^seed = 1$' runs/*/params.ini
 if grep -q '^threads' runs/*/params.ini; then fail "store: threads in the definition"; fi
 
-# a second paper runs nothing: no log grows
-cat runs/*/log.txt > logs.before
+# a second paper runs nothing: nothing in the store is written
+touch stamp
 "$G" paper --presets presets --store runs --out paper2 -j 2 --quiet
-cat runs/*/log.txt > logs.after
-cmp -s logs.before logs.after || fail "second paper ran simulations again"
+[ -z "$(find runs -newer stamp)" ] || { find runs -newer stamp; fail "second paper ran simulations again"; }
 same_csv sep paper2
 
 # shorter: served from the stored rows (no final state of its own: nothing ran)
 "$G" paper --presets presets --store runs --out short --figures 3 --set run.duration=1.2 --quiet
-"$G" batch presets/fig03_t.ini --set run.duration=1.2 --out sep_short/fig03 -j 2 --quiet
+"$G" batch presets/fig03_t.ini --set run.duration=1.2 --out sep_short/fig03 --store sep_short_runs -j 2 --quiet
 same_csv sep_short short
 n_short=$(grep -l '^duration = 1.2$' runs/*/o-*/params.ini | wc -l)
 [ "$n_short" -eq 3 ] || fail "store: $n_short observers of 1.2 s"
@@ -109,7 +108,7 @@ done
 # longer: continued from the stored final states
 "$G" paper --presets presets --store runs --out long --figures 3,5 --set run.duration=2.5 --quiet
 for f in fig03_t fig05_t; do
-  "$G" batch "presets/$f.ini" --set run.duration=2.5 --out "sep_long/${f%_t}" -j 2 --quiet
+  "$G" batch "presets/$f.ini" --set run.duration=2.5 --out "sep_long/${f%_t}" --store "sep_long_runs/$f" -j 2 --quiet
 done
 same_csv sep_long long
 
@@ -142,7 +141,7 @@ wait "$pid" || krc=$?
 ckpt=$(ls runs_i/*/o-*/checkpoint.bin 2>/dev/null | wc -l)
 "$G" paper --presets presets --store runs_i --out paper_i -j 2 --quiet --set run.checkpoint_interval=0.25
 for f in fig03_t fig04_t fig05_t fig07_t; do
-  "$G" batch "presets/$f.ini" --set run.checkpoint_interval=0.25 --out "sep_i/${f%_t}" -j 2 --quiet
+  "$G" batch "presets/$f.ini" --set run.checkpoint_interval=0.25 --out "sep_i/${f%_t}" --store "sep_i_runs/$f" -j 2 --quiet
 done
 same_csv sep_i paper_i
 echo "ok (interrupted after ${delay}s with exit $krc: $ckpt observer checkpoints)"

@@ -1,0 +1,103 @@
+#!/bin/sh
+# granseg batch on the run store (a temporary one, --store): a sweep that crosses N_p with the
+# MSW interval (a key outside the simulation's definition) has 8 members in 4 distinct
+# simulations, each run once with its two observers and its params.ini in STORE/<key>/; a
+# member drawn from the store is the bytes of the member run alone (granseg run); a second
+# batch of the preset writes nothing into the store and draws the same bytes; `granseg paper`
+# over the preset as a figure reuses the batch's runs, simulating nothing; --collect draws
+# from the store and keeps a member linked from another batch; --slurm writes one array task
+# per distinct simulation; --sim names its range.
+set -eu
+G=${GRANSEG:-build/granseg}
+G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
+root=$(pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+mkdir -p "$tmp/presets"
+cat > "$tmp/presets/fig05_t.ini" <<INI
+base = $root/presets/fig05_msw_vs_c.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 300
+[run]
+duration = 0.6
+sample_interval = 0.05
+checkpoint_interval = 0.2
+[sample]
+msw_interval = 0.05
+[sweep]
+system.n_p = 300, 400
+sample.msw_interval = 0.05, 0.1
+INI
+cd "$tmp"
+P=presets/fig05_t.ini
+# the files of two directories, byte for byte, but the PDFs (their creation date) and, where
+# the directories' names differ, the PNGs (the figure's title is the name)
+same() { # a b [png]
+  (cd "$1" && find . -type f ! -name '*.pdf' ${3:+! -name '*.png'} | sort) > list.a
+  (cd "$2" && find . -type f ! -name '*.pdf' ${3:+! -name '*.png'} | sort) > list.b
+  cmp -s list.a list.b || { diff list.a list.b; fail "$2: other files than $1"; }
+  [ "$(wc -l < list.a)" -ge 20 ] || fail "$1: only $(wc -l < list.a) files"
+  while read -r f; do cmp "$1/$f" "$2/$f" || fail "$2/$f differs from $1/$f"; done < list.a
+}
+
+"$G" batch $P --list > list
+[ "$(wc -l < list)" -eq 8 ] || { cat list; fail "not 8 members"; }
+"$G" batch $P --store runs --out b -j 2 --quiet
+[ "$(ls runs/*/params.ini | wc -l)" -eq 4 ] || fail "store: not 4 simulations"
+[ "$(ls -d runs/*/o-* | wc -l)" -eq 8 ] || fail "store: not 8 observers"
+[ "$(ls runs/*/o-*/.done | wc -l)" -eq 8 ] || fail "store: not 8 observers done"
+for p in runs/*/params.ini; do
+  echo "$(grep '^n_p = ' "$p") $(grep '^seed = ' "$p")"
+done | sort -u > defs
+[ "$(wc -l < defs)" -eq 4 ] || { cat defs; fail "store: the definitions are not the 4 (n_p, seed)"; }
+for m in m000 m001 m002 m003 m004 m005 m006 m007; do
+  [ -f "b/$m/.done" ] && [ -f "b/$m/series.csv" ] || fail "b/$m not drawn"
+done
+[ ! -e b/m000/checkpoint.bin ] && [ ! -e b/m000/final.bin ] || fail "the store's state was drawn"
+[ "$(($(wc -l < b/members.csv) - 1))" -eq 8 ] || fail "members.csv"
+# m006 (N_p = 400, the MSW every 0.1 s, seed 1) shared its run with m004: the bytes alone
+"$G" run $P --set system.n_p=400 --set sample.msw_interval=0.1 --set run.seed=1 --out alone --quiet
+cmp alone/series.csv b/m006/series.csv || fail "m006 differs from its run alone"
+cmp alone/params.ini b/m006/params.ini || fail "m006's params.ini differs from its run alone"
+
+# a second batch of the preset: nothing in the store is written, the same bytes drawn
+touch stamp
+mkdir again
+(cd again && "$G" batch "../$P" --store ../runs --out b -j 2 --quiet)
+[ -z "$(find runs -newer stamp)" ] || { find runs -newer stamp; fail "the second batch ran"; }
+same b again/b
+# the same command again on a finished batch directory: nothing runs, no member is redrawn
+"$G" batch $P --store runs --out b -j 2 --quiet
+[ -z "$(find runs b/m0* -newer stamp)" ] || { find runs b/m0* -newer stamp; fail "the finished batch ran again"; }
+
+# granseg paper over the same preset as figure 5: the batch's runs, nothing simulated
+"$G" paper --presets presets --store runs --out paper --figures 5 -j 2 --quiet
+[ -z "$(find runs -newer stamp)" ] || { find runs -newer stamp; fail "paper simulated again"; }
+same b paper/fig05 png
+
+# --collect: what the store has finished, drawn; a member linked from another batch kept
+"$G" batch $P --store runs --out c --collect --quiet
+same b c png
+mkdir l
+ln -s "$tmp/b/m000" l/m000
+cp b/m000/params.ini saved.ini
+"$G" batch $P --store empty --out l --collect --quiet
+[ -L l/m000 ] && cmp saved.ini b/m000/params.ini || fail "--collect replaced the linked member"
+[ "$(($(wc -l < l/members.csv) - 1))" -eq 1 ] || fail "--collect of one finished member"
+[ ! -e l/m001 ] || fail "--collect drew a member the store does not have"
+
+# Slurm: one array task per distinct simulation, the store in the scripts
+"$G" batch $P --store runs --out s --slurm --quiet
+grep -q -- '--array=0-3$' s/batch.sbatch || fail "batch.sbatch: not 4 tasks"
+grep -q -- "--store '[^']*/runs' .*--sim \"\$SLURM_ARRAY_TASK_ID\"" s/batch.sbatch ||
+  { cat s/batch.sbatch; fail "batch.sbatch runs no --sim in the store"; }
+grep -q -- "--store '[^']*/runs' .*--collect" s/aggregate.sbatch || fail "aggregate.sbatch"
+rc=0
+"$G" batch $P --store runs --out b --sim 4 2> err || rc=$?
+[ "$rc" -eq 2 ] && grep -q -- "--sim 4: the sweep has 4 distinct simulations" err ||
+  { cat err; fail "--sim 4: exit $rc"; }
+echo "ok: 8 members in 4 simulations; a second batch and a paper ran nothing"
