@@ -1,10 +1,10 @@
-/// The run store: every simulation that `granseg paper` runs lives in ROOT/<key>/ (ROOT is
-/// output/runs by default), where <key> is the hash of its resolved simulation definition:
-/// [system], [c], [p], [restitution], [tray], [method] without `threads`, [init] and the seed;
-/// not the measures, sampling, images or duration. ROOT/<key>/params.ini records that
-/// definition. Each scene that took its products from the simulation (an observer: its measures,
-/// sampling, images and duration) has ROOT/<key>/o-<okey>/, with what `granseg run` of that
-/// scene writes into its --out, and `.done` once it is complete.
+/// The run store: every simulation that `granseg batch` or `granseg paper` runs lives in
+/// ROOT/<key>/ (ROOT is output/runs by default), where <key> is the hash of its resolved
+/// simulation definition: [system], [c], [p], [restitution], [tray], [method] without
+/// `threads`, [init] and the seed; not the measures, sampling, images or duration.
+/// ROOT/<key>/params.ini records that definition. Each scene that took its products from the
+/// simulation (an observer: its measures, sampling, images and duration) has ROOT/<key>/o-<okey>/,
+/// with what `granseg run` of that scene writes into its --out, and `.done` once it is complete.
 ///
 /// A request finds its observer done (reused as it is), or interrupted (resumed from its
 /// checkpoint), or serves itself from a stored observer that differs only in its duration: a

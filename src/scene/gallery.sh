@@ -23,7 +23,7 @@ snap() { # preset, extra args...: figure.png as figNN.png
 batch() { # preset, product file, extra args...
   f=$1; p=$2; shift 2
   # shellcheck disable=SC2086
-  "$G" batch presets/$f.ini "$@" --out "$work/$f" --quiet
+  "$G" batch presets/$f.ini "$@" --out "$work/$f" --store "$work/runs" --quiet
   cp "$work/$f/$p" "$out/${f%%_*}.png"
 }
 # three panels: 190 px each keeps the file under 100 kB
@@ -38,7 +38,7 @@ snap fig14_no_drive_end_walls $Q --set run.duration=20 $SNAP \
 snap fig15_temperature $Q --set run.duration=1.5 $SNAP \
   --set output.figure_times=0.04,1.5 --set output.figure_columns=2 --set render.frame_interval=0.05
 "$G" batch presets/fig02_snapshots.ini $Q --set system.n_p=1200 --set sweep.system.n_p=1200,2400 \
-  --set run.duration=4 $SNAP --set output.figure_times=2,4 --out "$work/fig02" --quiet
+  --set run.duration=4 $SNAP --set output.figure_times=2,4 --out "$work/fig02" --store "$work/runs" --quiet
 cp "$work/fig02/m001/figure.png" "$out/fig02.png"
 batch fig03_msw_time figure_msw.png $Q --set system.n_p=1000 --set sweep.system.n_p=1000:2200:400 \
   --set run.duration=4 --set sample.msw_interval=0.05 --set run.sample_interval=0.05

@@ -3,7 +3,7 @@
 # (run, run --resume, render, analyze) refuses at once, naming the holder's process id. A new
 # run into a directory with another run's products refuses, naming them and the two ways on;
 # --force removes them first, so that no traj.xyz or frame of the old run stays beside the new
-# params.ini. A batch reruns its members into their own directories as before.
+# params.ini.
 set -eu
 G=${GRANSEG:-build/granseg}
 tmp=$(mktemp -d)

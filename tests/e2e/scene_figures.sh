@@ -56,7 +56,7 @@ grep -q "none.png" "$tmp/err" || fail "thumbnail error does not name the file: $
 batch() {
   f=$1; shift
   # shellcheck disable=SC2086
-  "$G" batch presets/$f.ini $TINY $SHORT "$@" --out "$tmp/$f" -j 2 --quiet || fail "$f batch failed"
+  "$G" batch presets/$f.ini $TINY $SHORT "$@" --out "$tmp/$f" --store "$tmp/runs" -j 2 --quiet || fail "$f batch failed"
 }
 # figure 2: snapshot figures per compacity
 batch fig02_snapshots $IMG --set sweep.system.n_p=300,400 --set output.figure_times=0.2,0.4

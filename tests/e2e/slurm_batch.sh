@@ -1,7 +1,8 @@
 #!/bin/sh
 # granseg batch --slurm --submit against a real single-node Slurm: munged, slurmctld and slurmd
 # started here with a configuration in a temporary directory (SLURM_CONF), a four-task job
-# array and its dependent collect job run to the end, the aggregate checked; then granseg
+# array (one task per distinct simulation, in the run store) and its dependent collect job run
+# to the end, the members drawn and the aggregate checked; then granseg
 # paper --slurm --submit, its array over the distinct simulations and its draw job; daemons
 # stopped.
 # Skips (exit 0 with a message) when Slurm cannot be had: not installed and not installable
@@ -120,7 +121,7 @@ system.n_p = 300, 400
 runs = 2
 INI
 out="$tmp/batch"
-"$G" batch "$tmp/sweep.ini" --out "$out" --slurm --submit || fail "submit failed"
+"$G" batch "$tmp/sweep.ini" --out "$out" --store "$tmp/runs_batch" --slurm --submit || fail "submit failed"
 grep -q -- '--array=0-3' "$out/batch.sbatch" || fail "no 4-task array in batch.sbatch"
 read -r _ array < "$out/slurm_jobs.txt"
 collect=$(sed -n 's/^collect //p' "$out/slurm_jobs.txt")
@@ -132,6 +133,7 @@ done
 for m in m000 m001 m002 m003; do
   [ -f "$out/$m/.done" ] || { cat "$out"/slurm-*.out 2>/dev/null; fail "member $m not finished"; }
 done
+[ "$(ls "$tmp"/runs_batch/*/o-*/.done | wc -l)" -eq 4 ] || fail "the array's runs are not in the store"
 [ -f "$out/aggregate.csv" ] || { cat "$out"/slurm-collect-*.out; fail "collect job wrote no aggregate.csv"; }
 rows=$(($(wc -l < "$out/aggregate.csv") - 1))
 [ "$rows" -eq 2 ] || fail "aggregate.csv has $rows rows, expected 2"
@@ -172,7 +174,7 @@ while squeue -h -j "$parray,$pdraw" 2>/dev/null | grep -q .; do
   sleep 0.5
 done
 for f in fig03 fig04; do
-  "$G" batch "$tmp/presets/${f}_s.ini" --out "$tmp/sep/$f" -j 2 --quiet
+  "$G" batch "$tmp/presets/${f}_s.ini" --out "$tmp/sep/$f" --store "$tmp/sep_runs/$f" -j 2 --quiet
   for c in m000/series.csv m001/series.csv; do
     cmp "$tmp/sep/$f/$c" "$tmp/paper/$f/$c" ||
       { cat "$tmp/paper"/slurm-*.out 2>/dev/null; fail "paper $f/$c differs from its batch"; }
