@@ -81,18 +81,26 @@ static gs_status spawn(const gs_paper *p, size_t k, const gs_batch_pool *pool, p
     return GS_OK;
 }
 
-/* What failed, named by the members it serves, and the end of its log, so the user sees why
-   without opening it. */
-static void report_failure(const gs_paper *p, size_t k, const gs_batch_pool *pool, int status)
+/* A simulation for messages: a batch names the members it serves ("member m001"), a paper
+   the simulation and its figures' members ("sim 3 (fig03/m001, fig05/m001)"). */
+static void describe(const gs_paper *p, size_t k, const gs_batch_pool *pool, char *what,
+                     size_t size)
 {
-    char dir[2048], log[2100], who[1024], what[1100];
-    log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
+    char who[1024];
     int batch = strcmp(pool->command, "batch") == 0;
     gs_paper_sim_members(p, k, batch, who, sizeof who);
     if (batch)
-        snprintf(what, sizeof what, "member%s %s", strchr(who, ',') ? "s" : "", who);
+        snprintf(what, size, "member%s %s", strchr(who, ',') ? "s" : "", who);
     else
-        snprintf(what, sizeof what, "sim %zu (%s)", k, who);
+        snprintf(what, size, "sim %zu (%s)", k, who);
+}
+
+/* What failed, and the end of its log, so the user sees why without opening it. */
+static void report_failure(const gs_paper *p, size_t k, const gs_batch_pool *pool, int status)
+{
+    char dir[2048], log[2100], what[1100];
+    log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
+    describe(p, k, pool, what, sizeof what);
     if (WIFSIGNALED(status))
         fprintf(stderr, "\ngranseg %s: %s killed by signal %d; log %s:\n", pool->command, what,
                 WTERMSIG(status), log);
@@ -199,7 +207,9 @@ gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_re
                 slot++;
             gs_status ss = spawn(p, k, pool, &pids[slot]);
             if (ss) {
-                fprintf(stderr, "\ngranseg %s: sim %zu: %s\n", pool->command, k, gs_last_error());
+                char what[1100];
+                describe(p, k, pool, what, sizeof what);
+                fprintf(stderr, "\ngranseg %s: %s: %s\n", pool->command, what, gs_last_error());
                 rep->failed++;
                 state[k] = GS_MEMBER_FINISHED;
                 continue;
