@@ -4,6 +4,8 @@
 /// store with every member attached as an observer (each its own measures, intervals, images
 /// and duration), and every figure is then drawn from the store into DIR/figNN/ as `granseg
 /// batch` (or `run`, for a preset without [sweep]) of that preset writes into its --out.
+/// `granseg batch` is the same study of one preset, drawn into its batch directory
+/// (gs_paper_draw_batch).
 #ifndef GRANSEG_PAPER_H
 #define GRANSEG_PAPER_H
 

@@ -32,23 +32,23 @@ static void catch_stop_signals(void)
 enum { B_JOBS, B_STORE, B_SLURM, B_SUBMIT, B_COLLECT, B_MEMBER, B_SIM, B_LIST };
 static const gs_cli_option batch_options[] = {
     {"--jobs", "-j", "N",
-     "distinct simulations run at once on this computer, longest first, 1 to 4096\n"
-     "(default: one per core)"},
+     "distinct simulations run at once on this computer, longest first, 1 to 4096 (default: one "
+     "per core)"},
     {"--store", NULL, "DIR", "the run store (default: output/runs)"},
     {"--slurm", NULL, NULL,
-     "write DIR/batch.sbatch (a job array, one task per distinct simulation) and\n"
+     "write DIR/batch.sbatch (a job array, one task per distinct simulation) and "
      "DIR/aggregate.sbatch (the collect step) instead of running"},
     {"--submit", NULL, NULL,
      "as --slurm, and submit both with sbatch (the aggregate after the array)"},
     {"--collect", NULL, NULL,
-     "draw the members that the store has finished into DIR (members finished in DIR\n"
-     "already are kept) and aggregate them into the figure; run nothing"},
+     "draw the members that the store has finished into DIR (members finished in DIR already are "
+     "kept) and aggregate them into the figure; run nothing"},
     {"--member", NULL, "K",
-     "run member K's simulation only, in the foreground, and draw its members into DIR\n"
-     "(0-based, as --list numbers them)"},
+     "run member K's simulation only, in the foreground, and draw its members into DIR (0-based, "
+     "as --list numbers them)"},
     {"--sim", NULL, "K",
-     "run distinct simulation K only, in the foreground (0-based, as `granseg plan`\n"
-     "numbers them; what a worker process and a Slurm array task run)"},
+     "run distinct simulation K only, in the foreground (0-based, numbered in the order of their "
+     "first members; what a worker process and a Slurm array task run)"},
     {"--list", NULL, NULL, "print each member's directory and overrides; run nothing"},
 };
 
