@@ -162,10 +162,10 @@ int gs_cli_batch(int argc, char **argv)
         }
         code = -1;
     }
-    if (!code && (!absolute_dir(store, store_abs) || !absolute_dir(out_dir, out_abs) ||
-                  !realpath(preset, preset_abs))) {
-        if (!preset_abs[0])
-            fprintf(stderr, "granseg batch: %s: cannot resolve the path\n", preset);
+    if (!code && (!absolute_dir(store, store_abs) || !absolute_dir(out_dir, out_abs)))
+        code = GS_EXIT_FAILED;
+    if (!code && !realpath(preset, preset_abs)) {
+        fprintf(stderr, "granseg batch: %s: cannot resolve the path\n", preset);
         code = GS_EXIT_FAILED;
     }
     if (!code) {
