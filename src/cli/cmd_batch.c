@@ -219,7 +219,14 @@ int gs_cli_batch(int argc, char **argv)
         } else {
             size_t which =
                 member >= 0 ? paper.items[fig->first_item + (size_t)member].sim : (size_t)sim;
-            s = gs_paper_run_sim(&paper, which, store_abs, quiet);
+            /* a member's simulation whose members are all finished in DIR is not run */
+            int present = member >= 0;
+            for (size_t i = 0; present && i < fig->n_members; i++)
+                if (paper.items[fig->first_item + i].sim == which &&
+                    !gs_paper_member_present(&paper, 0, i, out_dir))
+                    present = 0;
+            if (!present)
+                s = gs_paper_run_sim(&paper, which, store_abs, quiet);
             if (s == GS_ERR_INTERRUPTED)
                 s = gs_error(s,
                              "simulation %zu interrupted: its observers saved their checkpoints "
