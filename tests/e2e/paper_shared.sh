@@ -64,10 +64,12 @@ system.n_p = 200, 300
 INI
 cd "$tmp"
 fail() { echo "FAIL: $*"; exit 1; }
-# every CSV of a separate batch is in the paper's figure, byte for byte, and no other
-same_csv() { # separate-dir paper-dir
-  (cd "$1" && find . -name '*.csv' | sort) > list.a
-  (cd "$2" && find . -name '*.csv' | sort) > list.b
+# every CSV and aggregate PNG of a separate batch is in the paper's figure, byte for byte,
+# and no other
+same_csv() { # separate-dir paper-dir (the CSVs and the aggregate figures' PNGs, titled by
+  # their preset's name in both)
+  (cd "$1" && find . -name '*.csv' -o -name 'figure_*.png' | sort) > list.a
+  (cd "$2" && find . -name '*.csv' -o -name 'figure_*.png' | sort) > list.b
   cmp -s list.a list.b || { diff list.a list.b; fail "$2: other CSV files than $1"; }
   [ "$(wc -l < list.a)" -ge 4 ] || fail "$1: only $(wc -l < list.a) CSV files"
   while read -r f; do cmp "$1/$f" "$2/$f" || fail "$2/$f differs from $1/$f"; done < list.a
