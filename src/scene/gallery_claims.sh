@@ -7,11 +7,7 @@
 # run.duration=200 --out output/claims-200`, served from the stored rows).
 set -eu
 G=${1:-build/granseg}
-out=output/gallery/claims
-mkdir -p "$out"
-made=0
-missing=""
-for entry in \
+sh src/scene/gallery_thumbs.sh "$G" output/gallery/claims gallery-claims \
   undriven:claims/claim_undriven/figure_available_area.png \
   restitution:claims/claim_restitution/figure_available_area.png \
   polydisperse:claims/claim_polydisperse/figure_available_area.png \
@@ -32,14 +28,4 @@ for entry in \
   panels_end_walls_tray_still:claims/claim_end_walls/m000/figure.png \
   panels_end_walls_tray_driven:claims/claim_end_walls/m001/figure.png \
   panels_fig14:claims/claim_fig14_tray_driven/m000/figure.png \
-  panels_fig14_tray_driven:claims/claim_fig14_tray_driven/m001/figure.png; do
-  name=${entry%%:*}
-  src=output/${entry#*:}
-  if [ -f "$src" ]; then
-    "$G" thumbnail "$src" "$out/$name.png" --width 640
-    made=$((made + 1))
-  else
-    missing="$missing $name"
-  fi
-done
-echo "gallery-claims: $made images in $out${missing:+; not run yet:$missing}"
+  panels_fig14_tray_driven:claims/claim_fig14_tray_driven/m001/figure.png

@@ -5,11 +5,7 @@
 # hardly compress, about 2.5 bytes a pixel even shrunk, so the reduced-run gallery shows them.
 set -eu
 G=${1:-build/granseg}
-out=output/gallery/full
-mkdir -p "$out"
-made=0
-missing=""
-for entry in \
+sh src/scene/gallery_thumbs.sh "$G" output/gallery/full gallery-full \
   fig03:fig03_msw_time/figure_msw.png \
   fig04:fig04_area_time/figure_available_area.png \
   fig05:fig05_msw_vs_c/figure_msw.png \
@@ -20,14 +16,4 @@ for entry in \
   fig09:fig09_low_noise/figure_available_area.png \
   fig10:fig10_driving_only/figure_available_area.png \
   fig11:fig11_noise_scan/figure_available_area.png \
-  fig12:fig12_inelastic/figure_available_area.png; do
-  name=${entry%%:*}
-  src=output/${entry#*:}
-  if [ -f "$src" ]; then
-    "$G" thumbnail "$src" "$out/$name.png" --width 640
-    made=$((made + 1))
-  else
-    missing="$missing $name"
-  fi
-done
-echo "gallery-full: $made plots in $out${missing:+; no full-size run yet for:$missing}"
+  fig12:fig12_inelastic/figure_available_area.png
