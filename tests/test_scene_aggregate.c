@@ -164,10 +164,10 @@ static void late_values_give_mean_and_half_difference(void **state)
     free(m);
 }
 
-/* `measure = a/b` aggregates the ratio row by row: msw / pressure (pressure 0.5 in every row)
-   gives twice the msw limits; its figure is figure_msw_over_pressure; a missing column is
-   named. */
-static void a_ratio_measure_divides_row_by_row(void **state)
+/* A late aggregate of `measure = a/b` is the ratio of the two columns' late values: msw /
+   pressure (pressure 0.5 in every row) gives twice the msw limits; its figure is
+   figure_msw_over_pressure; a missing column is named. */
+static void a_ratio_measure_divides_the_late_values(void **state)
 {
     (void)state;
     gs_sweep sw;
@@ -427,7 +427,7 @@ int main(void)
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(late_values_give_mean_and_half_difference),
-        cmocka_unit_test(a_ratio_measure_divides_row_by_row),
+        cmocka_unit_test(a_ratio_measure_divides_the_late_values),
         cmocka_unit_test(sigmoid_fit_finds_the_midpoint_of_the_rise),
         cmocka_unit_test(series_curves_keep_only_evaluated_rows),
         cmocka_unit_test(nothing_finished_is_an_error),

@@ -128,8 +128,35 @@ static size_t curve_of(const gs_sweep *sw, const gs_member *m, int xa)
     return id;
 }
 
-/* `measure = a/b` aggregates the ratio of two columns row by row (figure 15's T_p / T_c): it
-   is added to the member's table under that name, NaN where either is missing or b is 0. */
+/* A member's late value of `measure`; of `a/b`, the ratio of the two columns' late values (the
+   ratio of two noisy temperatures' means, which a mean of their row-by-row ratio is not:
+   fluctuations of the denominator bias that upward). Fitted when both are. */
+static gs_status member_late(member_data *d, const char *measure, const char *path)
+{
+    const double *t = gs_csv_table_column(&d->tab, "t");
+    const char *slash = strchr(measure, '/');
+    char num[64], den[64];
+    snprintf(num, sizeof num, "%.*s", slash ? (int)(slash - measure) : (int)strlen(measure),
+             measure);
+    snprintf(den, sizeof den, "%s", slash ? slash + 1 : "");
+    const double *a = gs_csv_table_column(&d->tab, num);
+    const double *b = slash ? gs_csv_table_column(&d->tab, den) : NULL;
+    if (!t || !a || (slash && !b))
+        return gs_error(GS_ERR_INVALID, "aggregate: %s has no column '%s' ([sweep] measure %s)",
+                        path, !a ? num : den, measure);
+    late_value(t, a, d->tab.n_rows, d);
+    if (slash) {
+        member_data lower = *d;
+        late_value(t, b, d->tab.n_rows, &lower);
+        d->late = lower.late != 0 ? d->late / lower.late : NAN;
+        d->fitted = d->fitted && lower.fitted;
+        d->tau = NAN;
+    }
+    return GS_OK;
+}
+
+/* A series aggregate of `measure = a/b` draws the ratio of two columns row by row: it is
+   added to the member's table under that name, NaN where either is missing or b is 0. */
 static gs_status add_ratio_column(gs_csv_table *tab, const char *measure, const char *path)
 {
     const char *slash = strchr(measure, '/');
@@ -616,7 +643,7 @@ gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sw,
         char p[1200];
         snprintf(p, sizeof p, "%s/%s/%s", opt->out_dir, members[i].dir, file);
         s = gs_csv_read(p, &d[i].tab);
-        if (!s && sw->aggregate != GS_AGGREGATE_HISTOGRAM)
+        if (!s && sw->aggregate == GS_AGGREGATE_SERIES)
             s = add_ratio_column(&d[i].tab, sw->measure, p);
         if (!s)
             s = member_x(opt, sw, &members[i], &d[i].x);
@@ -624,15 +651,8 @@ gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sw,
             break;
         d[i].finished = 1;
         finished++;
-        if (sw->aggregate == GS_AGGREGATE_LATE) {
-            const double *t = gs_csv_table_column(&d[i].tab, "t");
-            const double *y = gs_csv_table_column(&d[i].tab, sw->measure);
-            if (!t || !y)
-                s = gs_error(GS_ERR_INVALID, "aggregate: %s has no column '%s' ([sweep] measure)",
-                             p, sw->measure);
-            else
-                late_value(t, y, d[i].tab.n_rows, &d[i]);
-        }
+        if (!s && sw->aggregate == GS_AGGREGATE_LATE)
+            s = member_late(&d[i], sw->measure, p);
     }
     /* the preset's name (its file name without .ini), not the directory's: `granseg paper`'s
        fig05/ and a batch's fig05_msw_vs_c/ are the same figure */

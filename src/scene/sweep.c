@@ -21,7 +21,8 @@ const gs_sweep_option gs_sweep_options[] = {
      "what the batch makes of its members: the late-time value of `measure` against x, the "
      "series against t, the Voronoi histogram and its peaks, or nothing"},
     {"measure", "string", "msw", "a series.csv column, or a/b",
-     "the series.csv column aggregated; a/b: the ratio of two columns, row by row"},
+     "the series.csv column aggregated; a/b: the ratio of two columns (late: of their late "
+     "values; series: row by row)"},
     {"x", "string", "compacity", "compacity, or a swept key",
      "the abscissa of a late or histogram aggregate"},
     {"x_scale", "number", "1", "non-zero", "factor applied to x in the figure and the table"},
