@@ -116,6 +116,72 @@ static void a_full_box_puts_the_legend_outside(void **state)
     rmdir(dir);
 }
 
+/* Logarithmic axes: points at 1, 10, 100 and 1000 on both axes sit at equal pixel steps (on
+   linear axes the first three would crowd into the first tenth); a point at 0 is left out
+   without failing; the CSV keeps the values themselves. */
+static void log_axes_space_decades_evenly(void **state)
+{
+    (void)state;
+    double x[5] = {0, 1, 10, 100, 1000}, y[5] = {1, 1, 10, 100, 1000};
+    gs_plot_curve c = {.label = "", .n = 5, .x = x, .y = y, .points = 1};
+    gs_plot_def def = gs_plot_def_default();
+    def.log_x = def.log_y = 1;
+    char dir[] = "/tmp/gs_plot_test_XXXXXX", stem[64], path[80];
+    assert_non_null(mkdtemp(dir));
+    snprintf(stem, sizeof stem, "%s/log", dir);
+    assert_int_equal(gs_plot_write(&def, &c, 1, stem), GS_OK);
+    gs_image img = {0};
+    snprintf(path, sizeof path, "%s.png", stem);
+    assert_int_equal(gs_png_read(path, &img), GS_OK);
+    /* the first curve's colour, RGB (0, 114, 178), in gs_image's BGRA order: the columns and
+       rows holding it, in runs */
+    double cx[8], cy[8];
+    int nx = 0, ny = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        int outer = pass ? img.height : img.width, inner = pass ? img.width : img.height;
+        int run_start = -1;
+        for (int a = 0; a <= outer; a++) {
+            int hit = 0;
+            for (int b = 0; a < outer && b < inner && !hit; b++) {
+                int px = pass ? b : a, py = pass ? a : b;
+                const uint8_t *p = img.pixels + 4 * ((size_t)py * (size_t)img.width + (size_t)px);
+                hit = abs(p[0] - 178) < 40 && abs(p[1] - 114) < 40 && abs(p[2] - 0) < 40;
+            }
+            if (hit && run_start < 0)
+                run_start = a;
+            if (!hit && run_start >= 0) {
+                double centre = 0.5 * (run_start + a - 1);
+                if (pass == 0 && nx < 8)
+                    cx[nx++] = centre;
+                if (pass == 1 && ny < 8)
+                    cy[ny++] = centre;
+                run_start = -1;
+            }
+        }
+    }
+    gs_image_free(&img);
+    assert_int_equal(nx, 4);
+    assert_int_equal(ny, 4);
+    for (int i = 1; i < 3; i++) {
+        assert_true(fabs((cx[i + 1] - cx[i]) - (cx[1] - cx[0])) < 3);
+        assert_true(fabs((cy[i + 1] - cy[i]) - (cy[1] - cy[0])) < 3);
+    }
+    assert_true(cx[1] - cx[0] > 100);
+    snprintf(path, sizeof path, "%s.csv", stem);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char text[512] = {0};
+    assert_true(fread(text, 1, sizeof text - 1, f) > 0);
+    fclose(f);
+    assert_non_null(strstr(text, ",1000,1000,"));
+    static const char *const ext[] = {"png", "pdf", "csv"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(path, sizeof path, "%s.%s", stem, ext[i]);
+        unlink(path);
+    }
+    rmdir(dir);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
@@ -124,6 +190,7 @@ int main(void)
         cmocka_unit_test(a_line_between_points_counts),
         cmocka_unit_test(error_bars_count),
         cmocka_unit_test(a_full_box_puts_the_legend_outside),
+        cmocka_unit_test(log_axes_space_decades_evenly),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -48,8 +48,9 @@ typedef struct gs_sweep {
     char x[192];
     double x_scale;
     char x_label[128], y_label[128];
-    int fit_sigmoid; ///< `fit = sigmoid`: fit_sigmoid.csv and the fitted curve in the figure
-    int fit_sqrt;    ///< `fit = sqrt`: fit_sqrt.csv and the fitted curve in the figure
+    int fit_sigmoid;  ///< `fit = sigmoid`: fit_sigmoid.csv and the fitted curve in the figure
+    int fit_sqrt;     ///< `fit = sqrt`: fit_sqrt.csv and the fitted curve in the figure
+    int log_x, log_y; ///< `log_axes`: logarithmic axes of the figure
 } gs_sweep;
 
 /// One option of `[sweep]` (a key without a dot), for the key reference: its default is the

@@ -1,4 +1,4 @@
-/// An RGBA8 image in memory: what the renderer produces and every image sink consumes.
+/// An 8-bit BGRA image in memory: what the renderer produces and every image sink consumes.
 #ifndef GRANSEG_IMAGE_H
 #define GRANSEG_IMAGE_H
 
@@ -7,7 +7,8 @@
 
 #include "granseg/status.h"
 
-/// Row 0 is the top row; 4 bytes per pixel (R, G, B, A); rows packed (stride = 4 * width).
+/// Row 0 is the top row; 4 bytes per pixel (B, G, R, A: OpenGL's and libavcodec's BGRA); rows
+/// packed (stride = 4 * width).
 typedef struct gs_image {
     int width, height;
     uint8_t *pixels;

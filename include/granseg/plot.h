@@ -22,6 +22,7 @@ typedef struct gs_plot_def {
     const char *y_label;
     int width, height; ///< PNG size [px] (the PDF gets the same aspect)
     int legend_right;  ///< nonzero: try the top right corner for the legend first
+    int log_x, log_y;  ///< nonzero: a logarithmic axis (points at or below 0 are left out)
 } gs_plot_def;
 
 /// Where the legend goes: an inside corner that no curve passes through, else outside the

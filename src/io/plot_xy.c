@@ -5,6 +5,7 @@
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "granseg/atomic_file.h"
@@ -129,7 +130,8 @@ gs_legend_place gs_plot_legend_place(const gs_plot_def *def, const gs_plot_curve
 
 /* plenv's frame and labelled axes, with the plot box narrowed by `shrink` of its width on
    the right (room for a legend outside it). */
-static void axes_box(double x0, double x1, double y0, double y1, double shrink)
+static void axes_box(const gs_plot_def *def, double x0, double x1, double y0, double y1,
+                     double shrink)
 {
     pladv(0);
     plvsta();
@@ -137,10 +139,89 @@ static void axes_box(double x0, double x1, double y0, double y1, double shrink)
     plgvpd(&xl, &xr, &yb, &yt);
     plvpor(xl, xr - shrink * (xr - xl), yb, yt);
     plwind(x0, x1, y0, y1);
-    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
+    plbox(def->log_x ? "bclnst" : "bcnst", 0, 0, def->log_y ? "bclnstv" : "bcnstv", 0, 0);
 }
 
+/* On a logarithmic axis PLplot plots log10 of the values: the curves drawn are copies in those
+   coordinates, the error bars' ends transformed one by one (NaN at or below 0: left out). */
+static double axis_value(double v, int log_axis)
+{
+    return !log_axis ? v : v > 0 ? log10(v) : NAN;
+}
+
+typedef struct log_copy {
+    gs_plot_curve *curves;
+    const double **lo, **hi; /* each curve's error-bar ends, NULL without bars */
+    double *values;
+} log_copy;
+
+static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log_copy *out)
+{
+    size_t total = 0;
+    for (size_t k = 0; k < nc; k++)
+        total += c[k].n;
+    out->curves = malloc((nc ? nc : 1) * sizeof *out->curves);
+    out->lo = calloc(nc ? nc : 1, sizeof *out->lo);
+    out->hi = calloc(nc ? nc : 1, sizeof *out->hi);
+    out->values = malloc((4 * total + 1) * sizeof *out->values);
+    if (!out->curves || !out->lo || !out->hi || !out->values) {
+        free(out->curves);
+        free(out->lo);
+        free(out->hi);
+        free(out->values);
+        return 0;
+    }
+    double *v = out->values;
+    for (size_t k = 0; k < nc; k++) {
+        gs_plot_curve *cv = &out->curves[k];
+        *cv = c[k];
+        double *x = v, *y = v + c[k].n, *lo = v + 2 * c[k].n, *hi = v + 3 * c[k].n;
+        v += 4 * c[k].n;
+        for (size_t i = 0; i < c[k].n; i++) {
+            double e = c[k].err && isfinite(c[k].err[i]) ? c[k].err[i] : 0;
+            x[i] = axis_value(c[k].x[i], def->log_x);
+            y[i] = axis_value(c[k].y[i], def->log_y);
+            lo[i] = axis_value(c[k].y[i] - e, def->log_y);
+            hi[i] = axis_value(c[k].y[i] + e, def->log_y);
+            /* an error bar whose lower end falls at or below 0 reaches the axis's bottom */
+            if (!isfinite(lo[i]) && isfinite(y[i]))
+                lo[i] = -INFINITY;
+        }
+        cv->x = x;
+        cv->y = y;
+        cv->err = NULL; /* the range takes the points; the bars are drawn from lo and hi */
+        if (c[k].err) {
+            out->lo[k] = lo;
+            out->hi[k] = hi;
+        }
+    }
+    return 1;
+}
+
+static void draw_curves(const gs_plot_def *def, const gs_plot_curve *c, size_t nc,
+                        const double *const *lo, const double *const *hi);
+
 static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
+{
+    if (!def->log_x && !def->log_y) {
+        draw_curves(def, c, nc, NULL, NULL);
+        return;
+    }
+    log_copy lc;
+    if (!to_log(def, c, nc, &lc)) {
+        draw_curves(def, c, 0, NULL, NULL);
+        return;
+    }
+    draw_curves(def, lc.curves, nc, lc.lo, lc.hi);
+    free(lc.curves);
+    free(lc.lo);
+    free(lc.hi);
+    free(lc.values);
+}
+
+/* `lo` and `hi` (per curve, or NULL): the error bars' ends where they are not y -+ err. */
+static void draw_curves(const gs_plot_def *def, const gs_plot_curve *c, size_t nc,
+                        const double *const *lo, const double *const *hi)
 {
     for (int i = 0; i < PALETTE; i++)
         plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
@@ -160,7 +241,7 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
     plschr(0, 0.9);
     /* outside: the legend's own width (without the inside estimate's margins) and a gap,
        taken from the plot box */
-    axes_box(x0, x1, y0, y1, place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0);
+    axes_box(def, x0, x1, y0, y1, place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0);
     pllab(def->x_label ? def->x_label : "", def->y_label ? def->y_label : "",
           def->title ? def->title : "");
     PLINT opt[64], lcol[64], lsty[64], scol[64], snum[64];
@@ -186,13 +267,19 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
             }
             i = j;
         }
-        if (cv->err && cv->points)
+        if ((cv->err || (lo && lo[k])) && cv->points)
             for (size_t m = 0; m < cv->n; m++) {
-                double e = cv->err[m];
-                if (!(isfinite(cv->x[m]) && isfinite(cv->y[m]) && isfinite(e)))
+                PLFLT xm = cv->x[m], bottom, top;
+                if (lo && lo[k]) {
+                    bottom = isinf(lo[k][m]) ? y0 : lo[k][m];
+                    top = hi[k][m];
+                } else {
+                    bottom = cv->y[m] - cv->err[m];
+                    top = cv->y[m] + cv->err[m];
+                }
+                if (!(isfinite(xm) && isfinite(cv->y[m]) && isfinite(bottom) && isfinite(top)))
                     continue;
-                PLFLT xm = cv->x[m], lo = cv->y[m] - e, hi = cv->y[m] + e;
-                plerry(1, &xm, &lo, &hi);
+                plerry(1, &xm, &bottom, &top);
             }
         if (cv->label && cv->label[0] && n_leg < 64) {
             int li = n_leg++;

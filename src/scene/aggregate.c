@@ -399,6 +399,8 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
     if (!s) {
         gs_plot_def def = gs_plot_def_default();
         def.title = title;
+        def.log_x = sw->log_x;
+        def.log_y = sw->log_y;
         def.x_label = sw->x_label[0]
                           ? sw->x_label
                           : (strcasecmp(sw->x, "compacity") == 0 ? "compacity C [1]" : sw->x);
@@ -455,6 +457,8 @@ static gs_status aggregate_series(const gs_batch_options *opt, const gs_sweep *s
     }
     gs_plot_def def = gs_plot_def_default();
     def.title = title;
+    def.log_x = sw->log_x;
+    def.log_y = sw->log_y;
     def.x_label = "t [s]";
     def.y_label = sw->y_label[0] ? sw->y_label : sw->measure;
     char path[1200];
@@ -589,6 +593,8 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
     if (!s) {
         gs_plot_def def = gs_plot_def_default();
         def.title = title;
+        def.log_x = sw->log_x;
+        def.log_y = sw->log_y;
         def.x_label = "local density rho [1]";
         def.legend_right = 1; /* the peaks sit on the left */
         def.y_label = "probability density [1]";
@@ -616,6 +622,8 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
         };
         gs_plot_def def = gs_plot_def_default();
         def.title = title;
+        def.log_x = sw->log_x;
+        def.log_y = sw->log_y;
         def.x_label = sw->x_label[0] ? sw->x_label : "compacity C [1]";
         def.y_label = "rho [1]";
         snprintf(path, sizeof path, "%s/figure_peaks", opt->out_dir);

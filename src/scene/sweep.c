@@ -28,6 +28,8 @@ const gs_sweep_option gs_sweep_options[] = {
     {"x_scale", "number", "1", "non-zero", "factor applied to x in the figure and the table"},
     {"x_label", "string", "", "", "the figure's x label (empty: from x)"},
     {"y_label", "string", "", "", "the figure's y label (empty: from measure)"},
+    {"log_axes", "choice", "none", "none, x, y, xy",
+     "logarithmic axes of the figure (a scan over decades, such as a gamma multiplier)"},
     {"fit", "name list", "none", "none, sigmoid, sqrt",
      "fits of a late aggregate: low + (high - low) / (1 + exp(-(x - x_mid) / width)), or b "
      "below x_t and b + d sqrt(x - x_t) above; written to fit_sigmoid.csv, fit_sqrt.csv"},
@@ -167,6 +169,15 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
     } else if (strcasecmp(k, "y_label") == 0) {
         if (!copy_text(sw->y_label, sizeof sw->y_label, v))
             return too_long(e);
+    } else if (strcasecmp(k, "log_axes") == 0) {
+        int x = strcasecmp(v, "x") == 0 || strcasecmp(v, "xy") == 0;
+        int y = strcasecmp(v, "y") == 0 || strcasecmp(v, "xy") == 0;
+        if (!x && !y && strcasecmp(v, "none") != 0)
+            return gs_error(GS_ERR_INVALID,
+                            "%s:%d: [sweep] log_axes: '%s' is not one of none, x, y, xy", e->file,
+                            e->line, v);
+        sw->log_x = x;
+        sw->log_y = y;
     } else if (strcasecmp(k, "fit") == 0) {
         sw->fit_sigmoid = sw->fit_sqrt = 0;
         char list[256];
