@@ -4,7 +4,9 @@
 # (committed), from the runs of `granseg paper presets/claims/claim_*.ini --out output/claims`
 # (presets/claims/README.md). The 200 s cut of the convergence runs is read from
 # output/claims-200/ (`granseg paper presets/claims/claim_convergence.ini --set
-# run.duration=200 --out output/claims-200`, served from the stored rows).
+# run.duration=200 --out output/claims-200`, served from the stored rows), and figure 15's
+# temperatures against time from `--set sweep.measure=temp_c --out output/claims-temp_c --draw`
+# (and temp_p).
 set -eu
 G=${1:-build/granseg}
 sh src/scene/gallery_thumbs.sh "$G" output/gallery/claims gallery-claims \
@@ -20,6 +22,8 @@ sh src/scene/gallery_thumbs.sh "$G" output/gallery/claims gallery-claims \
   fig11_readings:claims/claim_fig11_readings/figure_available_area.png \
   fig12_readings:claims/claim_fig12_readings/figure_available_area.png \
   fig15_readings:claims/claim_fig15_readings/figure_msw.png \
+  fig15_readings_temp_c:claims-temp_c/claim_fig15_readings/figure_temp_c.png \
+  fig15_readings_temp_p:claims-temp_p/claim_fig15_readings/figure_temp_p.png \
   fig15_gamma:claims/claim_fig15_gamma/figure_temp_p_over_temp_c.png \
   panels_noise_p10:claims/claim_noise_p10/m003/figure.png \
   panels_noise_p2_c01:claims/claim_noise_p2_c01/m003/figure.png \
