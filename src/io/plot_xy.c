@@ -155,6 +155,7 @@ typedef struct log_copy {
     double *values;
 } log_copy;
 
+/* Fills `out` (its arrays malloc'ed) or returns 0 with nothing allocated. */
 static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log_copy *out)
 {
     size_t total = 0;
@@ -169,6 +170,7 @@ static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log
         free(out->lo);
         free(out->hi);
         free(out->values);
+        *out = (log_copy){0};
         return 0;
     }
     double *v = out->values;
@@ -198,30 +200,9 @@ static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log
     return 1;
 }
 
-static void draw_curves(const gs_plot_def *def, const gs_plot_curve *c, size_t nc,
-                        const double *const *lo, const double *const *hi);
-
-static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc)
-{
-    if (!def->log_x && !def->log_y) {
-        draw_curves(def, c, nc, NULL, NULL);
-        return;
-    }
-    log_copy lc;
-    if (!to_log(def, c, nc, &lc)) {
-        draw_curves(def, c, 0, NULL, NULL);
-        return;
-    }
-    draw_curves(def, lc.curves, nc, lc.lo, lc.hi);
-    free(lc.curves);
-    free(lc.lo);
-    free(lc.hi);
-    free(lc.values);
-}
-
 /* `lo` and `hi` (per curve, or NULL): the error bars' ends where they are not y -+ err. */
-static void draw_curves(const gs_plot_def *def, const gs_plot_curve *c, size_t nc,
-                        const double *const *lo, const double *const *hi)
+static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, const double *const *lo,
+                 const double *const *hi)
 {
     for (int i = 0; i < PALETTE; i++)
         plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
@@ -318,7 +299,8 @@ static void draw_curves(const gs_plot_def *def, const gs_plot_curve *c, size_t n
 }
 
 static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_t nc,
-                           const char *device, const char *path)
+                           const double *const *lo, const double *const *hi, const char *device,
+                           const char *path)
 {
     char tmp[1100], geometry[64];
     snprintf(tmp, sizeof tmp, "%s.tmp", path);
@@ -327,7 +309,7 @@ static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */
     snprintf(geometry, sizeof geometry, "%dx%d", def->width, def->height);
     plsetopt("geometry", geometry);
-    draw(def, c, nc);
+    draw(def, c, nc, lo, hi);
     FILE *f = fopen(tmp, "rb");
     if (!f)
         return gs_error(GS_ERR_IO, "plot: PLplot (%s) wrote no %s", device, tmp);
@@ -378,11 +360,25 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
     char path[1100];
     snprintf(path, sizeof path, "%s.csv", stem);
     gs_status s = write_csv(curves, n_curves, path);
+    /* the CSV holds the values; the PNG and the PDF draw them, on logarithmic axes as one copy
+       in log10 coordinates for both */
+    log_copy lc = {0};
+    const gs_plot_curve *drawn = curves;
+    if (!s && (def->log_x || def->log_y)) {
+        if (to_log(def, curves, n_curves, &lc))
+            drawn = lc.curves;
+        else
+            s = gs_error(GS_ERR_NOMEM, "plot: cannot allocate the logarithmic copy of %s", stem);
+    }
     snprintf(path, sizeof path, "%s.png", stem);
     if (!s)
-        s = render_to(def, curves, n_curves, "pngcairo", path);
+        s = render_to(def, drawn, n_curves, lc.lo, lc.hi, "pngcairo", path);
     snprintf(path, sizeof path, "%s.pdf", stem);
     if (!s)
-        s = render_to(def, curves, n_curves, "pdfcairo", path);
+        s = render_to(def, drawn, n_curves, lc.lo, lc.hi, "pdfcairo", path);
+    free(lc.curves);
+    free(lc.lo);
+    free(lc.hi);
+    free(lc.values);
     return s;
 }
