@@ -48,6 +48,9 @@ gs_status gs_preset_override(gs_preset *preset, const char *assignment);
 /// The preset's name: its file name without directory and ".ini".
 const char *gs_preset_name(const gs_preset *preset);
 
+/// The name a preset file gets: its file name without the directory and without ".ini".
+void gs_preset_name_of(const char *path, char *name, size_t size);
+
 /// Entries in application order (base first, overrides last).
 size_t gs_preset_count(const gs_preset *preset);
 const gs_preset_entry *gs_preset_entry_at(const gs_preset *preset, size_t index);

@@ -16,6 +16,7 @@
 #include "granseg/fits.h"
 #include "granseg/histogram.h"
 #include "granseg/plot.h"
+#include "granseg/preset.h"
 
 typedef struct member_data {
     int finished;
@@ -128,17 +129,23 @@ static size_t curve_of(const gs_sweep *sw, const gs_member *m, int xa)
     return id;
 }
 
+/* `a/b` into its two column names; 0 (and `num` the whole measure) when it is one column. */
+static int split_ratio(const char *measure, char num[64], char den[64])
+{
+    const char *slash = strchr(measure, '/');
+    snprintf(num, 64, "%.*s", slash ? (int)(slash - measure) : (int)strlen(measure), measure);
+    snprintf(den, 64, "%s", slash ? slash + 1 : "");
+    return slash != NULL;
+}
+
 /* A member's late value of `measure`; of `a/b`, the ratio of the two columns' late values (the
    ratio of two noisy temperatures' means, which a mean of their row-by-row ratio is not:
    fluctuations of the denominator bias that upward). Fitted when both are. */
 static gs_status member_late(member_data *d, const char *measure, const char *path)
 {
     const double *t = gs_csv_table_column(&d->tab, "t");
-    const char *slash = strchr(measure, '/');
     char num[64], den[64];
-    snprintf(num, sizeof num, "%.*s", slash ? (int)(slash - measure) : (int)strlen(measure),
-             measure);
-    snprintf(den, sizeof den, "%s", slash ? slash + 1 : "");
+    int slash = split_ratio(measure, num, den);
     const double *a = gs_csv_table_column(&d->tab, num);
     const double *b = slash ? gs_csv_table_column(&d->tab, den) : NULL;
     if (!t || !a || (slash && !b))
@@ -159,12 +166,9 @@ static gs_status member_late(member_data *d, const char *measure, const char *pa
    added to the member's table under that name, NaN where either is missing or b is 0. */
 static gs_status add_ratio_column(gs_csv_table *tab, const char *measure, const char *path)
 {
-    const char *slash = strchr(measure, '/');
-    if (!slash || gs_csv_table_column(tab, measure))
-        return GS_OK;
     char num[64], den[64];
-    snprintf(num, sizeof num, "%.*s", (int)(slash - measure), measure);
-    snprintf(den, sizeof den, "%s", slash + 1);
+    if (!split_ratio(measure, num, den) || gs_csv_table_column(tab, measure))
+        return GS_OK;
     const double *a = gs_csv_table_column(tab, num), *b = gs_csv_table_column(tab, den);
     if (!a || !b)
         return gs_error(GS_ERR_INVALID, "aggregate: %s has no column '%s' ([sweep] measure %s)",
@@ -192,10 +196,9 @@ static gs_status add_ratio_column(gs_csv_table *tab, const char *measure, const 
 /* The figure's file stem for a measure: a ratio's '/' becomes "_over_". */
 static void figure_stem(const char *out_dir, const char *measure, char *path, size_t size)
 {
-    const char *slash = strchr(measure, '/');
-    if (slash)
-        snprintf(path, size, "%s/figure_%.*s_over_%s", out_dir, (int)(slash - measure), measure,
-                 slash + 1);
+    char num[64], den[64];
+    if (split_ratio(measure, num, den))
+        snprintf(path, size, "%s/figure_%s_over_%s", out_dir, num, den);
     else
         snprintf(path, size, "%s/figure_%s", out_dir, measure);
 }
@@ -664,13 +667,8 @@ gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sw,
     }
     /* the preset's name (its file name without .ini), not the directory's: `granseg paper`'s
        fig05/ and a batch's fig05_msw_vs_c/ are the same figure */
-    const char *from = opt->preset ? opt->preset : opt->out_dir;
-    const char *base = strrchr(from, '/') ? strrchr(from, '/') + 1 : from;
     char title[256];
-    size_t len = strlen(base);
-    if (len > 4 && strcasecmp(base + len - 4, ".ini") == 0)
-        len -= 4;
-    snprintf(title, sizeof title, "%.*s", (int)len, base);
+    gs_preset_name_of(opt->preset ? opt->preset : opt->out_dir, title, sizeof title);
     if (!s && finished == 0)
         s = gs_error(GS_ERR_INVALID, "aggregate: none of the %zu members in %s has finished", n,
                      opt->out_dir);

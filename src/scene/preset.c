@@ -339,12 +339,7 @@ gs_status gs_preset_load(const char *path, gs_preset **out)
         free(ch);
         return gs_error(GS_ERR_NOMEM, "cannot allocate a preset");
     }
-    const char *slash = strrchr(path, '/');
-    const char *file = slash ? slash + 1 : path;
-    size_t len = strlen(file);
-    if (len > 4 && strcasecmp(file + len - 4, ".ini") == 0)
-        len -= 4;
-    snprintf(p->name, sizeof p->name, "%.*s", (int)len, file);
+    gs_preset_name_of(path, p->name, sizeof p->name);
     gs_status s = load_file(p, path, ch);
     free(ch);
     if (s) {
@@ -383,6 +378,16 @@ gs_status gs_preset_override(gs_preset *preset, const char *assignment)
     if (s)
         free(value);
     return s;
+}
+
+void gs_preset_name_of(const char *path, char *name, size_t size)
+{
+    const char *slash = strrchr(path, '/');
+    const char *file = slash ? slash + 1 : path;
+    size_t len = strlen(file);
+    if (len > 4 && strcasecmp(file + len - 4, ".ini") == 0)
+        len -= 4;
+    snprintf(name, size, "%.*s", (int)len, file);
 }
 
 const char *gs_preset_name(const gs_preset *preset)
