@@ -25,7 +25,7 @@ LDLIBS_ALL  = $(PKG_LIBS) -lm $(LDLIBS)
 
 .DEFAULT_GOAL := all
 
-AREAS := base sim analysis io render scene
+AREAS := base sim analysis io render scene study
 define area_rules
 SRC_$(1) := $$(wildcard src/$(1)/*.c)
 OBJ_$(1) := $$(SRC_$(1):src/%.c=$(BUILD)/obj/%.o)
@@ -43,7 +43,8 @@ LIBS_analysis := analysis sim base
 LIBS_io       := io sim base
 LIBS_render   := render analysis io sim base
 LIBS_scene    := scene render analysis io sim base
-LIBS_cli      := scene render analysis io sim base
+LIBS_study    := study scene render analysis io sim base
+LIBS_cli      := study scene render analysis io sim base
 libs_of = $(foreach l,$(LIBS_$(1)),$(BUILD)/lib/libgs_$(l).a)
 area_of = $(word 2,$(subst _, ,$(basename $(notdir $(1)))))
 
@@ -82,9 +83,9 @@ $(BUILD)/obj/%.o: src/%.c
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
 # Shaders become C string constants so that an installed binary needs no shader directory.
-$(BUILD)/gen/shader_sources.c: $(SHADERS) tests/embed_shaders.sh
+$(BUILD)/gen/shader_sources.c: $(SHADERS) tools/embed_shaders.sh
 	@mkdir -p $(@D)
-	sh tests/embed_shaders.sh $@ $(SHADERS)
+	sh tools/embed_shaders.sh $@ $(SHADERS)
 
 $(BUILD)/obj/gen/shader_sources.o: $(BUILD)/gen/shader_sources.c
 	@mkdir -p $(@D)
@@ -141,17 +142,17 @@ paper: all
 paper-quick: all
 	$(BUILD)/granseg paper --presets presets/quick --out output/paper-quick
 
-# Thumbnails of every figure preset from reduced runs (src/scene/gallery.sh), committed.
+# Thumbnails of every figure preset from reduced runs (tools/gallery.sh), committed.
 gallery: all
-	sh src/scene/gallery.sh $(BUILD)/granseg
+	sh tools/gallery.sh $(BUILD)/granseg
 
-# The full-size runs' plots, where those runs exist under output/ (src/scene/gallery_full.sh).
+# The full-size runs' plots, where those runs exist under output/ (tools/gallery_full.sh).
 gallery-full: all
-	sh src/scene/gallery_full.sh $(BUILD)/granseg
+	sh tools/gallery_full.sh $(BUILD)/granseg
 
-# The claims runs' plots and snapshot panels (src/scene/gallery_claims.sh).
+# The claims runs' plots and snapshot panels (tools/gallery_claims.sh).
 gallery-claims: all
-	sh src/scene/gallery_claims.sh $(BUILD)/granseg
+	sh tools/gallery_claims.sh $(BUILD)/granseg
 
 # The key reference, generated from the program's key tables (tests/e2e/keys_reference.sh
 # checks that the committed file is this output).

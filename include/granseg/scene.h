@@ -44,10 +44,21 @@ void gs_scene_defaults(gs_scene *scene);
 #define GS_SCENE_MAX_GROUPS 8
 size_t gs_scene_param_groups(gs_scene *scene, gs_param_group *groups);
 
+/// A key documented outside the parameter tables (an option of `[sweep]`, which the study
+/// layer reads): what the key reference shows of it.
+typedef struct gs_key_doc {
+    const char *key;
+    const char *type;
+    const char *default_value;
+    const char *range;
+    const char *doc;
+} gs_key_doc;
+
 /// Every key a preset accepts: one `section.key` a line, or (markdown != 0) a Markdown
 /// reference of every section and key with its type, default, range or values, unit and
 /// meaning. GS_ERR_IO if the stream reports an error.
-gs_status gs_scene_write_keys(FILE *out, int markdown);
+gs_status gs_scene_write_keys(FILE *out, int markdown, const gs_key_doc *sweep_options,
+                              size_t n_sweep_options);
 
 /// Loads a preset (NULL: the built-in defaults, the paper's standard system) and its
 /// overrides ("section.key=value") into a resolved scene. Errors name

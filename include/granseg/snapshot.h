@@ -18,16 +18,16 @@ typedef enum gs_species {
 /// whoever made the snapshot and stay valid until that producer moves on (for a live
 /// simulation: until the sample callback returns).
 typedef struct gs_snapshot {
-    double time;          ///< simulated time [s]
-    double lx, ly;        ///< tray size [m]
-    double tray_velocity; ///< tray velocity u(t) at `time` [m/s]
-    size_t n;             ///< number of particles
-    const double *x, *y;     ///< centre positions [m]
-    const double *vx, *vy;   ///< velocities [m/s]
-    const double *radius;    ///< [m]
-    const double *mass;      ///< [kg]
-    const uint8_t *species;  ///< gs_species per particle
-    uint64_t collisions;     ///< cumulative particle-particle and wall collisions
+    double time;            ///< simulated time [s]
+    double lx, ly;          ///< tray size [m]
+    double tray_velocity;   ///< tray velocity u(t) at `time` [m/s]
+    size_t n;               ///< number of particles
+    const double *x, *y;    ///< centre positions [m]
+    const double *vx, *vy;  ///< velocities [m/s]
+    const double *radius;   ///< [m]
+    const double *mass;     ///< [kg]
+    const uint8_t *species; ///< gs_species per particle
+    uint64_t collisions;    ///< cumulative particle-particle and wall collisions
 } gs_snapshot;
 
 /// Owned storage behind a snapshot, for code that builds one (trajectory readers, tests).

@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "granseg/atomic_file.h"
+#include "granseg/sweep.h"
 
 static const gs_cli_option keys_options[] = {
     {"--markdown", NULL, NULL,
@@ -46,14 +47,15 @@ int gs_cli_keys(int argc, char **argv)
         gs_atomic_file *f;
         s = gs_atomic_open(path, &f);
         if (!s) {
-            s = gs_scene_write_keys(gs_atomic_stream(f), markdown);
+            s = gs_scene_write_keys(gs_atomic_stream(f), markdown, gs_sweep_options,
+                                    gs_sweep_option_count);
             if (s)
                 gs_atomic_abort(f);
             else
                 s = gs_atomic_commit(f);
         }
     } else {
-        s = gs_scene_write_keys(stdout, markdown);
+        s = gs_scene_write_keys(stdout, markdown, gs_sweep_options, gs_sweep_option_count);
     }
     if (s) {
         fprintf(stderr, "granseg keys: %s\n", gs_last_error());

@@ -1,33 +1,9 @@
-/* granseg paper: the figure presets as one study, each distinct simulation run once in the run
-   store, then every figure drawn from it. */
-#include <dirent.h>
-#include <errno.h>
-#include <limits.h>
-#include <signal.h>
+/* granseg paper: the options of the figure set's study (gs_study_execute runs it). */
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
-#include <unistd.h>
 
 #include "cli/commands.h"
-#include "granseg/fs_util.h"
-#include "granseg/paper.h"
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    gs_batch_request_stop();
-}
-
-/* Without SA_RESTART, so that a signal interrupts the wait for a simulation's process. */
-static void catch_stop_signals(void)
-{
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-}
+#include "granseg/execute.h"
+#include "granseg/pool.h"
 
 enum { P_FIGURES, P_PRESETS, P_STORE, P_JOBS, P_SLURM, P_SUBMIT, P_SIM, P_DRAW };
 static const gs_cli_option paper_options[] = {
@@ -75,275 +51,50 @@ const gs_cli_command gs_cli_paper_command = {
         GS_CLI_EXIT_INTERRUPTED " (each running simulation saves its checkpoints)",
 };
 
-/* Reads "1,3-6" into wanted[1..99]. */
-static int parse_figures(const char *text, int *wanted)
-{
-    const char *c = text;
-    while (*c) {
-        char *end;
-        long a = strtol(c, &end, 10), b = a;
-        if (end == c)
-            return 0;
-        c = end;
-        if (*c == '-') {
-            b = strtol(c + 1, &end, 10);
-            if (end == c + 1)
-                return 0;
-            c = end;
-        }
-        if (a < 1 || b > 99 || a > b)
-            return 0;
-        for (long k = a; k <= b; k++)
-            wanted[k] = 1;
-        if (*c == ',')
-            c++;
-        else if (*c)
-            return 0;
-    }
-    return 1;
-}
-
-static int by_name(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-/* The figNN_*.ini files of `dir` that `wanted` names (every one when `any`), sorted. */
-static int find_presets(const char *dir, const int *wanted, int any, char ***out, size_t *n)
-{
-    DIR *d = opendir(dir);
-    if (!d) {
-        fprintf(stderr, "granseg paper: --presets %s: cannot open the directory\n", dir);
-        return GS_EXIT_USAGE;
-    }
-    char **list = NULL;
-    size_t k = 0;
-    int found[100] = {0};
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        const char *nm = e->d_name;
-        size_t len = strlen(nm);
-        if (strncmp(nm, "fig", 3) != 0 || len < 10 || nm[3] < '0' || nm[3] > '9' || nm[4] < '0' ||
-            nm[4] > '9' || nm[5] != '_' || strcmp(nm + len - 4, ".ini") != 0)
-            continue;
-        int num = (nm[3] - '0') * 10 + (nm[4] - '0');
-        if (!any && !wanted[num])
-            continue;
-        found[num] = 1;
-        char **l = realloc(list, (k + 1) * sizeof *l);
-        if (!l)
-            break;
-        list = l;
-        size_t size = strlen(dir) + len + 2;
-        list[k] = malloc(size);
-        if (!list[k])
-            break;
-        snprintf(list[k++], size, "%s/%s", dir, nm);
-    }
-    closedir(d);
-    qsort(list, k, sizeof *list, by_name);
-    *out = list;
-    *n = k;
-    for (int num = 1; !any && num < 100; num++)
-        if (wanted[num] && !found[num]) {
-            fprintf(stderr, "granseg paper: --figures: no fig%02d_*.ini in %s\n", num, dir);
-            return GS_EXIT_USAGE;
-        }
-    if (k == 0) {
-        fprintf(stderr, "granseg paper: no figNN_*.ini presets in %s\n", dir);
-        return GS_EXIT_USAGE;
-    }
-    return 0;
-}
-
-/* The preset files named on the command line, as absolute paths (the simulations' processes
-   and Slurm tasks may start elsewhere). */
-static int absolute_presets(const char **names, size_t n, char ***out, size_t *n_out)
-{
-    char **list = calloc(n, sizeof *list);
-    if (!list)
-        return GS_EXIT_FAILED;
-    *out = list;
-    for (size_t i = 0; i < n; i++) {
-        char abs[PATH_MAX];
-        if (!realpath(names[i], abs)) {
-            fprintf(stderr, "granseg paper: %s: %s\n", names[i], strerror(errno));
-            return GS_EXIT_USAGE;
-        }
-        list[i] = strdup(abs);
-        if (!list[i])
-            return GS_EXIT_FAILED;
-        *n_out = i + 1;
-    }
-    return 0;
-}
-
-/* An absolute path for a directory that the scripts and the simulations' processes name
-   (they may start elsewhere): created first, so that realpath can resolve it. */
-static int absolute_dir(const char *dir, char *abs)
-{
-    if (gs_fs_mkdir_p(dir) || !realpath(dir, abs)) {
-        fprintf(stderr, "granseg paper: %s: cannot create or resolve the directory\n", dir);
-        return 0;
-    }
-    return 1;
-}
-
 int gs_cli_paper(int argc, char **argv)
 {
     gs_cli_args args;
     int code = gs_cli_parse(&gs_cli_paper_command, argc, argv, &args);
-    const char *figures = NULL, *presets_dir = "presets", *store = "output/runs";
-    const char *out_dir = args.out ? args.out : "output/paper";
-    int slurm = 0, do_submit = 0, draw_only = 0, presets_dir_given = 0;
-    long jobs = 0, sim = -1;
-    int wanted[100] = {0};
+    gs_study_request req = {.command = "paper",
+                            .presets = !code && args.n_positional ? args.positional : NULL,
+                            .n_presets = args.n_positional,
+                            .sets = args.sets,
+                            .n_sets = args.n_sets,
+                            .out_dir = args.out,
+                            .quiet = args.quiet};
     /* from the start: a signal while the presets load still stops the run cleanly */
     if (!code)
-        catch_stop_signals();
+        gs_cli_catch_stop_signals(gs_pool_request_stop);
+    /* one action: --sim before --draw before --slurm */
+    static const gs_study_action actions[] = {[P_SLURM] = GS_STUDY_SLURM,
+                                              [P_SUBMIT] = GS_STUDY_SLURM,
+                                              [P_DRAW] = GS_STUDY_DRAW,
+                                              [P_SIM] = GS_STUDY_SIM};
+    static const int rank[] = {[GS_STUDY_SLURM] = 1, [GS_STUDY_DRAW] = 2, [GS_STUDY_SIM] = 3};
     for (size_t i = 0; !code && i < args.n_matches; i++) {
         const gs_cli_match *m = &args.matches[i];
-        switch (m->option) {
-        case P_FIGURES:
-            figures = m->value;
-            if (!parse_figures(figures, wanted)) {
-                fprintf(stderr,
-                        "granseg paper: --figures %s: not a list of figure numbers 1 to 99 "
-                        "(1,3-6)\n",
-                        figures);
-                code = GS_EXIT_USAGE;
-            }
-            break;
-        case P_PRESETS:
-            presets_dir = m->value;
-            presets_dir_given = 1;
-            break;
-        case P_STORE:
-            store = m->value;
-            break;
-        case P_JOBS:
-            if (!gs_cli_parse_long("paper", "-j", m->value, 1, 4096, &jobs))
-                code = GS_EXIT_USAGE;
-            break;
-        case P_SLURM:
-            slurm = 1;
-            break;
-        case P_SUBMIT:
-            do_submit = slurm = 1;
-            break;
-        case P_SIM:
-            if (!gs_cli_parse_long("paper", "--sim", m->value, 0, 1000000000L, &sim))
-                code = GS_EXIT_USAGE;
-            break;
-        default:
-            draw_only = 1;
-        }
+        if (m->option == P_FIGURES)
+            req.figures = m->value;
+        else if (m->option == P_PRESETS)
+            req.presets_dir = m->value;
+        else if (m->option == P_STORE)
+            req.store = m->value;
+        else if (m->option == P_JOBS &&
+                 !gs_cli_parse_long("paper", "-j", m->value, 1, 4096, &req.jobs))
+            code = GS_EXIT_USAGE;
+        else if (m->option == P_SIM &&
+                 !gs_cli_parse_long("paper", "--sim", m->value, 0, 1000000000L, &req.index))
+            code = GS_EXIT_USAGE;
+        if (m->option >= P_SLURM && rank[actions[m->option]] > rank[req.action])
+            req.action = actions[m->option];
+        req.submit |= m->option == P_SUBMIT;
     }
-    char **presets = NULL;
-    size_t n_presets = 0;
-    int named = !code && args.n_positional > 0;
-    if (named && (figures || presets_dir_given)) {
-        fprintf(stderr, "granseg paper: preset files and --figures or --presets exclude each "
-                        "other: name the presets, or pick figures\n");
-        code = GS_EXIT_USAGE;
-    }
-    if (!code && named)
-        code = absolute_presets(args.positional, args.n_positional, &presets, &n_presets);
-    else if (!code)
-        code = find_presets(presets_dir, wanted, figures == NULL, &presets, &n_presets);
-    static gs_paper paper;
-    if (!code &&
-        gs_paper_load((const char *const *)presets, n_presets, args.sets, args.n_sets, &paper)) {
+    int bad_request = 0;
+    gs_status s = code ? GS_OK : gs_study_execute(&req, &bad_request);
+    if (s) {
         fprintf(stderr, "granseg paper: %s\n", gs_last_error());
-        code = GS_EXIT_USAGE;
+        code = bad_request ? GS_EXIT_USAGE : gs_cli_exit_code(s);
     }
-    static char store_abs[PATH_MAX], out_abs[PATH_MAX], presets_abs[PATH_MAX], exe[PATH_MAX];
-    if (!code && (!absolute_dir(store, store_abs) || !absolute_dir(out_dir, out_abs) ||
-                  (!named && !realpath(presets_dir, presets_abs))))
-        code = GS_EXIT_FAILED;
-    if (!code) {
-        ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-        if (len <= 0) {
-            fprintf(stderr, "granseg paper: cannot read /proc/self/exe\n");
-            code = GS_EXIT_FAILED;
-        } else {
-            exe[len] = 0;
-        }
-    }
-    /* the command line each simulation's process (or Slurm task) runs, with absolute paths */
-    char **cmd = calloc(2 * args.n_sets + n_presets + 16, sizeof *cmd);
-    size_t nc = 0;
-    if (!code && !cmd)
-        code = GS_EXIT_FAILED;
-    if (!code) {
-        cmd[nc++] = exe;
-        cmd[nc++] = (char *)"paper";
-        if (named) {
-            for (size_t i = 0; i < n_presets; i++)
-                cmd[nc++] = presets[i];
-        } else {
-            cmd[nc++] = (char *)"--presets";
-            cmd[nc++] = presets_abs;
-        }
-        cmd[nc++] = (char *)"--store";
-        cmd[nc++] = store_abs;
-        cmd[nc++] = (char *)"--out";
-        cmd[nc++] = out_abs;
-        if (figures) {
-            cmd[nc++] = (char *)"--figures";
-            cmd[nc++] = (char *)figures;
-        }
-        for (size_t i = 0; i < args.n_sets; i++) {
-            cmd[nc++] = (char *)"--set";
-            cmd[nc++] = args.sets[i];
-        }
-    }
-    if (!code && jobs == 0) {
-        long cores = sysconf(_SC_NPROCESSORS_ONLN);
-        jobs = cores > 0 ? cores : 1;
-    }
-    gs_status s = GS_OK;
-    if (!code && sim >= 0) {
-        s = gs_paper_run_sim(&paper, (size_t)sim, store_abs, args.quiet);
-    } else if (!code && draw_only) {
-        s = gs_paper_draw(&paper, store_abs, out_abs, args.sets, args.n_sets, args.quiet);
-    } else if (!code && slurm) {
-        s = gs_paper_write_slurm(&paper, out_abs, cmd, nc, do_submit, args.quiet);
-        if (!s && !do_submit && !args.quiet)
-            fprintf(stderr, "granseg paper: wrote %s/paper.sbatch (%zu tasks) and %s/draw.sbatch\n",
-                    out_dir, paper.n_sims, out_dir);
-    } else if (!code) {
-        if (!args.quiet)
-            fprintf(stderr,
-                    "granseg paper: %zu figures, distinct simulations = %zu (of %zu members), "
-                    "estimated cost = %.1e s shared, %.1e s separately\n",
-                    paper.n_figures, paper.n_sims, paper.n_items, paper.cost_shared,
-                    paper.cost_separate);
-        gs_batch_pool pool = {.command = "paper",
-                              .store = store_abs,
-                              .exe = exe,
-                              .argv = cmd,
-                              .argc = nc,
-                              .jobs = (int)jobs,
-                              .quiet = args.quiet};
-        gs_batch_report rep;
-        s = gs_batch_run(&paper, &pool, &rep);
-        if (!s)
-            s = gs_paper_draw(&paper, store_abs, out_abs, args.sets, args.n_sets, args.quiet);
-        if (!s && !args.quiet)
-            fprintf(stderr, "granseg paper: wrote %s/\n", out_dir);
-    }
-    if (!code && s) {
-        fprintf(stderr, "granseg paper: %s\n", gs_last_error());
-        code = s == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED
-               : s == GS_ERR_INVALID   ? GS_EXIT_USAGE
-                                       : GS_EXIT_FAILED;
-    }
-    free(cmd);
-    for (size_t i = 0; i < n_presets; i++)
-        free(presets[i]);
-    free(presets);
-    gs_paper_free(&paper);
     gs_cli_args_free(&args);
     return code < 0 ? GS_EXIT_OK : code;
 }

@@ -1,4 +1,3 @@
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -6,12 +5,6 @@
 #include "cli/commands.h"
 #include "granseg/fs_util.h"
 #include "granseg/scene.h"
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    gs_scene_request_stop();
-}
 
 enum { RUN_SEED, RUN_RESUME, RUN_FORCE };
 static const gs_cli_option run_options[] = {
@@ -108,11 +101,7 @@ int gs_cli_load_preset(const char *command, const char *preset, const gs_cli_arg
 int gs_cli_run(int argc, char **argv)
 {
     /* handlers first, so that a signal during start-up still ends in a checkpoint */
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    gs_cli_catch_stop_signals(gs_scene_request_stop);
     gs_cli_args args;
     int code = gs_cli_parse(&gs_cli_run_command, argc, argv, &args);
     const char *seed = NULL, *resume_dir = NULL;

@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -280,4 +281,29 @@ int gs_cli_parse_double(const char *cmd, const char *option, const char *text, d
     }
     *out = v;
     return 1;
+}
+
+static void (*stop_request)(void);
+
+static void on_stop_signal(int sig)
+{
+    (void)sig;
+    stop_request();
+}
+
+void gs_cli_catch_stop_signals(void (*request_stop)(void))
+{
+    stop_request = request_stop;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+int gs_cli_exit_code(gs_status status)
+{
+    return status == GS_OK                ? GS_EXIT_OK
+           : status == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED
+                                          : GS_EXIT_FAILED;
 }

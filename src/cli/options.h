@@ -8,6 +8,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "granseg/status.h"
+
 /* One option of a command. A NULL `value` makes it a flag; otherwise it takes a value, given as
    the next argument or after '=' (`--seed=3`), or glued to a two-letter alias (`-j4`). */
 typedef struct gs_cli_option {
@@ -81,6 +83,15 @@ int gs_cli_parse_long(const char *cmd, const char *option, const char *text, lon
    `percent` is nonzero. */
 int gs_cli_parse_double(const char *cmd, const char *option, const char *text, double min,
                         double max, int percent, double *out);
+
+/* The exit code of a library error after the request was accepted: GS_EXIT_INTERRUPTED for a
+   stop by signal, GS_EXIT_FAILED for any other. */
+int gs_cli_exit_code(gs_status status);
+
+/* Sends SIGINT and SIGTERM to `request_stop` (the library's stop request, which only sets a
+   flag). Installed without SA_RESTART, so that a signal also interrupts a wait for a child
+   process, which can then pass the stop on. */
+void gs_cli_catch_stop_signals(void (*request_stop)(void));
 
 /* Every command: its name, a one-line summary, its description and its entry point. */
 typedef struct gs_cli_entry {

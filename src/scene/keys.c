@@ -5,7 +5,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "granseg/batch.h"
 #include "granseg/scene.h"
 
 typedef struct section_doc {
@@ -214,7 +213,8 @@ static void write_header(FILE *out)
         "values on top of these.\n");
 }
 
-gs_status gs_scene_write_keys(FILE *out, int markdown)
+gs_status gs_scene_write_keys(FILE *out, int markdown, const gs_key_doc *sweep_options,
+                              size_t n_sweep_options)
 {
     static gs_scene scene;
     gs_scene_defaults(&scene);
@@ -260,8 +260,8 @@ gs_status gs_scene_write_keys(FILE *out, int markdown)
             }
         }
         if (strcmp(name, "sweep") == 0) {
-            for (size_t k = 0; k < gs_sweep_option_count; k++) {
-                const gs_sweep_option *o = &gs_sweep_options[k];
+            for (size_t k = 0; k < n_sweep_options; k++) {
+                const gs_key_doc *o = &sweep_options[k];
                 if (markdown)
                     row(out, "sweep", o->key, o->type, o->default_value, o->range, "", o->doc);
                 else

@@ -13,8 +13,8 @@
 
 #include <cmocka.h>
 
-#include "granseg/paper.h"
 #include "granseg/store.h"
+#include "granseg/study.h"
 
 static char dir[64];
 
@@ -201,8 +201,8 @@ static void the_figure_set_shares_its_runs(void **state)
     glob_t g;
     assert_int_equal(glob("presets/fig*.ini", 0, NULL, &g), 0);
     assert_int_equal(g.gl_pathc, 15);
-    static gs_paper p;
-    if (gs_paper_load((const char *const *)g.gl_pathv, g.gl_pathc, NULL, 0, &p))
+    static gs_study p;
+    if (gs_study_load((const char *const *)g.gl_pathv, g.gl_pathc, NULL, 0, &p))
         fail_msg("%s", gs_last_error());
     /* figures 2-8 on the N_p grid of 3-6 (two seeds), figure 9's standard point at figure 1's
        N_p: 146 members in 96 simulations */
@@ -212,7 +212,7 @@ static void the_figure_set_shares_its_runs(void **state)
         int grid = strncmp(p.figures[f].name, "fig0", 4) == 0 && p.figures[f].name[4] >= '2' &&
                    p.figures[f].name[4] <= '8';
         for (size_t m = 0; grid && m < p.figures[f].n_members; m++) {
-            const gs_paper_item *it = &p.items[p.figures[f].first_item + m];
+            const gs_study_item *it = &p.items[p.figures[f].first_item + m];
             if (p.sims[it->sim].n_items < 2)
                 fail_msg("%s member %zu is not shared", p.figures[f].name, m);
         }
@@ -223,12 +223,12 @@ static void the_figure_set_shares_its_runs(void **state)
     /* -j takes the longest first */
     size_t *order = calloc(p.n_sims, sizeof *order);
     assert_non_null(order);
-    gs_paper_order(&p, order);
+    gs_study_order(&p, order);
     for (size_t k = 1; k < p.n_sims; k++)
         assert_true(p.sims[order[k - 1]].cost >= p.sims[order[k]].cost);
     assert_true(p.sims[order[0]].cost > 2 * p.sims[order[p.n_sims - 1]].cost);
     free(order);
-    gs_paper_free(&p);
+    gs_study_free(&p);
     globfree(&g);
 }
 

@@ -1,4 +1,4 @@
-/* The figure set as one study (granseg/paper.h). Members merge by their simulation definition
+/* A study (granseg/study.h). Members merge by their simulation definition
    text, not by its digest, so that two members share a run only when every key of the
    simulation is equal. A distinct simulation costs its longest member's simulation part once
    plus each distinct observer's own measures, images and output (the observers read the one
@@ -12,10 +12,9 @@
 
 #include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
-#include "granseg/paper.h"
 #include "granseg/plan.h"
 #include "granseg/store.h"
-#include "scene/slurm_script.h"
+#include "granseg/study.h"
 
 /* "fig07" from "fig07_voronoi_hist", else the whole name. */
 static void figure_dir(const char *name, char *dir, size_t size)
@@ -27,7 +26,7 @@ static void figure_dir(const char *name, char *dir, size_t size)
         snprintf(dir, size, "%.31s", name);
 }
 
-void gs_paper_free(gs_paper *p)
+void gs_study_free(gs_study *p)
 {
     for (size_t i = 0; p->figures && i < p->n_figures; i++)
         free(p->figures[i].members);
@@ -46,7 +45,7 @@ void gs_paper_free(gs_paper *p)
 
 /* A member's scene: the preset with the command line's overrides (the sweep's own excepted, as
    a batch member has them) and then the member's. */
-static gs_status member_scene(const gs_paper_figure *f, const gs_member *m, char *const *sets,
+static gs_status member_scene(const gs_study_figure *f, const gs_member *m, char *const *sets,
                               size_t n_sets, gs_scene *scene)
 {
     char **all = calloc(n_sets + GS_SWEEP_MAX_SETS + 1, sizeof *all);
@@ -63,8 +62,8 @@ static gs_status member_scene(const gs_paper_figure *f, const gs_member *m, char
     return s;
 }
 
-gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *const *sets,
-                        size_t n_sets, gs_paper *p)
+gs_status gs_study_load(const char *const *presets, size_t n_presets, char *const *sets,
+                        size_t n_sets, gs_study *p)
 {
     memset(p, 0, sizeof *p);
     p->figures = calloc(n_presets ? n_presets : 1, sizeof *p->figures);
@@ -73,7 +72,7 @@ gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *cons
     gs_status s = GS_OK;
     size_t total = 0;
     for (size_t i = 0; !s && i < n_presets; i++) {
-        gs_paper_figure *f = &p->figures[i];
+        gs_study_figure *f = &p->figures[i];
         snprintf(f->preset, sizeof f->preset, "%s", presets[i]);
         s = gs_sweep_load(presets[i], sets, n_sets, &f->sweep);
         if (!s)
@@ -102,9 +101,9 @@ gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *cons
             s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate %zu members", total);
     }
     for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
-        gs_paper_figure *f = &p->figures[fi];
+        gs_study_figure *f = &p->figures[fi];
         for (size_t mi = 0; !s && mi < f->n_members; mi++) {
-            gs_paper_item *it = &p->items[p->n_items];
+            gs_study_item *it = &p->items[p->n_items];
             it->figure = fi;
             it->member = mi;
             it->scene = malloc(sizeof *it->scene);
@@ -132,7 +131,7 @@ gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *cons
     }
     /* merge by definition; within a simulation, observers by their text */
     for (size_t i = 0; !s && i < p->n_items; i++) {
-        gs_paper_item *it = &p->items[i];
+        gs_study_item *it = &p->items[i];
         size_t k = 0;
         while (k < p->n_sims && strcmp(p->items[p->sims[k].items[0]].definition, it->definition))
             k++;
@@ -144,7 +143,7 @@ gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *cons
             }
             p->n_sims++;
         }
-        gs_paper_sim *sim = &p->sims[k];
+        gs_study_sim *sim = &p->sims[k];
         it->sim = k;
         it->first_observer = 1;
         for (size_t j = 0; j < sim->n_items; j++)
@@ -154,10 +153,10 @@ gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *cons
         sim->n_observers += (size_t)it->first_observer;
     }
     for (size_t k = 0; !s && k < p->n_sims; k++) {
-        gs_paper_sim *sim = &p->sims[k];
+        gs_study_sim *sim = &p->sims[k];
         double longest = 0, extra = 0;
         for (size_t j = 0; j < sim->n_items; j++) {
-            const gs_paper_item *it = &p->items[sim->items[j]];
+            const gs_study_item *it = &p->items[sim->items[j]];
             longest = it->cost_sim > longest ? it->cost_sim : longest;
             if (it->first_observer)
                 extra += it->cost - it->cost_sim;
@@ -168,36 +167,36 @@ gs_status gs_paper_load(const char *const *presets, size_t n_presets, char *cons
     for (size_t i = 0; !s && i < p->n_items; i++)
         p->cost_separate += p->items[i].cost;
     if (s)
-        gs_paper_free(p);
+        gs_study_free(p);
     return s;
 }
 
-void gs_paper_print(const gs_paper *p, FILE *out)
+void gs_study_print(const gs_study *p, FILE *out)
 {
     fprintf(out, "[paper]\n");
     for (size_t fi = 0; fi < p->n_figures; fi++) {
-        const gs_paper_figure *f = &p->figures[fi];
+        const gs_study_figure *f = &p->figures[fi];
         size_t shared = 0;
         double cost = 0;
         for (size_t mi = 0; mi < f->n_members; mi++) {
-            const gs_paper_item *it = &p->items[f->first_item + mi];
+            const gs_study_item *it = &p->items[f->first_item + mi];
             shared += p->sims[it->sim].n_items > 1;
             cost += it->cost;
         }
         fprintf(out, "%s (%s): %zu member%s, %zu shared, est. %.3g s alone\n", f->dir, f->preset,
                 f->n_members, f->n_members == 1 ? "" : "s", shared, cost);
         for (size_t mi = 0; mi < f->n_members; mi++) {
-            const gs_paper_item *it = &p->items[f->first_item + mi];
-            const gs_paper_sim *sim = &p->sims[it->sim];
+            const gs_study_item *it = &p->items[f->first_item + mi];
+            const gs_study_sim *sim = &p->sims[it->sim];
             fprintf(out, "  %s: C = %.4f, sim %zu", f->is_run ? "run" : f->members[mi].dir,
                     f->members[mi].compacity, it->sim);
             if (sim->n_items > 1) {
                 fprintf(out, ", shared with");
                 for (size_t j = 0; j < sim->n_items; j++) {
-                    const gs_paper_item *o = &p->items[sim->items[j]];
+                    const gs_study_item *o = &p->items[sim->items[j]];
                     if (o == it)
                         continue;
-                    const gs_paper_figure *of = &p->figures[o->figure];
+                    const gs_study_figure *of = &p->figures[o->figure];
                     fprintf(out, " %s%s%s", of->dir, of->is_run ? "" : "/",
                             of->is_run ? "" : of->members[o->member].dir);
                 }
@@ -207,7 +206,7 @@ void gs_paper_print(const gs_paper *p, FILE *out)
     }
     fprintf(out, "\n[simulations]\n");
     for (size_t k = 0; k < p->n_sims; k++) {
-        const gs_paper_sim *sim = &p->sims[k];
+        const gs_study_sim *sim = &p->sims[k];
         char dir[2048];
         gs_store_run_dir("runs", p->items[sim->items[0]].definition, dir, sizeof dir);
         fprintf(out, "sim %zu: %s, %zu member%s, %zu observer%s, est. %.3g s\n", k, dir + 5,
@@ -219,7 +218,7 @@ void gs_paper_print(const gs_paper *p, FILE *out)
             p->cost_separate);
 }
 
-void gs_paper_order(const gs_paper *p, size_t *order)
+void gs_study_order(const gs_study *p, size_t *order)
 {
     for (size_t k = 0; k < p->n_sims; k++)
         order[k] = k;
@@ -234,9 +233,9 @@ void gs_paper_order(const gs_paper *p, size_t *order)
     }
 }
 
-static gs_status sim_scenes(const gs_paper *p, size_t k, const gs_scene ***out)
+static gs_status sim_scenes(const gs_study *p, size_t k, const gs_scene ***out)
 {
-    const gs_paper_sim *sim = &p->sims[k];
+    const gs_study_sim *sim = &p->sims[k];
     const gs_scene **scenes = calloc(sim->n_items ? sim->n_items : 1, sizeof *scenes);
     if (!scenes)
         return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
@@ -246,7 +245,7 @@ static gs_status sim_scenes(const gs_paper *p, size_t k, const gs_scene ***out)
     return GS_OK;
 }
 
-gs_status gs_paper_run_sim(const gs_paper *p, size_t k, const char *store, int quiet)
+gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int quiet)
 {
     if (k >= p->n_sims)
         return gs_error(GS_ERR_INVALID, "paper: --sim %zu: there are %zu distinct simulations", k,
@@ -259,7 +258,7 @@ gs_status gs_paper_run_sim(const gs_paper *p, size_t k, const char *store, int q
     return s;
 }
 
-int gs_paper_sim_done(const gs_paper *p, size_t k, const char *store)
+int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
 {
     const gs_scene **scenes;
     if (sim_scenes(p, k, &scenes))
@@ -269,14 +268,14 @@ int gs_paper_sim_done(const gs_paper *p, size_t k, const char *store)
     return done;
 }
 
-void gs_paper_sim_members(const gs_paper *p, size_t k, int short_names, char *text, size_t size)
+void gs_study_sim_members(const gs_study *p, size_t k, int short_names, char *text, size_t size)
 {
     size_t used = 0;
     text[0] = 0;
-    const gs_paper_sim *sim = &p->sims[k];
+    const gs_study_sim *sim = &p->sims[k];
     for (size_t j = 0; j < sim->n_items && used < size; j++) {
-        const gs_paper_item *it = &p->items[sim->items[j]];
-        const gs_paper_figure *f = &p->figures[it->figure];
+        const gs_study_item *it = &p->items[sim->items[j]];
+        const gs_study_figure *f = &p->figures[it->figure];
         const char *m = f->members[it->member].dir;
         int n;
         if (short_names)
@@ -294,7 +293,7 @@ static int exists(const char *path)
     return stat(path, &st) == 0;
 }
 
-int gs_paper_member_present(const gs_paper *p, size_t fi, size_t mi, const char *dir)
+int gs_study_member_present(const gs_study *p, size_t fi, size_t mi, const char *dir)
 {
     char path[2400];
     snprintf(path, sizeof path, "%s/%s/.done", dir, p->figures[fi].members[mi].dir);
@@ -302,7 +301,7 @@ int gs_paper_member_present(const gs_paper *p, size_t fi, size_t mi, const char 
 }
 
 /* One member's products from the store into `dest`, with the batch's `.done` marker. */
-static gs_status draw_member(const gs_paper_item *it, const char *store, const char *dest)
+static gs_status draw_member(const gs_study_item *it, const char *store, const char *dest)
 {
     gs_status s = gs_store_copy_out(store, it->scene, dest);
     if (!s) {
@@ -313,15 +312,16 @@ static gs_status draw_member(const gs_paper_item *it, const char *store, const c
     return s;
 }
 
-gs_status gs_paper_draw_batch(const gs_paper *p, size_t fi, const gs_batch_options *opt, long sim)
+gs_status gs_study_draw_batch(const gs_study *p, size_t fi, const gs_aggregate_target *opt,
+                              long sim)
 {
-    const gs_paper_figure *f = &p->figures[fi];
+    const gs_study_figure *f = &p->figures[fi];
     gs_status s = gs_fs_mkdir_p(opt->out_dir);
     for (size_t mi = 0; !s && mi < f->n_members; mi++) {
-        const gs_paper_item *it = &p->items[f->first_item + mi];
+        const gs_study_item *it = &p->items[f->first_item + mi];
         if (sim >= 0 && it->sim != (size_t)sim)
             continue;
-        if (gs_paper_member_present(p, fi, mi, opt->out_dir))
+        if (gs_study_member_present(p, fi, mi, opt->out_dir))
             continue;
         const gs_scene *one[1] = {it->scene};
         if (!gs_store_complete(opt->store, one, 1))
@@ -336,20 +336,20 @@ gs_status gs_paper_draw_batch(const gs_paper *p, size_t fi, const gs_batch_optio
         }
     }
     if (!s && sim < 0 && f->sweep.aggregate != GS_AGGREGATE_NONE)
-        s = gs_batch_aggregate(opt, &f->sweep, f->members, f->n_members);
+        s = gs_aggregate_write(opt, &f->sweep, f->members, f->n_members);
     return s;
 }
 
-gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_dir,
+gs_status gs_study_draw(const gs_study *p, const char *store, const char *out_dir,
                         char *const *sets, size_t n_sets, int quiet)
 {
     gs_status s = GS_OK;
     for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
-        const gs_paper_figure *f = &p->figures[fi];
+        const gs_study_figure *f = &p->figures[fi];
         char dir[2048];
         snprintf(dir, sizeof dir, "%s/%s", out_dir, f->dir);
         for (size_t mi = 0; !s && mi < f->n_members; mi++) {
-            const gs_paper_item *it = &p->items[f->first_item + mi];
+            const gs_study_item *it = &p->items[f->first_item + mi];
             char dest[2200];
             if (f->is_run)
                 snprintf(dest, sizeof dest, "%s", dir);
@@ -359,12 +359,12 @@ gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_di
                           : draw_member(it, store, dest);
         }
         if (!s && !f->is_run && f->sweep.aggregate != GS_AGGREGATE_NONE) {
-            gs_batch_options opt = {.preset = f->preset,
-                                    .sets = sets,
-                                    .n_sets = n_sets,
-                                    .out_dir = dir,
-                                    .quiet = quiet};
-            s = gs_batch_aggregate(&opt, &f->sweep, f->members, f->n_members);
+            gs_aggregate_target opt = {.preset = f->preset,
+                                       .sets = sets,
+                                       .n_sets = n_sets,
+                                       .out_dir = dir,
+                                       .quiet = quiet};
+            s = gs_aggregate_write(&opt, &f->sweep, f->members, f->n_members);
         }
         if (s) {
             char why[1500];
@@ -373,62 +373,4 @@ gs_status gs_paper_draw(const gs_paper *p, const char *store, const char *out_di
         }
     }
     return s;
-}
-
-static gs_status write_script(const char *path, const char *out_dir, char *const *argv, size_t argc,
-                              size_t n, int draw)
-{
-    gs_atomic_file *f;
-    gs_status s = gs_atomic_open(path, &f);
-    if (s)
-        return s;
-    FILE *out = gs_atomic_stream(f);
-    fprintf(out, "#!/bin/sh\n");
-    if (draw) {
-        fprintf(out, "#SBATCH --job-name=granseg-draw\n");
-        fprintf(out, "#SBATCH --output=%s/slurm-draw-%%j.out\n", out_dir);
-    } else {
-        fprintf(out, "#SBATCH --job-name=granseg-paper\n");
-        fprintf(out, "#SBATCH --array=0-%zu\n", n - 1);
-        fprintf(out, "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n");
-        fprintf(out, "#SBATCH --output=%s/slurm-%%A_%%a.out\n", out_dir);
-    }
-    fprintf(out, "# written by granseg paper --slurm; submit with sbatch (or use --submit)\n");
-    fprintf(out, "set -e\n");
-    for (size_t i = 0; i < argc; i++) {
-        if (i)
-            fputc(' ', out);
-        gs_slurm_put_quoted(out, argv[i]);
-    }
-    fputs(draw ? " --draw --quiet\n" : " --sim \"$SLURM_ARRAY_TASK_ID\" --quiet\n", out);
-    return gs_slurm_script_commit(f, path);
-}
-
-gs_status gs_paper_write_slurm(const gs_paper *p, const char *out_dir, char *const *argv,
-                               size_t argc, int do_submit, int quiet)
-{
-    if (p->n_sims == 0)
-        return gs_error(GS_ERR_INVALID, "slurm: no simulations");
-    gs_status s = gs_fs_mkdir_p(out_dir);
-    if (s)
-        return s;
-    char abs[PATH_MAX];
-    if (!realpath(out_dir, abs))
-        return gs_error(GS_ERR_IO, "slurm: %s: %s", out_dir, strerror(errno));
-    char array[PATH_MAX + 32], draw[PATH_MAX + 32];
-    snprintf(array, sizeof array, "%s/paper.sbatch", abs);
-    snprintf(draw, sizeof draw, "%s/draw.sbatch", abs);
-    s = write_script(array, abs, argv, argc, p->n_sims, 0);
-    if (!s)
-        s = write_script(draw, abs, argv, argc, p->n_sims, 1);
-    if (s || !do_submit)
-        return s;
-    char array_id[128], draw_id[128];
-    s = gs_slurm_submit_pair(abs, array, draw, "draw", array_id, draw_id, sizeof array_id);
-    if (s)
-        return s;
-    if (!quiet)
-        fprintf(stderr, "granseg paper: submitted job array %s (%zu tasks) and draw job %s\n",
-                array_id, p->n_sims, draw_id);
-    return GS_OK;
 }

@@ -14,21 +14,21 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "granseg/batch.h"
 #include "granseg/clock.h"
 #include "granseg/fs_util.h"
-#include "granseg/paper.h"
+#include "granseg/pool.h"
 #include "granseg/store.h"
+#include "granseg/study.h"
 
 static volatile sig_atomic_t pool_stop;
 
-void gs_batch_request_stop(void)
+void gs_pool_request_stop(void)
 {
     pool_stop = 1;
     gs_scene_request_stop();
 }
 
-static void log_path(const gs_paper *p, size_t k, const char *store, char *dir, size_t dsize,
+static void log_path(const gs_study *p, size_t k, const char *store, char *dir, size_t dsize,
                      char *log, size_t lsize)
 {
     gs_store_run_dir(store, p->items[p->sims[k].items[0]].definition, dir, dsize);
@@ -36,7 +36,7 @@ static void log_path(const gs_paper *p, size_t k, const char *store, char *dir, 
 }
 
 /* Starts distinct simulation `k`; its stdout and stderr are appended to the run's log.txt. */
-static gs_status spawn(const gs_paper *p, size_t k, const gs_batch_pool *pool, pid_t *pid)
+static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, pid_t *pid)
 {
     char dir[2048], log[2100], num[32];
     log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
@@ -83,12 +83,11 @@ static gs_status spawn(const gs_paper *p, size_t k, const gs_batch_pool *pool, p
 
 /* A simulation for messages: a batch names the members it serves ("member m001"), a paper
    the simulation and its figures' members ("sim 3 (fig03/m001, fig05/m001)"). */
-static void describe(const gs_paper *p, size_t k, const gs_batch_pool *pool, char *what,
-                     size_t size)
+static void describe(const gs_study *p, size_t k, const gs_pool *pool, char *what, size_t size)
 {
     char who[1024];
     int batch = strcmp(pool->command, "batch") == 0;
-    gs_paper_sim_members(p, k, batch, who, sizeof who);
+    gs_study_sim_members(p, k, batch, who, sizeof who);
     if (batch)
         snprintf(what, size, "member%s %s", strchr(who, ',') ? "s" : "", who);
     else
@@ -96,7 +95,7 @@ static void describe(const gs_paper *p, size_t k, const gs_batch_pool *pool, cha
 }
 
 /* What failed, and the end of its log, so the user sees why without opening it. */
-static void report_failure(const gs_paper *p, size_t k, const gs_batch_pool *pool, int status)
+static void report_failure(const gs_study *p, size_t k, const gs_pool *pool, int status)
 {
     char dir[2048], log[2100], what[1100];
     log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
@@ -124,8 +123,8 @@ static void report_failure(const gs_paper *p, size_t k, const gs_batch_pool *poo
     fprintf(stderr, "%s\n", buf);
 }
 
-static void progress(const gs_batch_pool *pool, size_t n, size_t done, size_t running,
-                     size_t failed, double eta, int final)
+static void progress(const gs_pool *pool, size_t n, size_t done, size_t running, size_t failed,
+                     double eta, int final)
 {
     if (pool->quiet)
         return;
@@ -139,15 +138,15 @@ static void progress(const gs_batch_pool *pool, size_t n, size_t done, size_t ru
         fputc('\n', stderr);
 }
 
-double gs_batch_eta(const double *cost, const gs_member_state *state, const double *elapsed,
-                    size_t n, int jobs, double ratio)
+double gs_pool_eta(const double *cost, const gs_task_state *state, const double *elapsed, size_t n,
+                   int jobs, double ratio)
 {
     double sum = 0, longest = 0;
     for (size_t i = 0; i < n; i++) {
         double left = cost[i] * ratio;
-        if (state[i] == GS_MEMBER_FINISHED)
+        if (state[i] == GS_TASK_FINISHED)
             continue;
-        if (state[i] == GS_MEMBER_RUNNING) {
+        if (state[i] == GS_TASK_RUNNING) {
             left = fmax(0, left - elapsed[i]);
             longest = fmax(longest, left);
         }
@@ -156,7 +155,7 @@ double gs_batch_eta(const double *cost, const gs_member_state *state, const doub
     return fmax(sum / (jobs > 0 ? jobs : 1), longest);
 }
 
-gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_report *rep)
+gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *rep)
 {
     memset(rep, 0, sizeof *rep);
     int jobs = pool->jobs > 0 ? pool->jobs : 1;
@@ -165,14 +164,14 @@ gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_re
     pid_t *pids = calloc((size_t)jobs, sizeof *pids);
     size_t *which = calloc((size_t)jobs, sizeof *which);
     double *started = calloc((size_t)jobs, sizeof *started);
-    gs_member_state *state = calloc(n ? n : 1, sizeof *state);
+    gs_task_state *state = calloc(n ? n : 1, sizeof *state);
     double *elapsed = calloc(n ? n : 1, sizeof *elapsed);
     double *cost = calloc(n ? n : 1, sizeof *cost);
     gs_status s = GS_OK;
     if (!order || !pids || !which || !started || !state || !elapsed || !cost)
         s = gs_error(GS_ERR_NOMEM, "%s: cannot allocate the worker table", pool->command);
     if (!s)
-        gs_paper_order(p, order);
+        gs_study_order(p, order);
     for (size_t k = 0; !s && k < n; k++)
         cost[k] = p->sims[k].cost;
     /* every stored definition that runs is checked before anything runs */
@@ -197,9 +196,9 @@ gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_re
         /* fill free workers with unfinished simulations, longest first */
         while (!pool_stop && running < (size_t)jobs && next < n) {
             size_t k = order[next++];
-            if ((pool->skip && pool->skip[k]) || gs_paper_sim_done(p, k, pool->store)) {
+            if ((pool->skip && pool->skip[k]) || gs_study_sim_done(p, k, pool->store)) {
                 rep->skipped++;
-                state[k] = GS_MEMBER_FINISHED;
+                state[k] = GS_TASK_FINISHED;
                 continue;
             }
             int slot = 0;
@@ -211,12 +210,12 @@ gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_re
                 describe(p, k, pool, what, sizeof what);
                 fprintf(stderr, "\ngranseg %s: %s: %s\n", pool->command, what, gs_last_error());
                 rep->failed++;
-                state[k] = GS_MEMBER_FINISHED;
+                state[k] = GS_TASK_FINISHED;
                 continue;
             }
             which[slot] = k;
             started[slot] = gs_wall_seconds();
-            state[k] = GS_MEMBER_RUNNING;
+            state[k] = GS_TASK_RUNNING;
             running++;
         }
         if (running == 0)
@@ -239,7 +238,7 @@ gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_re
                 size_t k = which[slot];
                 pids[slot] = 0;
                 running--;
-                state[k] = GS_MEMBER_FINISHED;
+                state[k] = GS_TASK_FINISHED;
                 if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
                     rep->done++;
                     wall_sum += gs_wall_seconds() - started[slot];
@@ -262,7 +261,7 @@ gs_status gs_batch_run(const gs_paper *p, const gs_batch_pool *pool, gs_batch_re
                 if (pids[j])
                     elapsed[which[j]] = now - started[j];
             double ratio = cost_sum > 0 ? wall_sum / cost_sum : 1;
-            double eta = gs_batch_eta(cost, state, elapsed, n, jobs, ratio);
+            double eta = gs_pool_eta(cost, state, elapsed, n, jobs, ratio);
             progress(pool, n, rep->done + rep->skipped, running, rep->failed, eta, 0);
         }
     }

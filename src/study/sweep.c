@@ -7,15 +7,15 @@
 #include <string.h>
 #include <strings.h>
 
-#include "granseg/batch.h"
 #include "granseg/plan.h"
 #include "granseg/preset.h"
+#include "granseg/sweep.h"
 
 static const char *const aggregate_names[] = {"late", "series", "histogram", "none", NULL};
 
 /* The options of [sweep] (keys without a dot). Their defaults are applied by parsing these very
    texts, so that the reference `granseg keys` prints cannot differ from what a sweep gets. */
-const gs_sweep_option gs_sweep_options[] = {
+const gs_key_doc gs_sweep_options[] = {
     {"runs", "integer", "1", "1 .. 1000", "runs per swept value, with seeds seed, seed+1, ..."},
     {"aggregate", "choice", "late", "late, series, histogram, none",
      "what the batch makes of its members: the late-time value of `measure` against x, the "

@@ -10,8 +10,8 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "granseg/aggregate.h"
 #include "granseg/atomic_file.h"
-#include "granseg/batch.h"
 #include "granseg/csv.h"
 #include "granseg/fits.h"
 #include "granseg/histogram.h"
@@ -27,7 +27,7 @@ typedef struct member_data {
     gs_csv_table tab; /* series.csv, or voronoi_hist.csv */
 } member_data;
 
-static int is_done(const gs_batch_options *opt, const gs_member *m)
+static int is_done(const gs_aggregate_target *opt, const gs_member *m)
 {
     char p[1200];
     struct stat st;
@@ -50,7 +50,7 @@ static int x_axis(const gs_sweep *sw)
     return -1;
 }
 
-static gs_status member_x(const gs_batch_options *opt, const gs_sweep *sw, const gs_member *m,
+static gs_status member_x(const gs_aggregate_target *opt, const gs_sweep *sw, const gs_member *m,
                           double *x)
 {
     if (strcasecmp(sw->x, "compacity") == 0) {
@@ -238,7 +238,7 @@ static void fit_curve(const gs_plot_curve *data, int model, const gs_fit_sigmoid
    those that converge into `fits` (FIT_POINTS each, from xy) to be drawn over the points. A
    curve with too few points (five, three), or a fit that does not converge, is a row with
    converged = 0 and nothing drawn. */
-static gs_status model_fits(const gs_batch_options *opt, const gs_sweep *sw,
+static gs_status model_fits(const gs_aggregate_target *opt, const gs_sweep *sw,
                             const gs_plot_curve *cv, size_t n_curves, gs_plot_curve *fits,
                             double *xy, char (*labels)[96], size_t *n_fits)
 {
@@ -290,7 +290,7 @@ static gs_status model_fits(const gs_batch_options *opt, const gs_sweep *sw,
     return GS_OK;
 }
 
-static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
+static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *sw,
                                 const gs_member *members, size_t n, member_data *d,
                                 const char *title)
 {
@@ -416,7 +416,7 @@ static gs_status aggregate_late(const gs_batch_options *opt, const gs_sweep *sw,
     return s;
 }
 
-static gs_status aggregate_series(const gs_batch_options *opt, const gs_sweep *sw,
+static gs_status aggregate_series(const gs_aggregate_target *opt, const gs_sweep *sw,
                                   const gs_member *members, size_t n, member_data *d,
                                   const char *title)
 {
@@ -510,7 +510,7 @@ static void peak_mean(const peak_stats *a, size_t k, double *pos, double *pos_e,
     wid_e[k] = a->wn ? 0.5 * (a->whi - a->wlo) : NAN;
 }
 
-static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep *sw,
+static gs_status aggregate_histogram(const gs_aggregate_target *opt, const gs_sweep *sw,
                                      const gs_member *members, size_t n, member_data *d,
                                      const char *title)
 {
@@ -637,7 +637,7 @@ static gs_status aggregate_histogram(const gs_batch_options *opt, const gs_sweep
     return s;
 }
 
-gs_status gs_batch_aggregate(const gs_batch_options *opt, const gs_sweep *sw,
+gs_status gs_aggregate_write(const gs_aggregate_target *opt, const gs_sweep *sw,
                              const gs_member *members, size_t n)
 {
     if (n == 0)

@@ -14,7 +14,7 @@
 
 #include <cmocka.h>
 
-#include "granseg/batch.h"
+#include "granseg/aggregate.h"
 #include "granseg/csv.h"
 #include "granseg/png_writer.h"
 
@@ -112,12 +112,12 @@ static void late_values_give_mean_and_half_difference(void **state)
     fake_member(&m[1], 3.0e-3, 1.0e-3, 1.5, 1);
     fake_member(&m[2], 5.0e-3, 1.0e-3, 3.0, 1);
     fake_member(&m[3], 9.0e-3, 1.0e-3, 3.0, 0); /* unfinished: left out */
-    gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini",
-                            .sets = sets,
-                            .n_sets = N_SETS,
-                            .out_dir = dir,
-                            .quiet = 1};
-    if (gs_batch_aggregate(&opt, &sw, m, n))
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini",
+                               .sets = sets,
+                               .n_sets = N_SETS,
+                               .out_dir = dir,
+                               .quiet = 1};
+    if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];
     snprintf(path, sizeof path, "%s/aggregate.csv", dir);
@@ -191,12 +191,12 @@ static void a_ratio_measure_divides_the_late_values(void **state)
         snprintf(cmd, sizeof cmd, "sed -i 's/^\\([^,]*,[^,]*\\),1,/\\1,0.5,/' '%s'", path);
         assert_int_equal(system(cmd), 0);
     }
-    gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini",
-                            .sets = rs,
-                            .n_sets = N_SETS + 2,
-                            .out_dir = dir,
-                            .quiet = 1};
-    if (gs_batch_aggregate(&opt, &sw, m, n))
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini",
+                               .sets = rs,
+                               .n_sets = N_SETS + 2,
+                               .out_dir = dir,
+                               .quiet = 1};
+    if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     gs_csv_table t = {0};
     snprintf(path, sizeof path, "%s/aggregate.csv", dir);
@@ -209,7 +209,7 @@ static void a_ratio_measure_divides_the_late_values(void **state)
     assert_true(fabs(column(&t, "y")[1] - 8.0e-3) < 1e-9);
     gs_csv_table_free(&t);
     snprintf(sw.measure, sizeof sw.measure, "msw/temp_c");
-    assert_int_not_equal(gs_batch_aggregate(&opt, &sw, m, n), GS_OK);
+    assert_int_not_equal(gs_aggregate_write(&opt, &sw, m, n), GS_OK);
     assert_non_null(strstr(gs_last_error(), "no column 'temp_c'"));
     free(m);
 }
@@ -241,12 +241,12 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
         double late = 1.5e-3 + 3.0e-3 / (1 + exp(-(c - c_of_450) / width));
         fake_member(&m[i], late, 1.0e-3, 1.0, 1);
     }
-    gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini",
-                            .sets = fsets,
-                            .n_sets = 7,
-                            .out_dir = dir,
-                            .quiet = 1};
-    if (gs_batch_aggregate(&opt, &sw, m, n))
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini",
+                               .sets = fsets,
+                               .n_sets = 7,
+                               .out_dir = dir,
+                               .quiet = 1};
+    if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];
     snprintf(path, sizeof path, "%s/fit_sigmoid.csv", dir);
@@ -274,7 +274,7 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
     fsets[0] = "sweep.system.n_p=300:350:50";
     assert_int_equal(gs_sweep_load("presets/fig05_msw_vs_c.ini", fsets, 7, &sw), GS_OK);
     assert_int_equal(gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", fsets, 7, &m, &n), GS_OK);
-    assert_int_equal(gs_batch_aggregate(&opt, &sw, m, n), GS_OK);
+    assert_int_equal(gs_aggregate_write(&opt, &sw, m, n), GS_OK);
     assert_int_equal(gs_csv_read(path, &t), GS_OK);
     assert_true(fabs(column(&t, "converged")[0]) < 1e-12);
     assert_true(fabs(column(&t, "points")[0] - 2) < 1e-12);
@@ -304,9 +304,9 @@ static void series_curves_keep_only_evaluated_rows(void **state)
     assert_int_equal(n, 2); /* n_p 300, 400, one run each */
     fake_member(&m[0], 2.0e-3, 1.0e-3, 2.0, 1);
     fake_member(&m[1], 3.0e-3, 1.0e-3, 1.5, 1);
-    gs_batch_options opt = {
+    gs_aggregate_target opt = {
         .preset = preset, .sets = sets, .n_sets = N_SETS, .out_dir = dir, .quiet = 1};
-    if (gs_batch_aggregate(&opt, &sw, m, n))
+    if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];
     snprintf(path, sizeof path, "%s/figure_msw.csv", dir);
@@ -348,8 +348,8 @@ static void nothing_finished_is_an_error(void **state)
     assert_int_equal(gs_sweep_expand(&sw, "presets/fig05_msw_vs_c.ini", s2, 5, &m, &n), GS_OK);
     char sub[128];
     snprintf(sub, sizeof sub, "%s/none", dir);
-    gs_batch_options opt = {.preset = "presets/fig05_msw_vs_c.ini", .out_dir = sub, .quiet = 1};
-    assert_int_equal(gs_batch_aggregate(&opt, &sw, m, n), GS_ERR_INVALID);
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini", .out_dir = sub, .quiet = 1};
+    assert_int_equal(gs_aggregate_write(&opt, &sw, m, n), GS_ERR_INVALID);
     assert_non_null(strstr(gs_last_error(), "finished"));
     free(m);
 }
@@ -395,8 +395,9 @@ static void histograms_average_runs_and_find_the_peak(void **state)
         snprintf(path, sizeof path, "%s/%s/.done", sub, m[i].dir);
         fclose(fopen(path, "w"));
     }
-    gs_batch_options opt = {.preset = "presets/fig07_voronoi_hist.ini", .out_dir = sub, .quiet = 1};
-    if (gs_batch_aggregate(&opt, &sw, m, n))
+    gs_aggregate_target opt = {
+        .preset = "presets/fig07_voronoi_hist.ini", .out_dir = sub, .quiet = 1};
+    if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];
     snprintf(path, sizeof path, "%s/peaks.csv", sub);

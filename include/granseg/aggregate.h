@@ -1,0 +1,28 @@
+/// The aggregate of a sweep: the finished members of a batch directory combined into the figure
+/// and table the sweep is for (late values against x with their error bars and fits, the
+/// members' series as curves, or their histograms and the histograms' peaks).
+#ifndef GRANSEG_AGGREGATE_H
+#define GRANSEG_AGGREGATE_H
+
+#include <stddef.h>
+
+#include "granseg/sweep.h"
+
+/// Where a sweep's members are and how the figure is drawn.
+typedef struct gs_aggregate_target {
+    const char *preset; ///< the preset path
+    char *const *sets;  ///< the command line's --set overrides (sweep ones included)
+    size_t n_sets;
+    const char *out_dir; ///< the batch directory; members in out_dir/mNNN; its name titles
+                         ///< nothing (the preset's name does)
+    const char *store;   ///< the run store the members' simulations live in
+    int quiet;
+} gs_aggregate_target;
+
+/// Aggregates the finished members in target->out_dir: members.csv, aggregate.csv and the
+/// figure (figure_<measure>.png/.pdf/.csv, for histograms also peaks_*). Members not finished
+/// are left out and counted in the message. GS_ERR_INVALID when nothing is finished.
+gs_status gs_aggregate_write(const gs_aggregate_target *target, const gs_sweep *sweep,
+                             const gs_member *members, size_t n);
+
+#endif

@@ -1,0 +1,79 @@
+/// Sweeps: a preset's `[sweep]` section, expanded into the members of a study (granseg/study.h)
+/// and read again by the aggregate (granseg/aggregate.h) that draws the sweep's figure.
+///
+/// `[sweep]` keys with a dot are swept parameters: `system.n_p = 4000:9600:800` (start:stop:step,
+/// stop included), `system.n_p = 4000, 4800, 7200` (a list), `c.sigma_x+c.sigma_y = 1e-8, 1e-7`
+/// (linked keys: every key gets the value), `scale.sigma = 0.1, 1`, `scale.gamma = 2`,
+/// `scale.restitution = 1.5` and `scale.drive = 0` (multiply all four sigmas, both gammas, the
+/// five restitutions, each at most 1, or the tray's and end walls' amplitudes, of the resolved
+/// preset). Several swept keys give
+/// their product, the first key varying slowest. Keys without a dot are options: `runs` (runs per
+/// value, seeds seed, seed+1, ...), `aggregate` (late, series, histogram, none), `measure` (the
+/// series.csv column aggregated), `x` (compacity, or a swept key), `x_scale`, `x_label`,
+/// `y_label`, `fit` (none, or a list of sigmoid and sqrt: a late aggregate also fits
+/// low + (high - low) / (1 + exp(-(x - x_mid) / width)), or Reis and Mullin's b below x_t and
+/// b + d sqrt(x - x_t) above, to each curve's means).
+#ifndef GRANSEG_SWEEP_H
+#define GRANSEG_SWEEP_H
+
+#include <stddef.h>
+
+#include "granseg/scene.h"
+
+#define GS_SWEEP_MAX_AXES 8
+#define GS_SWEEP_MAX_VALUES 64
+#define GS_SWEEP_MAX_SETS 24
+
+typedef enum gs_aggregate_kind {
+    GS_AGGREGATE_LATE = 0,  ///< late-time value (exponential fit) per member vs x, mean and error
+    GS_AGGREGATE_SERIES,    ///< the measure against t, one curve per member
+    GS_AGGREGATE_HISTOGRAM, ///< voronoi_hist.csv per value, and its peaks vs x
+    GS_AGGREGATE_NONE,      ///< members only (e.g. snapshot figures per compacity)
+} gs_aggregate_kind;
+
+typedef struct gs_sweep_axis {
+    char key[192]; ///< "system.n_p", "a.b+c.d" or "scale.sigma"
+    size_t n;
+    char values[GS_SWEEP_MAX_VALUES][48];
+} gs_sweep_axis;
+
+typedef struct gs_sweep {
+    size_t n_axes;
+    gs_sweep_axis axes[GS_SWEEP_MAX_AXES];
+    long runs;
+    int aggregate; ///< gs_aggregate_kind
+    char measure[64];
+    char x[192];
+    double x_scale;
+    char x_label[128], y_label[128];
+    int fit_sigmoid;  ///< `fit = sigmoid`: fit_sigmoid.csv and the fitted curve in the figure
+    int fit_sqrt;     ///< `fit = sqrt`: fit_sqrt.csv and the fitted curve in the figure
+    int log_x, log_y; ///< `log_axes`: logarithmic axes of the figure
+} gs_sweep;
+
+/// The options of `[sweep]` (keys without a dot), for the key reference: each default is the
+/// text gs_sweep_load applies before the preset's own.
+extern const gs_key_doc gs_sweep_options[];
+extern const size_t gs_sweep_option_count;
+
+/// One member: its overrides, in `--set` form, and where its products go.
+typedef struct gs_member {
+    size_t index, group, run;        ///< member number; index / runs; run within the group
+    size_t value[GS_SWEEP_MAX_AXES]; ///< index of each axis' value
+    size_t n_sets;
+    char sets[GS_SWEEP_MAX_SETS][160];
+    char dir[32];     ///< subdirectory name, "m000" ...
+    double compacity; ///< the member's resolved compacity
+    double cost;      ///< the plan's estimate [CPU s of one core]
+} gs_member;
+
+/// Reads the `[sweep]` section of a preset with its overrides (`sweep.system.n_p=...` among
+/// them). A preset without one gives a sweep of no axes and one run. Errors name file, line, key.
+gs_status gs_sweep_load(const char *preset, char *const *sets, size_t n_sets, gs_sweep *sweep);
+
+/// Expands into members (`*members` malloc'ed), checking each against the resolved `base`:
+/// every member must load (a bad value is reported with its key).
+gs_status gs_sweep_expand(const gs_sweep *sweep, const char *preset, char *const *sets,
+                          size_t n_sets, gs_member **members, size_t *n_members);
+
+#endif

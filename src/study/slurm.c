@@ -1,0 +1,146 @@
+/* Slurm scripts of a study (granseg/slurm.h): `granseg batch --slurm` and `granseg paper
+   --slurm` write the same two scripts, differing only in their names and command lines. */
+#include <errno.h>
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "granseg/atomic_file.h"
+#include "granseg/fs_util.h"
+#include "granseg/slurm.h"
+
+/* A word for sh: bare when it is made of letters, digits, '_' and '-' only (the command and
+   option names), else in single quotes. */
+static void put_word(FILE *out, const char *w)
+{
+    if (w[0] && strspn(w, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") ==
+                    strlen(w)) {
+        fputs(w, out);
+        return;
+    }
+    fputc('\'', out);
+    for (const char *c = w; *c; c++) {
+        if (*c == '\'')
+            fputs("'\\''", out);
+        else
+            fputc(*c, out);
+    }
+    fputc('\'', out);
+}
+
+/* Closes a script written through `f`: whole and executable, or not there at all. */
+static gs_status script_commit(gs_atomic_file *f, const char *path)
+{
+    if (ferror(gs_atomic_stream(f))) {
+        gs_atomic_abort(f);
+        return gs_error(GS_ERR_IO, "slurm: cannot write %s", path);
+    }
+    gs_status s = gs_atomic_commit(f);
+    if (!s)
+        chmod(path, 0755);
+    return s;
+}
+
+static gs_status write_script(const gs_slurm_job *job, const char *path, int after)
+{
+    gs_atomic_file *f;
+    gs_status s = gs_atomic_open(path, &f);
+    if (s)
+        return s;
+    FILE *out = gs_atomic_stream(f);
+    fprintf(out, "#!/bin/sh\n");
+    if (after) {
+        fprintf(out, "#SBATCH --job-name=granseg-%s\n", job->after_name);
+        fprintf(out, "#SBATCH --output=%s/slurm-%s-%%j.out\n", job->dir, job->after_name);
+    } else {
+        fprintf(out, "#SBATCH --job-name=granseg-%s\n", job->command);
+        fprintf(out, "#SBATCH --array=0-%zu\n", job->n_tasks - 1);
+        fprintf(out, "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n");
+        fprintf(out, "#SBATCH --output=%s/slurm-%%A_%%a.out\n", job->dir);
+    }
+    fprintf(out, "# written by granseg %s --slurm; submit with sbatch (or use --submit)\n",
+            job->command);
+    fprintf(out, "set -e\n");
+    for (size_t i = 0; i < job->argc; i++) {
+        if (i)
+            fputc(' ', out);
+        put_word(out, job->argv[i]);
+    }
+    if (after)
+        fprintf(out, " %s --quiet\n", job->after_option);
+    else
+        fputs(" --sim \"$SLURM_ARRAY_TASK_ID\" --quiet\n", out);
+    return script_commit(f, path);
+}
+
+/* Runs `cmd` and reads the job id that `sbatch --parsable` prints. */
+static gs_status submit(const char *cmd, char *id, size_t size)
+{
+    FILE *p = popen(cmd, "r");
+    if (!p)
+        return gs_error(GS_ERR_UNAVAILABLE, "slurm: cannot run '%s': %s", cmd, strerror(errno));
+    char line[256] = {0};
+    if (!fgets(line, sizeof line, p))
+        line[0] = 0;
+    int rc = pclose(p);
+    line[strcspn(line, ";\r\n")] = 0; /* "jobid;cluster" on federated setups */
+    if (rc != 0 || !line[0])
+        return gs_error(GS_ERR_UNAVAILABLE, "slurm: '%s' failed (exit %d); is Slurm reachable?",
+                        cmd, rc);
+    snprintf(id, size, "%s", line);
+    return GS_OK;
+}
+
+/* The array, then the job that runs after all of it, whatever its tasks' exit codes (afterany:
+   the aggregate or drawing reports what is missing); their ids go to DIR/slurm_jobs.txt. */
+static gs_status submit_pair(const char *dir, const char *array, const char *after,
+                             const char *after_name, char *array_id, char *after_id, size_t size)
+{
+    char cmd[3 * PATH_MAX];
+    snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
+    gs_status s = submit(cmd, array_id, size);
+    if (!s) {
+        snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
+                 after);
+        s = submit(cmd, after_id, size);
+    }
+    if (s)
+        return s;
+    char ids[PATH_MAX + 32];
+    snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", dir);
+    FILE *f = fopen(ids, "w");
+    if (!f)
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
+    fprintf(f, "array %s\n%s %s\n", array_id, after_name, after_id);
+    if (fclose(f) != 0)
+        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
+    return GS_OK;
+}
+
+gs_status gs_slurm_write(const gs_slurm_job *job)
+{
+    if (job->n_tasks == 0)
+        return gs_error(GS_ERR_INVALID, "slurm: no simulations");
+    gs_status s = gs_fs_mkdir_p(job->dir);
+    if (s)
+        return s;
+    char array[PATH_MAX + 64], after[PATH_MAX + 64];
+    snprintf(array, sizeof array, "%s/%s", job->dir, job->array_script);
+    snprintf(after, sizeof after, "%s/%s", job->dir, job->after_script);
+    s = write_script(job, array, 0);
+    if (!s)
+        s = write_script(job, after, 1);
+    if (s || !job->submit)
+        return s;
+    char array_id[128], after_id[128];
+    s = submit_pair(job->dir, array, after, job->after_name, array_id, after_id, sizeof array_id);
+    if (s)
+        return s;
+    if (!job->quiet)
+        fprintf(stderr, "granseg %s: submitted job array %s (%zu tasks) and %s job %s\n",
+                job->command, array_id, job->n_tasks, job->after_name, after_id);
+    return GS_OK;
+}
