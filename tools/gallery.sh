@@ -2,8 +2,9 @@
 # make gallery: small thumbnails of every figure under output/gallery/ (committed; each under
 # 100 kB). The runs are reduced (quarter-size tray or smaller, seconds instead of minutes) so
 # that the gallery regenerates in a few minutes; snapshot thumbnails have two or three
-# 200 px panels, since disk images hardly compress (about 2 bytes a pixel): they show what each preset produces, not the
-# paper's converged numbers (those need the full presets; see the Scenes section of README.md).
+# 200 px panels, since disk images hardly compress (about 2 bytes a pixel): they show what each
+# preset produces, not the paper's converged numbers (those need the full presets:
+# presets/README.md, "Results at full size").
 set -eu
 G=${1:-build/granseg}
 out=output/gallery

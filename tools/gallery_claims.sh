@@ -9,7 +9,7 @@
 # (and temp_p).
 set -eu
 G=${1:-build/granseg}
-sh src/scene/gallery_thumbs.sh "$G" output/gallery/claims gallery-claims \
+sh tools/gallery_thumbs.sh "$G" output/gallery/claims gallery-claims \
   undriven:claims/claim_undriven/figure_available_area.png \
   restitution:claims/claim_restitution/figure_available_area.png \
   polydisperse:claims/claim_polydisperse/figure_available_area.png \

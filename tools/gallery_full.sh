@@ -1,11 +1,12 @@
 #!/bin/sh
 # make gallery-full: 640 px copies of the full-size figure plots under output/gallery/full/
 # (committed), taken from the full runs' output directories where those runs have been made
-# (hours of CPU each: see the README's table). Snapshot figures are left out: disk pictures
-# hardly compress, about 2.5 bytes a pixel even shrunk, so the reduced-run gallery shows them.
+# (hours of CPU each: presets/README.md, "Results at full size"). Snapshot figures are left
+# out: disk pictures hardly compress, about 2.5 bytes a pixel even shrunk, so the reduced-run
+# gallery shows them.
 set -eu
 G=${1:-build/granseg}
-sh src/scene/gallery_thumbs.sh "$G" output/gallery/full gallery-full \
+sh tools/gallery_thumbs.sh "$G" output/gallery/full gallery-full \
   fig03:fig03_msw_time/figure_msw.png \
   fig04:fig04_area_time/figure_available_area.png \
   fig05:fig05_msw_vs_c/figure_msw.png \
