@@ -40,7 +40,8 @@
 set -u
 G=${GRANSEG:-build/granseg}
 case $G in */*) G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G") ;; esac
-repo=$(pwd)
+[ -z "${DOCS_ROOT:-}" ] || DOCS_ROOT=$(cd "$DOCS_ROOT" && pwd)
+cd "$(dirname "$0")/../.." || exit 1 # the repository's root
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
