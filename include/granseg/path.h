@@ -8,7 +8,7 @@
 #include "granseg/status.h"
 
 /// `dir` + "/" + `name` into `out` (`size` bytes; "" dir gives `name`). GS_ERR_INVALID, naming
-/// the start of the path and the limit, when it does not fit.
+/// the start of the path and the limit, when it does not fit; `out` is then "".
 gs_status gs_path_join(char *out, size_t size, const char *dir, const char *name);
 
 /// A path from a printf format into `out`, with the same check as gs_path_join.

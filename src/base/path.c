@@ -4,9 +4,16 @@
 #include <stdarg.h>
 #include <stdio.h>
 
-static gs_status too_long(const char *out, size_t size)
+/* The message names the start of the shortened text; `out` is then emptied, so that a caller
+   that goes on regardless opens nothing rather than another file. */
+static gs_status too_long(char *out, size_t size)
 {
-    return gs_error(GS_ERR_INVALID, "path too long (over %zu bytes): %.200s...", size - 1, out);
+    if (size == 0)
+        return gs_error(GS_ERR_INVALID, "path too long (no room at all)");
+    gs_status s =
+        gs_error(GS_ERR_INVALID, "path too long (over %zu bytes): %.200s...", size - 1, out);
+    out[0] = '\0';
+    return s;
 }
 
 gs_status gs_path_join(char *out, size_t size, const char *dir, const char *name)
