@@ -3,11 +3,14 @@
 #include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_histogram.h>
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "granseg/path.h"
 
 struct gs_histogram {
     gsl_histogram *h;
@@ -150,9 +153,9 @@ gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, cons
 {
     if (!h || !path)
         return gs_error(GS_ERR_INVALID, "histogram: no histogram or path");
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return gs_error(GS_ERR_INVALID, "histogram: path too long");
+    char tmp[PATH_MAX];
+    if (gs_path_format(tmp, sizeof tmp, "%s.tmp", path))
+        return gs_error(GS_ERR_INVALID, "histogram: path too long: %.200s...", path);
     FILE *f = fopen(tmp, "w");
     if (!f)
         return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", tmp, strerror(errno));
