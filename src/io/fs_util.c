@@ -11,6 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "granseg/path.h"
+
 gs_status gs_fs_mkdir_p(const char *path)
 {
     if (!path[0])
@@ -51,7 +53,7 @@ gs_status gs_dir_lock_take(const char *dir, gs_dir_lock **out)
 {
     *out = NULL;
     char path[4200];
-    if (snprintf(path, sizeof path, "%s/.granseg.lock", dir) >= (int)sizeof path)
+    if (gs_path_join(path, sizeof path, dir, ".granseg.lock"))
         return gs_error(GS_ERR_INVALID, "directory name too long: %.60s...", dir);
     int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
     if (fd < 0)
@@ -119,7 +121,7 @@ void gs_fs_remove_stale(const char *dir)
         if (!is_atomic_temporary(e->d_name))
             continue;
         char path[4400];
-        if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) < (int)sizeof path)
+        if (!gs_path_join(path, sizeof path, dir, e->d_name))
             unlink(path);
     }
     closedir(d);
@@ -140,7 +142,7 @@ gs_status gs_fs_remove_tree(const char *path)
             if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
                 continue;
             char child[4400];
-            if (snprintf(child, sizeof child, "%s/%s", path, e->d_name) >= (int)sizeof child)
+            if (gs_path_join(child, sizeof child, path, e->d_name))
                 s = gs_error(GS_ERR_INVALID, "path too long below %s", path);
             else
                 s = gs_fs_remove_tree(child);

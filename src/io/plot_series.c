@@ -1,9 +1,11 @@
 /* Time-series plots of a series.csv: one plot per measure column, so that a run's `plot`
    product shows what its measures did over time. */
+#include <limits.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "granseg/csv.h"
+#include "granseg/path.h"
 #include "granseg/plot.h"
 
 /* Axis label with units for the known columns; NULL for others (the name is used). */
@@ -81,9 +83,10 @@ gs_status gs_plot_series_file(const char *series_csv, const char *dir, const cha
         def.x_label = "t [s]";
         def.y_label = column_label(name) ? column_label(name) : name;
         gs_plot_curve cv = {.label = name, .n = tab.n_rows, .x = t, .y = tab.columns[c], .line = 1};
-        char stem[1100];
-        snprintf(stem, sizeof stem, "%s/plot_%s", dir, name);
-        s = gs_plot_write(&def, &cv, 1, stem);
+        char stem[PATH_MAX];
+        s = gs_path_format(stem, sizeof stem, "%s/plot_%s", dir, name);
+        if (!s)
+            s = gs_plot_write(&def, &cv, 1, stem);
     }
     gs_csv_table_free(&tab);
     return s;

@@ -2,6 +2,7 @@
    plinit to plend in one call, never interleaved; granseg draws plots from one thread only. */
 #include "granseg/plot.h"
 
+#include <limits.h>
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
@@ -9,6 +10,7 @@
 #include <string.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/path.h"
 
 gs_plot_def gs_plot_def_default(void)
 {
@@ -302,8 +304,10 @@ static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_
                            const double *const *lo, const double *const *hi, const char *device,
                            const char *path)
 {
-    char tmp[1100], geometry[64];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    char tmp[PATH_MAX], geometry[64];
+    gs_status s = gs_path_format(tmp, sizeof tmp, "%s.tmp", path);
+    if (s)
+        return s;
     plsdev(device);
     plsfnam(tmp);
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */
@@ -357,9 +361,10 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
         return gs_error(GS_ERR_INVALID, "plot: no definition, curves or file stem");
     if (def->width < 16 || def->height < 16)
         return gs_error(GS_ERR_INVALID, "plot: size %dx%d is too small", def->width, def->height);
-    char path[1100];
-    snprintf(path, sizeof path, "%s.csv", stem);
-    gs_status s = write_csv(curves, n_curves, path);
+    char path[PATH_MAX];
+    gs_status s = gs_path_format(path, sizeof path, "%s.csv", stem);
+    if (!s)
+        s = write_csv(curves, n_curves, path);
     /* the CSV holds the values; the PNG and the PDF draw them, on logarithmic axes as one copy
        in log10 coordinates for both */
     log_copy lc = {0};
@@ -370,10 +375,12 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
         else
             s = gs_error(GS_ERR_NOMEM, "plot: cannot allocate the logarithmic copy of %s", stem);
     }
-    snprintf(path, sizeof path, "%s.png", stem);
+    if (!s)
+        s = gs_path_format(path, sizeof path, "%s.png", stem);
     if (!s)
         s = render_to(def, drawn, n_curves, lc.lo, lc.hi, "pngcairo", path);
-    snprintf(path, sizeof path, "%s.pdf", stem);
+    if (!s)
+        s = gs_path_format(path, sizeof path, "%s.pdf", stem);
     if (!s)
         s = render_to(def, drawn, n_curves, lc.lo, lc.hi, "pdfcairo", path);
     free(lc.curves);

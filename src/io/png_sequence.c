@@ -5,6 +5,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "granseg/path.h"
 #include "granseg/png_writer.h"
 #include "io/video_queue.h"
 
@@ -46,8 +47,9 @@ static void *worker(void *arg)
     gs_image *img;
     while ((img = gs_frame_queue_front(&me->queue))) {
         char path[4096];
-        snprintf(path, sizeof path, "%s/frame_%06zu.png", seq->dir, me->index);
-        gs_status s = gs_png_write(path, img, seq->compression);
+        gs_status s = gs_path_format(path, sizeof path, "%s/frame_%06zu.png", seq->dir, me->index);
+        if (!s)
+            s = gs_png_write(path, img, seq->compression);
         me->index += PNG_WORKERS;
         gs_frame_queue_pop(&me->queue);
         if (s) {

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "granseg/path.h"
 #include "granseg/png_writer.h"
 #include "granseg/render.h"
 
@@ -102,7 +103,7 @@ static int write_rows(FILE *f, const gs_image *img, int compression, png_failure
 gs_status gs_png_write(const char *path, const gs_image *img, int compression)
 {
     char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    if (gs_path_format(tmp, sizeof tmp, "%s.tmp", path))
         return gs_error(GS_ERR_INVALID, "path too long: %s", path);
     FILE *f = fopen(tmp, "wb");
     if (!f)

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "granseg/path.h"
 #include "granseg/video.h"
 #include "io/video_queue.h"
 
@@ -51,11 +52,11 @@ gs_status gs_video_open(const char *path, const gs_video_def *def, int width, in
     gs_video *v = calloc(1, sizeof *v);
     if (!v)
         return gs_error(GS_ERR_NOMEM, "video writer");
-    if (snprintf(v->path, sizeof v->path, "%s", path) >= (int)sizeof v->path) {
+    if (gs_path_format(v->path, sizeof v->path, "%s", path) ||
+        gs_path_format(v->part, sizeof v->part, "%s.part", path)) {
         free(v);
         return gs_error(GS_ERR_INVALID, "path too long: %s", path);
     }
-    snprintf(v->part, sizeof v->part, "%s.part", path);
     gs_status s = gs_video_encoder_open(v->part, def, width, height, &v->enc);
     if (!s)
         s = gs_frame_queue_init(&v->queue, def->queue > 0 ? (size_t)def->queue : 1);
