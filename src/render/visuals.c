@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "granseg/figure.h"
+#include "granseg/path.h"
 #include "granseg/png_writer.h"
 #include "granseg/render.h"
 #include "granseg/video.h"
@@ -37,7 +38,9 @@ static int same_time(double a, double b)
 static gs_status make_dir(const char *dir)
 {
     char buf[4096];
-    snprintf(buf, sizeof buf, "%s", dir);
+    gs_status s = gs_path_format(buf, sizeof buf, "%s", dir);
+    if (s)
+        return s;
     for (char *p = buf + 1; *p; p++) {
         if (*p != '/')
             continue;
@@ -78,13 +81,15 @@ static gs_status open_sinks(gs_visuals *vis)
     gs_status s = make_dir(vis->out_dir);
     unsigned p = vis->odef.products;
     if (!s && (p & GS_PRODUCT_FRAMES)) {
-        snprintf(path, sizeof path, "%s/frames", vis->out_dir);
-        s = gs_png_sequence_open(path, vis->odef.png_compression, 4, &vis->frames);
+        s = gs_path_join(path, sizeof path, vis->out_dir, "frames");
+        if (!s)
+            s = gs_png_sequence_open(path, vis->odef.png_compression, 4, &vis->frames);
     }
     if (!s && (p & GS_PRODUCT_MOVIE)) {
-        snprintf(path, sizeof path, "%s/movie.%s", vis->out_dir,
-                 gs_video_extension(vis->vdef.codec));
-        s = gs_video_open(path, &vis->vdef, w, h, &vis->movie);
+        s = gs_path_format(path, sizeof path, "%s/movie.%s", vis->out_dir,
+                           gs_video_extension(vis->vdef.codec));
+        if (!s)
+            s = gs_video_open(path, &vis->vdef, w, h, &vis->movie);
     }
     if (!s && (p & GS_PRODUCT_FIGURE))
         s = gs_figure_create(vis->figure_times.count, (int)vis->odef.figure_columns, w, h,
@@ -117,11 +122,14 @@ gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const
     vis->rdef = *r;
     vis->vdef = *v;
     vis->odef = *o;
-    snprintf(vis->out_dir, sizeof vis->out_dir, "%s", out_dir ? out_dir : ".");
+    gs_status s = gs_path_format(vis->out_dir, sizeof vis->out_dir, "%s", out_dir ? out_dir : ".");
+    if (s) {
+        free(vis);
+        return s;
+    }
     vis->sequence = (o->products & (GS_PRODUCT_MOVIE | GS_PRODUCT_FRAMES)) != 0;
     vis->last_sequence_time = NAN;
     vis->figure_times = o->figure_times.count ? o->figure_times : r->frame_times;
-    gs_status s = GS_OK;
     /* No image product, no GL context: a run that writes only series never touches OSMesa. */
     if (o->products & GS_PRODUCTS_IMAGE) {
         s = check_schedule(vis);
@@ -209,17 +217,19 @@ static int at_or_before(double when, double t)
 
 /* Panels are also kept as files until the figure is written, so that a run resumed from a
  * checkpoint still composes the panels it drew before the interruption. */
-static void panel_path(const gs_visuals *vis, size_t index, char *out, size_t size)
+static gs_status panel_path(const gs_visuals *vis, size_t index, char *out, size_t size)
 {
-    snprintf(out, size, "%s/figure_panels/panel_%03zu.png", vis->out_dir, index);
+    return gs_path_format(out, size, "%s/figure_panels/panel_%03zu.png", vis->out_dir, index);
 }
 
 static gs_status keep_panel(gs_visuals *vis, size_t index)
 {
     char path[4096];
-    snprintf(path, sizeof path, "%s/figure_panels", vis->out_dir);
-    gs_status s = make_dir(path);
-    panel_path(vis, index, path, sizeof path);
+    gs_status s = gs_path_join(path, sizeof path, vis->out_dir, "figure_panels");
+    if (!s)
+        s = make_dir(path);
+    if (!s)
+        s = panel_path(vis, index, path, sizeof path);
     /* fast compression: the file lives only until the figure is written */
     return s ? s : gs_png_write(path, &vis->image, GS_PNG_FAST);
 }
@@ -229,11 +239,11 @@ static void drop_kept_panels(const gs_visuals *vis)
 {
     char path[4096];
     for (size_t i = 0; i < vis->figure_times.count; i++) {
-        panel_path(vis, i, path, sizeof path);
-        remove(path);
+        if (!panel_path(vis, i, path, sizeof path))
+            remove(path);
     }
-    snprintf(path, sizeof path, "%s/figure_panels", vis->out_dir);
-    rmdir(path);
+    if (!gs_path_join(path, sizeof path, vis->out_dir, "figure_panels"))
+        rmdir(path);
 }
 
 gs_status gs_visuals_resume(gs_visuals *vis, double t)
@@ -244,7 +254,8 @@ gs_status gs_visuals_resume(gs_visuals *vis, double t)
     for (size_t i = 0; !s && vis->figure && i < vis->figure_times.count; i++) {
         double when = vis->figure_times.values[i];
         char path[4096];
-        panel_path(vis, i, path, sizeof path);
+        if ((s = panel_path(vis, i, path, sizeof path)))
+            break;
         if (!at_or_before(when, t) || access(path, R_OK) != 0)
             continue;
         gs_image img = {0};
@@ -268,12 +279,15 @@ gs_status gs_visuals_resume(gs_visuals *vis, double t)
     /* The movie is written anew from the resume on; the part before it stays, renamed. */
     char old[4096], kept[4096];
     const char *ext = gs_video_extension(vis->vdef.codec);
-    snprintf(old, sizeof old, "%s/movie.%s", vis->out_dir, ext);
+    if (!s && vis->movie)
+        s = gs_path_format(old, sizeof old, "%s/movie.%s", vis->out_dir, ext);
     if (!s && vis->movie && access(old, F_OK) == 0) {
         int k = 1;
         do
-            snprintf(kept, sizeof kept, "%s/movie_%d.%s", vis->out_dir, k++, ext);
-        while (access(kept, F_OK) == 0);
+            s = gs_path_format(kept, sizeof kept, "%s/movie_%d.%s", vis->out_dir, k++, ext);
+        while (!s && access(kept, F_OK) == 0);
+        if (s)
+            return s;
         if (rename(old, kept) != 0)
             s = gs_error(GS_ERR_IO, "cannot keep %s as %s: %s", old, kept, strerror(errno));
         else
@@ -334,8 +348,9 @@ gs_status gs_visuals_finish(gs_visuals *vis)
             fprintf(stderr, "granseg: figure: %zu of %zu panel times were reached\n", got,
                     vis->figure_times.count);
         char path[4096];
-        snprintf(path, sizeof path, "%s/figure.png", vis->out_dir);
-        t = got ? gs_figure_write(vis->figure, path, vis->odef.png_compression) : GS_OK;
+        t = got ? gs_path_join(path, sizeof path, vis->out_dir, "figure.png") : GS_OK;
+        if (!t && got)
+            t = gs_figure_write(vis->figure, path, vis->odef.png_compression);
         if (!s)
             s = t;
         if (!t)
@@ -368,7 +383,9 @@ gs_status gs_visuals_keep_killed_movie(const gs_video_def *v, const char *out_di
 {
     const char *ext = gs_video_extension(v->codec);
     char part[4200], kept[4200];
-    snprintf(part, sizeof part, "%s/movie.%s.part", out_dir, ext);
+    gs_status s = gs_path_format(part, sizeof part, "%s/movie.%s.part", out_dir, ext);
+    if (s)
+        return s;
     struct stat st;
     if (stat(part, &st) != 0)
         return GS_OK;
@@ -381,8 +398,10 @@ gs_status gs_visuals_keep_killed_movie(const gs_video_def *v, const char *out_di
         return gs_error(GS_ERR_IO, "cannot cut %s to the checkpoint: %s", part, strerror(errno));
     int k = 1;
     do
-        snprintf(kept, sizeof kept, "%s/movie_%d.%s", out_dir, k++, ext);
-    while (access(kept, F_OK) == 0);
+        s = gs_path_format(kept, sizeof kept, "%s/movie_%d.%s", out_dir, k++, ext);
+    while (!s && access(kept, F_OK) == 0);
+    if (s)
+        return s;
     if (rename(part, kept) != 0)
         return gs_error(GS_ERR_IO, "cannot keep %s as %s: %s", part, kept, strerror(errno));
     fprintf(stderr, "granseg: the movie before t = %.6g s (of a killed run) is kept as %s\n", t,
