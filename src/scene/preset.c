@@ -10,6 +10,8 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "granseg/path.h"
+
 /* Where an entry came from, formatted once for every message that names it. Overrides have
  * no line, so they print as "--set: ..." rather than a misleading "--set:0". */
 #define WHERE_FMT "%s%s%.0d"
@@ -65,7 +67,7 @@ typedef struct file_parse {
     size_t n_own, cap_own;
     gs_preset_entry *headers; /* this file's [section] lines (value NULL) */
     size_t n_headers, cap_headers;
-    char base[1024];
+    char base[PATH_MAX];
     int base_line;
     gs_status status; /* first error: later lines do not overwrite it */
     int error_line;
@@ -112,10 +114,9 @@ static void note_header(file_parse *fp, const char *line)
     char name[256];
     snprintf(name, sizeof name, "%.*s", (int)(close - line - 1), line + 1);
     char *t = trim(name);
-    if (strlen(t) >= sizeof e.section || strlen(fp->path) >= sizeof e.file)
+    if (strlen(t) >= sizeof e.section || gs_path_format(e.file, sizeof e.file, "%s", fp->path))
         return; /* the section's keys report the length */
     strcpy(e.section, t);
-    strcpy(e.file, fp->path);
     if (push_entry(&fp->headers, &fp->n_headers, &fp->cap_headers, &e))
         fail_at(fp, GS_ERR_NOMEM, fp->line, "out of memory");
 }
@@ -187,9 +188,8 @@ static int on_key(void *user, const char *section, const char *name, const char 
                            fp->base_line);
         if (value[0] == '\0')
             return fail_at(fp, GS_ERR_PARSE, fp->line, "empty value for base");
-        if (strlen(value) >= sizeof fp->base)
+        if (gs_path_format(fp->base, sizeof fp->base, "%s", value))
             return fail_at(fp, GS_ERR_PARSE, fp->line, "base path too long");
-        strcpy(fp->base, value);
         fp->base_line = fp->line;
         return 1;
     }
@@ -243,12 +243,15 @@ static gs_status load_file(gs_preset *preset, const char *path, chain *ch);
 
 static gs_status load_base(gs_preset *preset, file_parse *fp, chain *ch)
 {
-    char resolved[2048];
+    char resolved[PATH_MAX];
     const char *slash = strrchr(fp->path, '/');
-    if (fp->base[0] == '/' || !slash)
-        snprintf(resolved, sizeof resolved, "%s", fp->base);
-    else
-        snprintf(resolved, sizeof resolved, "%.*s/%s", (int)(slash - fp->path), fp->path, fp->base);
+    gs_status s = fp->base[0] == '/' || !slash
+                      ? gs_path_format(resolved, sizeof resolved, "%s", fp->base)
+                      : gs_path_format(resolved, sizeof resolved, "%.*s/%s",
+                                       (int)(slash - fp->path), fp->path, fp->base);
+    if (s)
+        return gs_error(s, "%s:%d: base '%.200s': path too long", fp->path, fp->base_line,
+                        fp->base);
     char real[PATH_MAX];
     if (!realpath(resolved, real))
         return gs_error(GS_ERR_IO, "%s:%d: base '%s': cannot open %s: %s", fp->path, fp->base_line,

@@ -12,6 +12,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fnmatch.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -24,6 +25,7 @@
 #include "granseg/clock.h"
 #include "granseg/csv.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/plot.h"
 #include "granseg/scene.h"
@@ -64,7 +66,7 @@ typedef struct runner {
     const gs_scene *scene;
     const gs_run_options *opt;
     gs_plan plan;
-    char path[1024];
+    char path[PATH_MAX]; /* the last path_in */
     gs_sim *sim;
     gs_measure_set *measures;
     long msw_col, rho_col;    /* measure-set columns that show a field was computed now, or -1 */
@@ -87,10 +89,10 @@ typedef struct runner {
     int keep_final;    /* a run of the run store: it keeps final.bin, continued to longer runs */
 } runner;
 
-static const char *path_in(runner *r, const char *name)
+/* `name` in the run directory, into r->path. */
+static gs_status path_in(runner *r, const char *name)
 {
-    snprintf(r->path, sizeof r->path, "%s/%s", r->opt->out_dir, name);
-    return r->path;
+    return gs_path_join(r->path, sizeof r->path, r->opt->out_dir, name);
 }
 
 static double next_multiple(double interval, double after)
@@ -218,7 +220,9 @@ static gs_status save_checkpoint(runner *r, const char *name)
             {"sim", (const unsigned char *)sim.data, sim.size},
             {"measures", (const unsigned char *)meas.data, meas.size},
         };
-        s = gs_checkpoint_write(path_in(r, name), sec, r->measures ? 4 : 3);
+        s = path_in(r, name);
+        if (!s)
+            s = gs_checkpoint_write(r->path, sec, r->measures ? 4 : 3);
     }
     free(def.data);
     free(sim.data);
@@ -356,11 +360,12 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
    shared simulation (`keep`), the others are read past. */
 static gs_status load_checkpoint(runner *r, int keep)
 {
-    const char *what = path_in(r, "checkpoint.bin");
-    char path[1024];
-    snprintf(path, sizeof path, "%s", what);
+    char path[PATH_MAX];
+    gs_status s = gs_path_join(path, sizeof path, r->opt->out_dir, "checkpoint.bin");
+    if (s)
+        return s;
     gs_checkpoint ck;
-    gs_status s = gs_checkpoint_read(path, &ck);
+    s = gs_checkpoint_read(path, &ck);
     if (s == GS_ERR_IO && access(path, F_OK) != 0)
         return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", path, strerror(ENOENT));
     if (!s)
@@ -387,8 +392,10 @@ gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, siz
 
 static gs_status open_trajectory(runner *r)
 {
-    return gs_traj_writer_open(path_in(r, "traj.xyz"),
-                               r->opt->resume ? r->marks.traj_offset : UINT64_MAX, &r->traj);
+    gs_status s = path_in(r, "traj.xyz");
+    return s ? s
+             : gs_traj_writer_open(r->path, r->opt->resume ? r->marks.traj_offset : UINT64_MAX,
+                                   &r->traj);
 }
 
 static gs_status start_sim(runner *r)
@@ -458,9 +465,12 @@ static gs_status open_outputs(runner *r)
     if (!r->row)
         return gs_error(GS_ERR_NOMEM, "cannot allocate a series row");
     if (r->plan.series) {
-        const char *p = path_in(r, "series.csv");
-        s = r->opt->resume ? gs_csv_reopen_at(p, r->columns, k, r->marks.series_offset, &r->series)
-                           : gs_csv_open(p, r->columns, k, &r->series);
+        s = path_in(r, "series.csv");
+        const char *p = r->path;
+        if (!s)
+            s = r->opt->resume
+                    ? gs_csv_reopen_at(p, r->columns, k, r->marks.series_offset, &r->series)
+                    : gs_csv_open(p, r->columns, k, &r->series);
     }
     if (!s && r->plan.trajectory)
         s = open_trajectory(r);
@@ -571,7 +581,11 @@ static gs_status claim_directory(runner *r);
 static gs_status observer_start(runner *r, gs_sim *sim)
 {
     gs_plan_make(r->scene, &r->plan);
-    gs_status s = gs_fs_mkdir_p(r->opt->out_dir);
+    /* the lock is the first file: a directory in which it cannot be named is refused before
+       anything is created */
+    gs_status s = path_in(r, ".granseg.lock");
+    if (!s)
+        s = gs_fs_mkdir_p(r->opt->out_dir);
     /* one writer per run directory, for the whole run */
     if (!s)
         s = gs_dir_lock_take(r->opt->out_dir, &r->lock);
@@ -580,7 +594,9 @@ static gs_status observer_start(runner *r, gs_sim *sim)
     if (!s && !r->opt->resume)
         s = claim_directory(r);
     if (!s && !r->opt->resume)
-        s = gs_scene_write_params(r->scene, path_in(r, "params.ini"));
+        s = path_in(r, "params.ini");
+    if (!s && !r->opt->resume)
+        s = gs_scene_write_params(r->scene, r->path);
     if (!s)
         s = create_measures(r);
     if (!s && r->opt->resume)
@@ -627,18 +643,29 @@ static gs_status observer_finish(runner *r, gs_status run_status, int keep_final
         gs_visuals_free(r->visuals);
         r->visuals = NULL;
     }
-    if (ok && !close_s && r->measures && (r->plan.measures & GS_MEASURE_VORONOI))
-        close_s = gs_measure_set_write_histogram(r->measures, path_in(r, "voronoi_hist.csv"));
-    if (ok && !close_s && r->plan.plot)
-        close_s = gs_plot_series_file(path_in(r, "series.csv"), r->opt->out_dir, scene->name);
+    if (ok && !close_s && r->measures && (r->plan.measures & GS_MEASURE_VORONOI)) {
+        close_s = path_in(r, "voronoi_hist.csv");
+        if (!close_s)
+            close_s = gs_measure_set_write_histogram(r->measures, r->path);
+    }
+    if (ok && !close_s && r->plan.plot) {
+        close_s = path_in(r, "series.csv");
+        if (!close_s)
+            close_s = gs_plot_series_file(r->path, r->opt->out_dir, scene->name);
+    }
     if (ok && !close_s) {
         /* a finished run needs no checkpoint: its products are complete */
-        remove(path_in(r, "checkpoint.bin"));
+        close_s = path_in(r, "checkpoint.bin");
+        if (!close_s)
+            remove(r->path);
     }
     /* the run store's marker, last: an observer that finishes while the others go on is
        complete even if the shared run is interrupted later */
-    if (ok && !close_s && keep_final)
-        close_s = gs_write_file_atomic(path_in(r, ".done"), "finished\n", 9);
+    if (ok && !close_s && keep_final) {
+        close_s = path_in(r, ".done");
+        if (!close_s)
+            close_s = gs_write_file_atomic(r->path, "finished\n", 9);
+    }
     gs_measure_set_free(r->measures);
     gs_msw_workspace_free(r->ov_msw);
     gs_voronoi_free(r->ov_vor);
@@ -801,16 +828,21 @@ static gs_status claim_directory(runner *r)
         if (!is_product(e->d_name))
             continue;
         count++;
-        if (r->opt->force)
-            s = gs_fs_remove_tree(path_in(r, e->d_name));
-        else if (used < sizeof found)
+        if (r->opt->force) {
+            s = path_in(r, e->d_name);
+            if (!s)
+                s = gs_fs_remove_tree(r->path);
+        } else if (used < sizeof found)
             used += (size_t)snprintf(found + used, sizeof found - used, "%s%s",
                                      count > 1 ? ", " : "", e->d_name);
     }
     closedir(d);
     if (s || !count || r->opt->force)
         return s;
-    int resumable = access(path_in(r, "checkpoint.bin"), F_OK) == 0;
+    gs_status named = path_in(r, "checkpoint.bin");
+    if (named)
+        return named;
+    int resumable = access(r->path, F_OK) == 0;
     return gs_error(GS_ERR_INVALID,
                     "%s holds the products of another run (%s): %s, or start again with --force, "
                     "which removes them first",
