@@ -134,7 +134,7 @@ static void a_differing_recorded_definition_is_refused_with_its_key(void **state
     assert_int_equal(gs_store_claim(root, def), GS_OK);
     assert_int_equal(gs_store_claim(root, def), GS_OK); /* found again */
     char run[2048], path[2100];
-    gs_store_run_dir(root, def, run, sizeof run);
+    assert_int_equal(gs_store_run_dir(root, def, run, sizeof run), GS_OK);
     assert_int_equal(strlen(run), strlen(root) + 1 + GS_STORE_KEY_HEX);
     snprintf(path, sizeof path, "%s/params.ini", run);
     /* the recorded file, edited: the request is refused, naming the key */

@@ -35,10 +35,11 @@ gs_status gs_store_observer_text(const gs_scene *scene, char **text);
 /// The SHA-256 digest of `text` in lower-case hexadecimal (65 bytes with the terminator).
 void gs_store_digest(const char *text, char hex[65]);
 
-/// ROOT/<key> of a definition text, and ROOT/<key>/o-<okey> of an observer text.
-void gs_store_run_dir(const char *root, const char *definition, char *dir, size_t size);
-void gs_store_observer_dir(const char *root, const char *definition, const char *observer,
-                           char *dir, size_t size);
+/// ROOT/<key> of a definition text, and ROOT/<key>/o-<okey> of an observer text, into `dir`
+/// (`size` bytes); GS_ERR_INVALID, naming the path, when it does not fit.
+gs_status gs_store_run_dir(const char *root, const char *definition, char *dir, size_t size);
+gs_status gs_store_observer_dir(const char *root, const char *definition, const char *observer,
+                                char *dir, size_t size);
 
 /// Creates ROOT/<key>/ with its params.ini, or checks the one there: a recorded definition
 /// that differs from `definition` in any key (an edited params.ini, or a hash collision) is

@@ -10,6 +10,7 @@
 #ifndef GRANSEG_STUDY_H
 #define GRANSEG_STUDY_H
 
+#include <limits.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -19,10 +20,10 @@
 
 /// One figure: a preset and its members.
 typedef struct gs_study_figure {
-    char preset[1024]; ///< the preset's path
-    char name[128];    ///< the preset's name
-    char dir[32];      ///< "fig07": figNN from the name, else the preset's name
-    int is_run;        ///< no [sweep]: one run, drawn into DIR/figNN itself as `granseg run`
+    char preset[PATH_MAX]; ///< the preset's path
+    char name[128];        ///< the preset's name
+    char dir[32];          ///< "fig07": figNN from the name, else the preset's name
+    int is_run;            ///< no [sweep]: one run, drawn into DIR/figNN itself as `granseg run`
     gs_sweep sweep;
     gs_member *members;
     size_t n_members;

@@ -3,6 +3,7 @@
    two runs per compacity: the bar is half their difference, i.e. each run lies at the ends of
    the bar), and the figure; or the members' series as curves; or their rho histograms and the
    histograms' peaks. */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +16,7 @@
 #include "granseg/csv.h"
 #include "granseg/fits.h"
 #include "granseg/histogram.h"
+#include "granseg/path.h"
 #include "granseg/plot.h"
 #include "granseg/preset.h"
 
@@ -29,10 +31,11 @@ typedef struct member_data {
 
 static int is_done(const gs_aggregate_target *opt, const gs_member *m)
 {
-    char p[1200];
+    char p[PATH_MAX];
     struct stat st;
-    snprintf(p, sizeof p, "%s/%s/.done", opt->out_dir, m->dir);
-    return stat(p, &st) == 0;
+    /* the caller has built a longer path in the same directory: this one fits */
+    return gs_path_format(p, sizeof p, "%s/%s/.done", opt->out_dir, m->dir) == GS_OK &&
+           stat(p, &st) == 0;
 }
 
 /* Which axis is the x axis: the one named by `x`, or for x = compacity the one that sets the
@@ -55,9 +58,10 @@ static gs_status member_x(const gs_aggregate_target *opt, const gs_sweep *sw, co
 {
     if (strcasecmp(sw->x, "compacity") == 0) {
         static gs_scene sc;
-        char p[1200];
-        snprintf(p, sizeof p, "%s/%s/params.ini", opt->out_dir, m->dir);
-        gs_status s = gs_scene_load(p, NULL, 0, &sc);
+        char p[PATH_MAX];
+        gs_status s = gs_path_format(p, sizeof p, "%s/%s/params.ini", opt->out_dir, m->dir);
+        if (!s)
+            s = gs_scene_load(p, NULL, 0, &sc);
         if (s)
             return s;
         *x = gs_sim_def_compacity(&sc.sim);
@@ -194,13 +198,12 @@ static gs_status add_ratio_column(gs_csv_table *tab, const char *measure, const 
 }
 
 /* The figure's file stem for a measure: a ratio's '/' becomes "_over_". */
-static void figure_stem(const char *out_dir, const char *measure, char *path, size_t size)
+static gs_status figure_stem(const char *out_dir, const char *measure, char *path, size_t size)
 {
     char num[64], den[64];
     if (split_ratio(measure, num, den))
-        snprintf(path, size, "%s/figure_%s_over_%s", out_dir, num, den);
-    else
-        snprintf(path, size, "%s/figure_%s", out_dir, measure);
+        return gs_path_format(path, size, "%s/figure_%s_over_%s", out_dir, num, den);
+    return gs_path_format(path, size, "%s/figure_%s", out_dir, measure);
 }
 
 static const char *default_y_label(const char *measure)
@@ -246,10 +249,12 @@ static gs_status model_fits(const gs_aggregate_target *opt, const gs_sweep *sw,
     for (int model = 0; model < FIT_MODELS; model++) {
         if (!(model == 0 ? sw->fit_sigmoid : sw->fit_sqrt))
             continue;
-        char path[1200];
-        snprintf(path, sizeof path, "%s/fit_%s.csv", opt->out_dir, model == 0 ? "sigmoid" : "sqrt");
+        char path[PATH_MAX];
+        gs_status s = gs_path_format(path, sizeof path, "%s/fit_%s.csv", opt->out_dir,
+                                     model == 0 ? "sigmoid" : "sqrt");
         gs_atomic_file *f;
-        gs_status s = gs_atomic_open(path, &f);
+        if (!s)
+            s = gs_atomic_open(path, &f);
         if (s)
             return s;
         FILE *out = gs_atomic_stream(f);
@@ -303,10 +308,11 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
         free(gx), free(gy), free(ge), free(gn), free(gcurve);
         return gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate");
     }
-    char path[1200];
-    snprintf(path, sizeof path, "%s/members.csv", opt->out_dir);
+    char path[PATH_MAX];
     gs_atomic_file *f;
-    gs_status s = gs_atomic_open(path, &f);
+    gs_status s = gs_path_join(path, sizeof path, opt->out_dir, "members.csv");
+    if (!s)
+        s = gs_atomic_open(path, &f);
     FILE *out = s ? NULL : gs_atomic_stream(f);
     if (out)
         fprintf(out, "member,group,run,x,late,fitted,tau\n");
@@ -347,8 +353,9 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
         s = gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate");
     size_t used = 0;
     if (!s) {
-        snprintf(path, sizeof path, "%s/aggregate.csv", opt->out_dir);
-        s = gs_atomic_open(path, &f);
+        s = gs_path_join(path, sizeof path, opt->out_dir, "aggregate.csv");
+        if (!s)
+            s = gs_atomic_open(path, &f);
         out = s ? NULL : gs_atomic_stream(f);
     }
     if (out)
@@ -379,8 +386,9 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
     if (out)
         s = s ? s : gs_atomic_commit(f);
     /* aggregate.csv stays numeric (gs_csv_read reads it); the curves' names go beside it */
+    if (!s)
+        s = gs_path_join(path, sizeof path, opt->out_dir, "curves.txt");
     if (!s) {
-        snprintf(path, sizeof path, "%s/curves.txt", opt->out_dir);
         FILE *names = fopen(path, "w");
         if (!names)
             s = gs_error(GS_ERR_IO, "aggregate: cannot write %s", path);
@@ -408,8 +416,9 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
                           ? sw->x_label
                           : (strcasecmp(sw->x, "compacity") == 0 ? "compacity C [1]" : sw->x);
         def.y_label = sw->y_label[0] ? sw->y_label : default_y_label(sw->measure);
-        figure_stem(opt->out_dir, sw->measure, path, sizeof path);
-        s = gs_plot_write(&def, cv, n_curves + n_fits, path);
+        s = figure_stem(opt->out_dir, sw->measure, path, sizeof path);
+        if (!s)
+            s = gs_plot_write(&def, cv, n_curves + n_fits, path);
     }
     free(gx), free(gy), free(ge), free(gn), free(gcurve);
     free(cv), free(px), free(py), free(pe), free(labels), free(fit_xy), free(fit_labels);
@@ -464,8 +473,9 @@ static gs_status aggregate_series(const gs_aggregate_target *opt, const gs_sweep
     def.log_y = sw->log_y;
     def.x_label = "t [s]";
     def.y_label = sw->y_label[0] ? sw->y_label : sw->measure;
-    char path[1200];
-    figure_stem(opt->out_dir, sw->measure, path, sizeof path);
+    char path[PATH_MAX];
+    if (!s)
+        s = figure_stem(opt->out_dir, sw->measure, path, sizeof path);
     if (!s)
         s = gs_plot_write(&def, cv, k, path);
     for (size_t c = 0; c < 2 * n; c++)
@@ -533,12 +543,13 @@ static gs_status aggregate_histogram(const gs_aggregate_target *opt, const gs_sw
     if (!mean || !rho || !gx || !pos || !pos_e || !wid || !wid_e || !cv || !labels)
         s = gs_error(GS_ERR_NOMEM, "aggregate: cannot allocate");
     size_t nc = 0, np = 0;
-    char path[1200];
+    char path[PATH_MAX];
     gs_atomic_file *f = NULL;
     FILE *out = NULL;
     if (!s) {
-        snprintf(path, sizeof path, "%s/peaks.csv", opt->out_dir);
-        s = gs_atomic_open(path, &f);
+        s = gs_path_join(path, sizeof path, opt->out_dir, "peaks.csv");
+        if (!s)
+            s = gs_atomic_open(path, &f);
         out = s ? NULL : gs_atomic_stream(f);
     }
     if (out)
@@ -601,8 +612,9 @@ static gs_status aggregate_histogram(const gs_aggregate_target *opt, const gs_sw
         def.x_label = "local density rho [1]";
         def.legend_right = 1; /* the peaks sit on the left */
         def.y_label = "probability density [1]";
-        snprintf(path, sizeof path, "%s/figure_histogram", opt->out_dir);
-        s = gs_plot_write(&def, cv, nc, path);
+        s = gs_path_join(path, sizeof path, opt->out_dir, "figure_histogram");
+        if (!s)
+            s = gs_plot_write(&def, cv, nc, path);
     }
     if (!s) {
         /* the paper's figure 8: the leftmost and rightmost peaks' positions and widths */
@@ -629,8 +641,9 @@ static gs_status aggregate_histogram(const gs_aggregate_target *opt, const gs_sw
         def.log_y = sw->log_y;
         def.x_label = sw->x_label[0] ? sw->x_label : "compacity C [1]";
         def.y_label = "rho [1]";
-        snprintf(path, sizeof path, "%s/figure_peaks", opt->out_dir);
-        s = gs_plot_write(&def, pc, 4, path);
+        s = gs_path_join(path, sizeof path, opt->out_dir, "figure_peaks");
+        if (!s)
+            s = gs_plot_write(&def, pc, 4, path);
     }
     free(mean), free(rho), free(gx), free(pos), free(pos_e), free(wid), free(wid_e);
     free(cv), free(labels);
@@ -649,10 +662,11 @@ gs_status gs_aggregate_write(const gs_aggregate_target *opt, const gs_sweep *sw,
     size_t finished = 0;
     const char *file = sw->aggregate == GS_AGGREGATE_HISTOGRAM ? "voronoi_hist.csv" : "series.csv";
     for (size_t i = 0; !s && i < n; i++) {
+        char p[PATH_MAX];
+        if ((s = gs_path_format(p, sizeof p, "%s/%s/%s", opt->out_dir, members[i].dir, file)))
+            break;
         if (!is_done(opt, &members[i]))
             continue;
-        char p[1200];
-        snprintf(p, sizeof p, "%s/%s/%s", opt->out_dir, members[i].dir, file);
         s = gs_csv_read(p, &d[i].tab);
         if (!s && sw->aggregate == GS_AGGREGATE_SERIES)
             s = add_ratio_column(&d[i].tab, sw->measure, p);

@@ -5,6 +5,7 @@
    its `.done` in the store; one interrupted resumes from its observers' checkpoints. */
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -16,6 +17,7 @@
 
 #include "granseg/clock.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/pool.h"
 #include "granseg/store.h"
 #include "granseg/study.h"
@@ -28,19 +30,20 @@ void gs_pool_request_stop(void)
     gs_scene_request_stop();
 }
 
-static void log_path(const gs_study *p, size_t k, const char *store, char *dir, size_t dsize,
-                     char *log, size_t lsize)
+static gs_status log_path(const gs_study *p, size_t k, const char *store, char *dir, size_t dsize,
+                          char *log, size_t lsize)
 {
-    gs_store_run_dir(store, p->items[p->sims[k].items[0]].definition, dir, dsize);
-    snprintf(log, lsize, "%s/log.txt", dir);
+    gs_status s = gs_store_run_dir(store, p->items[p->sims[k].items[0]].definition, dir, dsize);
+    return s ? s : gs_path_join(log, lsize, dir, "log.txt");
 }
 
 /* Starts distinct simulation `k`; its stdout and stderr are appended to the run's log.txt. */
 static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, pid_t *pid)
 {
-    char dir[2048], log[2100], num[32];
-    log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
-    gs_status s = gs_fs_mkdir_p(dir);
+    char dir[PATH_MAX], log[PATH_MAX], num[32];
+    gs_status s = log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
+    if (!s)
+        s = gs_fs_mkdir_p(dir);
     if (s)
         return s;
     snprintf(num, sizeof num, "%zu", k);
@@ -97,9 +100,13 @@ static void describe(const gs_study *p, size_t k, const gs_pool *pool, char *wha
 /* What failed, and the end of its log, so the user sees why without opening it. */
 static void report_failure(const gs_study *p, size_t k, const gs_pool *pool, int status)
 {
-    char dir[2048], log[2100], what[1100];
-    log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
+    char dir[PATH_MAX], log[PATH_MAX], what[1100];
     describe(p, k, pool, what, sizeof what);
+    if (log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log)) {
+        /* spawn built the same paths: this does not fail, but never prints a cut one */
+        fprintf(stderr, "\ngranseg %s: %s failed; %s\n", pool->command, what, gs_last_error());
+        return;
+    }
     if (WIFSIGNALED(status))
         fprintf(stderr, "\ngranseg %s: %s killed by signal %d; log %s:\n", pool->command, what,
                 WTERMSIG(status), log);

@@ -10,6 +10,7 @@
 
 #include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/slurm.h"
 
 /* A word for sh: bare when it is made of letters, digits, '_' and '-' only (the command and
@@ -109,8 +110,9 @@ static gs_status submit_pair(const char *dir, const char *array, const char *aft
     }
     if (s)
         return s;
-    char ids[PATH_MAX + 32];
-    snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", dir);
+    char ids[PATH_MAX];
+    if ((s = gs_path_join(ids, sizeof ids, dir, "slurm_jobs.txt")))
+        return s;
     FILE *f = fopen(ids, "w");
     if (!f)
         return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
@@ -124,13 +126,14 @@ gs_status gs_slurm_write(const gs_slurm_job *job)
 {
     if (job->n_tasks == 0)
         return gs_error(GS_ERR_INVALID, "slurm: no simulations");
-    gs_status s = gs_fs_mkdir_p(job->dir);
-    if (s)
-        return s;
-    char array[PATH_MAX + 64], after[PATH_MAX + 64];
-    snprintf(array, sizeof array, "%s/%s", job->dir, job->array_script);
-    snprintf(after, sizeof after, "%s/%s", job->dir, job->after_script);
-    s = write_script(job, array, 0);
+    char array[PATH_MAX], after[PATH_MAX];
+    gs_status s = gs_path_join(array, sizeof array, job->dir, job->array_script);
+    if (!s)
+        s = gs_path_join(after, sizeof after, job->dir, job->after_script);
+    if (!s)
+        s = gs_fs_mkdir_p(job->dir);
+    if (!s)
+        s = write_script(job, array, 0);
     if (!s)
         s = write_script(job, after, 1);
     if (s || !job->submit)

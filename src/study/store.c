@@ -12,6 +12,7 @@
    that it never has to. */
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <nettle/sha2.h>
 #include <stdio.h>
@@ -22,6 +23,7 @@
 
 #include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/plot.h"
 #include "granseg/store.h"
@@ -173,20 +175,22 @@ void gs_store_digest(const char *text, char hex[65])
         snprintf(hex + 2 * i, 3, "%02x", digest[i]);
 }
 
-void gs_store_run_dir(const char *root, const char *definition, char *dir, size_t size)
+gs_status gs_store_run_dir(const char *root, const char *definition, char *dir, size_t size)
 {
     char hex[65];
     gs_store_digest(definition, hex);
-    snprintf(dir, size, "%s/%.*s", root, GS_STORE_KEY_HEX, hex);
+    return gs_path_format(dir, size, "%s/%.*s", root, GS_STORE_KEY_HEX, hex);
 }
 
-void gs_store_observer_dir(const char *root, const char *definition, const char *observer,
-                           char *dir, size_t size)
+gs_status gs_store_observer_dir(const char *root, const char *definition, const char *observer,
+                                char *dir, size_t size)
 {
-    char run[2048], hex[65];
-    gs_store_run_dir(root, definition, run, sizeof run);
+    char run[PATH_MAX], hex[65];
+    gs_status s = gs_store_run_dir(root, definition, run, sizeof run);
+    if (s)
+        return s;
     gs_store_digest(observer, hex);
-    snprintf(dir, size, "%s/o-%.*s", run, GS_STORE_KEY_HEX, hex);
+    return gs_path_format(dir, size, "%s/o-%.*s", run, GS_STORE_KEY_HEX, hex);
 }
 
 static gs_status read_text(const char *path, char **text)
@@ -289,12 +293,14 @@ static int first_difference(const char *stored, const char *request, char *why, 
 
 gs_status gs_store_claim(const char *root, const char *definition)
 {
-    char dir[2048], path[2100];
-    gs_store_run_dir(root, definition, dir, sizeof dir);
-    gs_status s = gs_fs_mkdir_p(dir);
+    char dir[PATH_MAX], path[PATH_MAX];
+    gs_status s = gs_store_run_dir(root, definition, dir, sizeof dir);
+    if (!s)
+        s = gs_path_join(path, sizeof path, dir, "params.ini");
+    if (!s)
+        s = gs_fs_mkdir_p(dir);
     if (s)
         return s;
-    snprintf(path, sizeof path, "%s/params.ini", dir);
     if (!exists(path)) {
         gs_atomic_file *f;
         s = gs_atomic_open(path, &f);
@@ -398,10 +404,13 @@ static gs_status copy_tree(const char *from, const char *to, int state)
             strcmp(e->d_name, "checkpoint.bin") == 0 || strcmp(e->d_name, "final.bin") == 0;
         if (store_file(e->d_name) && !(state && is_state))
             continue;
-        char a[4400], b[4400];
-        snprintf(a, sizeof a, "%s/%s", from, e->d_name);
-        snprintf(b, sizeof b, "%s/%s", to, e->d_name);
+        char a[PATH_MAX], b[PATH_MAX];
+        s = gs_path_join(a, sizeof a, from, e->d_name);
+        if (!s)
+            s = gs_path_join(b, sizeof b, to, e->d_name);
         struct stat st;
+        if (s)
+            break;
         if (stat(a, &st) != 0)
             s = gs_error(GS_ERR_IO, "%s: %s", a, strerror(errno));
         else if (S_ISDIR(st.st_mode))
@@ -416,9 +425,9 @@ static gs_status copy_tree(const char *from, const char *to, int state)
 
 static gs_status mark_done(const char *dir)
 {
-    char p[4200];
-    snprintf(p, sizeof p, "%s/.done", dir);
-    return gs_write_file_atomic(p, "finished\n", 9);
+    char p[PATH_MAX];
+    gs_status s = gs_path_join(p, sizeof p, dir, ".done");
+    return s ? s : gs_write_file_atomic(p, "finished\n", 9);
 }
 
 /* The rows of series.csv before time `t`, with the header: what a run of duration t wrote,
@@ -469,12 +478,16 @@ static gs_status find_sibling(const char *run_dir, const char *want, double d, i
     while (!s && (e = readdir(dir)) != NULL) {
         if (strncmp(e->d_name, "o-", 2) != 0)
             continue;
-        char p[2400], q[2500];
-        snprintf(p, sizeof p, "%s/%s", run_dir, e->d_name);
-        snprintf(q, sizeof q, "%s/.done", p);
+        char p[PATH_MAX], q[PATH_MAX];
+        s = gs_path_join(p, sizeof p, run_dir, e->d_name);
+        if (!s)
+            s = gs_path_join(q, sizeof q, p, ".done");
+        if (s)
+            break;
         if (!exists(q))
             continue;
-        snprintf(q, sizeof q, "%s/params.ini", p);
+        if ((s = gs_path_join(q, sizeof q, p, "params.ini")))
+            break;
         char *text;
         if (read_observer(q, has_title(want), &text) != GS_OK)
             continue;
@@ -490,11 +503,13 @@ static gs_status find_sibling(const char *run_dir, const char *want, double d, i
         if (!better)
             continue;
         if (!longer) {
-            snprintf(q, sizeof q, "%s/final.bin", p);
+            if ((s = gs_path_join(q, sizeof q, p, "final.bin")))
+                break;
             if (!exists(q))
                 continue;
         }
-        snprintf(found, size, "%s", p);
+        if ((s = gs_path_format(found, size, "%s", p)))
+            break;
         *found_d = dd;
     }
     closedir(dir);
@@ -507,13 +522,14 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
     gs_status s = gs_store_definition(scene, &def);
     if (!s)
         s = gs_store_observer_text(scene, &obs);
-    char dir[4096], run_dir[2048], p[4200];
-    if (!s) {
-        gs_store_observer_dir(root, def, obs, dir, sizeof dir);
-        gs_store_run_dir(root, def, run_dir, sizeof run_dir);
-    }
+    char dir[PATH_MAX], run_dir[PATH_MAX], p[PATH_MAX];
+    if (!s)
+        s = gs_store_observer_dir(root, def, obs, dir, sizeof dir);
+    if (!s)
+        s = gs_store_run_dir(root, def, run_dir, sizeof run_dir);
     *state = GS_STORE_FRESH;
-    snprintf(p, sizeof p, "%s/params.ini", dir);
+    if (!s)
+        s = gs_path_join(p, sizeof p, dir, "params.ini");
     if (!s && exists(p)) {
         char *stored;
         s = read_observer(p, has_title(obs), &stored);
@@ -527,12 +543,13 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
                              p, why, GS_STORE_KEY_HEX, dir);
             free(stored);
         }
-        snprintf(p, sizeof p, "%s/.done", dir);
+        if (!s)
+            s = gs_path_join(p, sizeof p, dir, ".done");
         if (!s && exists(p)) {
             *state = GS_STORE_DONE;
         } else if (!s) {
-            snprintf(p, sizeof p, "%s/checkpoint.bin", dir);
-            if (exists(p))
+            s = gs_path_join(p, sizeof p, dir, "checkpoint.bin");
+            if (!s && exists(p))
                 *state = GS_STORE_RESUME;
         }
     }
@@ -541,7 +558,7 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
         gs_plan_make(scene, &plan);
         double d = scene->run.duration;
         drop_duration(obs);
-        char from[4096];
+        char from[PATH_MAX] = "";
         double from_d = 0;
         /* a longer one: its series rows up to d, when the products are rows and nothing of the
            schedule falls on d (the histogram sums over the whole run, images end with it) */
@@ -551,16 +568,20 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
         if (rows_only && plan.series && !schedule_at(scene, d))
             s = find_sibling(run_dir, obs, d, 1, from, sizeof from, &from_d);
         if (!s && rows_only && plan.series && from[0]) {
-            char a[4200], b[4200];
-            s = gs_fs_mkdir_p(dir);
-            snprintf(a, sizeof a, "%s/series.csv", from);
-            snprintf(b, sizeof b, "%s/series.csv", dir);
+            char a[PATH_MAX], b[PATH_MAX];
+            s = gs_path_join(a, sizeof a, from, "series.csv");
+            if (!s)
+                s = gs_path_join(b, sizeof b, dir, "series.csv");
+            if (!s)
+                s = gs_fs_mkdir_p(dir);
             if (!s)
                 s = truncate_series(a, b, d);
-            snprintf(b, sizeof b, "%s/params.ini", dir);
+            if (!s)
+                s = gs_path_join(b, sizeof b, dir, "params.ini");
             if (!s)
                 s = gs_scene_write_params(scene, b);
-            snprintf(b, sizeof b, "%s/series.csv", dir);
+            if (!s)
+                s = gs_path_join(b, sizeof b, dir, "series.csv");
             if (!s && plan.plot)
                 s = gs_plot_series_file(b, dir, scene->name);
             if (!s)
@@ -571,13 +592,16 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
             /* a shorter one: continued from its final state, when nothing fell on its end */
             s = find_sibling(run_dir, obs, d, 0, from, sizeof from, &from_d);
             if (!s && from[0] && !schedule_at(scene, from_d)) {
-                char a[4200], b[4200];
+                char a[PATH_MAX], b[PATH_MAX];
                 s = copy_tree(from, dir, 1);
-                snprintf(a, sizeof a, "%s/final.bin", dir);
-                snprintf(b, sizeof b, "%s/checkpoint.bin", dir);
+                if (!s)
+                    s = gs_path_join(a, sizeof a, dir, "final.bin");
+                if (!s)
+                    s = gs_path_join(b, sizeof b, dir, "checkpoint.bin");
                 if (!s && rename(a, b) != 0)
                     s = gs_error(GS_ERR_IO, "%s: %s", b, strerror(errno));
-                snprintf(b, sizeof b, "%s/params.ini", dir);
+                if (!s)
+                    s = gs_path_join(b, sizeof b, dir, "params.ini");
                 if (!s)
                     s = gs_scene_write_params(scene, b);
                 if (!s)
@@ -593,14 +617,12 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
 int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
-        char *def = NULL, *obs = NULL, dir[4096], p[4200];
+        char *def = NULL, *obs = NULL, dir[PATH_MAX], p[PATH_MAX];
         int ok = gs_store_definition(scenes[i], &def) == GS_OK &&
                  gs_store_observer_text(scenes[i], &obs) == GS_OK;
-        if (ok) {
-            gs_store_observer_dir(root, def, obs, dir, sizeof dir);
-            snprintf(p, sizeof p, "%s/.done", dir);
-            ok = exists(p);
-        }
+        /* a path too long is not complete: running it reports the path */
+        ok = ok && gs_store_observer_dir(root, def, obs, dir, sizeof dir) == GS_OK &&
+             gs_path_join(p, sizeof p, dir, ".done") == GS_OK && exists(p);
         free(def);
         free(obs);
         if (!ok)
@@ -619,7 +641,7 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
         s = gs_store_claim(root, def0);
     const gs_scene **todo = calloc(n, sizeof *todo);
     gs_run_options *opts = calloc(n, sizeof *opts);
-    char(*dirs)[4096] = calloc(n, sizeof *dirs);
+    char(*dirs)[PATH_MAX] = calloc(n, sizeof *dirs);
     char **texts = calloc(n, sizeof *texts);
     double *times = calloc(n, sizeof *times);
     int *state = calloc(n, sizeof *state);
@@ -649,7 +671,7 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
             texts[m] = obs;
             obs = NULL;
             todo[m] = scenes[i];
-            gs_store_observer_dir(root, def0, texts[m], dirs[m], sizeof dirs[m]);
+            s = gs_store_observer_dir(root, def0, texts[m], dirs[m], sizeof dirs[m]);
             state[m] = (int)st;
             opts[m] = (gs_run_options){
                 .out_dir = dirs[m],
@@ -657,10 +679,11 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
                 .quiet = quiet,
                 /* the store reruns this observer: what its directory holds is stale */
                 .force = st != GS_STORE_RESUME};
-            if (st == GS_STORE_RESUME) {
-                char p[4200];
-                snprintf(p, sizeof p, "%s/checkpoint.bin", dirs[m]);
-                s = gs_scene_checkpoint_time(scenes[i], p, &times[m]);
+            if (!s && st == GS_STORE_RESUME) {
+                char p[PATH_MAX];
+                s = gs_path_join(p, sizeof p, dirs[m], "checkpoint.bin");
+                if (!s)
+                    s = gs_scene_checkpoint_time(scenes[i], p, &times[m]);
             }
             m++;
         }
@@ -710,7 +733,7 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
 
 gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char *dest)
 {
-    char *def = NULL, *obs = NULL, dir[4096], p[4200];
+    char *def = NULL, *obs = NULL, dir[PATH_MAX], p[PATH_MAX];
     gs_status s = gs_store_definition(scene, &def);
     if (!s)
         s = gs_store_observer_text(scene, &obs);
@@ -720,14 +743,14 @@ gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char 
     gs_store_state state = GS_STORE_FRESH;
     if (!s)
         s = gs_store_serve(root, scene, &state);
-    if (!s) {
-        gs_store_observer_dir(root, def, obs, dir, sizeof dir);
-        if (state != GS_STORE_DONE)
-            s = gs_error(GS_ERR_INVALID, "store: %s has not finished (%s)", scene->name, dir);
-    }
+    if (!s)
+        s = gs_store_observer_dir(root, def, obs, dir, sizeof dir);
+    if (!s && state != GS_STORE_DONE)
+        s = gs_error(GS_ERR_INVALID, "store: %s has not finished (%s)", scene->name, dir);
     if (!s)
         s = copy_tree(dir, dest, 0);
-    snprintf(p, sizeof p, "%s/params.ini", dest);
+    if (!s)
+        s = gs_path_join(p, sizeof p, dest, "params.ini");
     if (!s)
         s = gs_scene_write_params(scene, p);
     free(def);

@@ -12,6 +12,7 @@
 
 #include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/store.h"
 #include "granseg/study.h"
@@ -73,8 +74,9 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
     size_t total = 0;
     for (size_t i = 0; !s && i < n_presets; i++) {
         gs_study_figure *f = &p->figures[i];
-        snprintf(f->preset, sizeof f->preset, "%s", presets[i]);
-        s = gs_sweep_load(presets[i], sets, n_sets, &f->sweep);
+        s = gs_path_format(f->preset, sizeof f->preset, "%s", presets[i]);
+        if (!s)
+            s = gs_sweep_load(presets[i], sets, n_sets, &f->sweep);
         if (!s)
             s = gs_sweep_expand(&f->sweep, presets[i], sets, n_sets, &f->members, &f->n_members);
         if (s) {
@@ -207,10 +209,10 @@ void gs_study_print(const gs_study *p, FILE *out)
     fprintf(out, "\n[simulations]\n");
     for (size_t k = 0; k < p->n_sims; k++) {
         const gs_study_sim *sim = &p->sims[k];
-        char dir[2048];
-        gs_store_run_dir("runs", p->items[sim->items[0]].definition, dir, sizeof dir);
-        fprintf(out, "sim %zu: %s, %zu member%s, %zu observer%s, est. %.3g s\n", k, dir + 5,
-                sim->n_items, sim->n_items == 1 ? "" : "s", sim->n_observers,
+        char hex[65]; /* the run's directory name in the store */
+        gs_store_digest(p->items[sim->items[0]].definition, hex);
+        fprintf(out, "sim %zu: %.*s, %zu member%s, %zu observer%s, est. %.3g s\n", k,
+                GS_STORE_KEY_HEX, hex, sim->n_items, sim->n_items == 1 ? "" : "s", sim->n_observers,
                 sim->n_observers == 1 ? "" : "s", sim->cost);
     }
     fprintf(out, "\ndistinct simulations = %zu (of %zu members)\n", p->n_sims, p->n_items);
@@ -295,9 +297,11 @@ static int exists(const char *path)
 
 int gs_study_member_present(const gs_study *p, size_t fi, size_t mi, const char *dir)
 {
-    char path[2400];
-    snprintf(path, sizeof path, "%s/%s/.done", dir, p->figures[fi].members[mi].dir);
-    return exists(path);
+    char path[PATH_MAX];
+    /* a path too long is not present: drawing the member reports it */
+    return gs_path_format(path, sizeof path, "%s/%s/.done", dir, p->figures[fi].members[mi].dir) ==
+               GS_OK &&
+           exists(path);
 }
 
 /* One member's products from the store into `dest`, with the batch's `.done` marker. */
@@ -305,9 +309,10 @@ static gs_status draw_member(const gs_study_item *it, const char *store, const c
 {
     gs_status s = gs_store_copy_out(store, it->scene, dest);
     if (!s) {
-        char done[2300];
-        snprintf(done, sizeof done, "%s/.done", dest);
-        s = gs_write_file_atomic(done, "finished\n", 9);
+        char done[PATH_MAX];
+        s = gs_path_join(done, sizeof done, dest, ".done");
+        if (!s)
+            s = gs_write_file_atomic(done, "finished\n", 9);
     }
     return s;
 }
@@ -326,9 +331,10 @@ gs_status gs_study_draw_batch(const gs_study *p, size_t fi, const gs_aggregate_t
         const gs_scene *one[1] = {it->scene};
         if (!gs_store_complete(opt->store, one, 1))
             continue;
-        char dest[2200];
-        snprintf(dest, sizeof dest, "%s/%s", opt->out_dir, f->members[mi].dir);
-        s = draw_member(it, opt->store, dest);
+        char dest[PATH_MAX];
+        s = gs_path_join(dest, sizeof dest, opt->out_dir, f->members[mi].dir);
+        if (!s)
+            s = draw_member(it, opt->store, dest);
         if (s) {
             char why[1500];
             snprintf(why, sizeof why, "%s", gs_last_error());
@@ -346,17 +352,16 @@ gs_status gs_study_draw(const gs_study *p, const char *store, const char *out_di
     gs_status s = GS_OK;
     for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
         const gs_study_figure *f = &p->figures[fi];
-        char dir[2048];
-        snprintf(dir, sizeof dir, "%s/%s", out_dir, f->dir);
+        char dir[PATH_MAX];
+        s = gs_path_join(dir, sizeof dir, out_dir, f->dir);
         for (size_t mi = 0; !s && mi < f->n_members; mi++) {
             const gs_study_item *it = &p->items[f->first_item + mi];
-            char dest[2200];
-            if (f->is_run)
-                snprintf(dest, sizeof dest, "%s", dir);
-            else
-                snprintf(dest, sizeof dest, "%s/%s", dir, f->members[mi].dir);
-            s = f->is_run ? gs_store_copy_out(store, it->scene, dest)
-                          : draw_member(it, store, dest);
+            char dest[PATH_MAX];
+            s = f->is_run ? gs_path_format(dest, sizeof dest, "%s", dir)
+                          : gs_path_join(dest, sizeof dest, dir, f->members[mi].dir);
+            if (!s)
+                s = f->is_run ? gs_store_copy_out(store, it->scene, dest)
+                              : draw_member(it, store, dest);
         }
         if (!s && !f->is_run && f->sweep.aggregate != GS_AGGREGATE_NONE) {
             gs_aggregate_target opt = {.preset = f->preset,

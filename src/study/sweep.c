@@ -7,6 +7,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/preset.h"
 #include "granseg/sweep.h"
@@ -368,7 +369,7 @@ gs_status gs_sweep_expand(const gs_sweep *sw, const char *preset, char *const *s
         mi->index = i;
         mi->group = i / (size_t)sw->runs;
         mi->run = i % (size_t)sw->runs;
-        snprintf(mi->dir, sizeof mi->dir, "m%03zu", i);
+        s = gs_path_format(mi->dir, sizeof mi->dir, "m%03zu", i); /* at most m99999 */
         /* the first axis varies slowest */
         size_t rest = mi->group;
         for (size_t a = sw->n_axes; a-- > 0;) {

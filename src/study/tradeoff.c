@@ -5,6 +5,7 @@
    measures' own time, not the runner's file output, and settings that only change the analysis
    or the images (msw.*, render.*, video.*) can be evaluated on the very same snapshots, so that
    their errors are the measure's alone and the simulation is paid once. */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +18,7 @@
 #include "granseg/clock.h"
 #include "granseg/fits.h"
 #include "granseg/measures.h"
+#include "granseg/path.h"
 #include "granseg/render.h"
 #include "granseg/sim.h"
 #include "granseg/tradeoff.h"
@@ -300,7 +302,7 @@ typedef struct setting {
     gs_image image; /* final frame of the current seed */
     int video;      /* a video.* knob: frames are drawn once, by the setting holding a renderer */
     gs_video_encoder *enc;
-    char video_path[600];
+    char video_path[PATH_MAX];
     double *bytes;    /* [seed] encoded bytes per frame */
     double source_ms; /* mean square difference from the drawn frames / 255^2, over all frames */
     int failed;
@@ -362,7 +364,7 @@ static setting *video_drawer(setting *st, size_t n_set, size_t g)
 typedef struct video_seed {
     setting *drawer;
     gs_video_encoder *source;
-    char source_path[600];
+    char source_path[PATH_MAX];
 } video_seed;
 
 static gs_status video_open(setting *st, size_t n_set, size_t g, const char *dir, video_seed *v)
@@ -371,16 +373,17 @@ static gs_status video_open(setting *st, size_t n_set, size_t g, const char *dir
     gs_renderer_size(v->drawer->renderer, &w, &h);
     gs_video_def lossless = gs_video_def_default();
     lossless.codec = GS_CODEC_FFV1;
-    snprintf(v->source_path, sizeof v->source_path, "%s/drawn.%s", dir,
-             gs_video_extension(GS_CODEC_FFV1));
-    gs_status s = gs_video_encoder_open(v->source_path, &lossless, w, h, &v->source);
+    gs_status s = gs_path_format(v->source_path, sizeof v->source_path, "%s/drawn.%s", dir,
+                                 gs_video_extension(GS_CODEC_FFV1));
+    if (!s)
+        s = gs_video_encoder_open(v->source_path, &lossless, w, h, &v->source);
     for (size_t m = 0; m < n_set && !s; m++) {
         setting *x = &st[m];
         if (x->group != (int)g || !x->video || x->failed)
             continue;
-        snprintf(x->video_path, sizeof x->video_path, "%s/setting%zu.%s", dir, m,
-                 gs_video_extension(x->scene.video.codec));
-        if (gs_video_encoder_open(x->video_path, &x->scene.video, w, h, &x->enc))
+        if (gs_path_format(x->video_path, sizeof x->video_path, "%s/setting%zu.%s", dir, m,
+                           gs_video_extension(x->scene.video.codec)) ||
+            gs_video_encoder_open(x->video_path, &x->scene.video, w, h, &x->enc))
             video_fail(x, "cannot open the encoder");
     }
     return s;
@@ -880,11 +883,12 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
     }
     gs_status s = GS_OK;
     /* encoded files live only until they are decoded and compared, seed by seed */
-    char video_dir[512] = "";
+    char video_dir[PATH_MAX] = "";
     if (strncmp(knob->key, "video.", 6) == 0) {
         const char *t = getenv("TMPDIR");
-        snprintf(video_dir, sizeof video_dir, "%s/granseg-tradeoff-XXXXXX", t && *t ? t : "/tmp");
-        if (!mkdtemp(video_dir)) {
+        s = gs_path_format(video_dir, sizeof video_dir, "%s/granseg-tradeoff-XXXXXX",
+                           t && *t ? t : "/tmp");
+        if (!s && !mkdtemp(video_dir)) {
             s = gs_error(GS_ERR_IO, "tradeoff: cannot create %s for the encoded files", video_dir);
             video_dir[0] = '\0';
         }

@@ -1,6 +1,7 @@
 /* granseg tradeoff, the reporting part: the table, tradeoff.csv and the error/cost plot. The
    plot is drawn here with PLplot directly (pngcairo) rather than through src/io/plot_*, which
    was being written at the same time. */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,6 +10,7 @@
 #include <plplot.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/path.h"
 #include "granseg/tradeoff.h"
 
 /* "+1.2e-03 ± 4e-04", "n/a", or "0" for the reference; '~' marks a difference within two
@@ -191,9 +193,9 @@ gs_status gs_tradeoff_plot(const gs_tradeoff_result *res, const char *path)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: no settings");
     /* one panel for one knob, else two columns of as many rows as the knobs fill */
     int cols = knobs > 1 ? 2 : 1, rows = (int)((knobs + (size_t)cols - 1) / (size_t)cols);
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return gs_error(GS_ERR_INVALID, "tradeoff plot: path too long");
+    char tmp[PATH_MAX];
+    if (gs_path_format(tmp, sizeof tmp, "%s.tmp", path))
+        return gs_error(GS_ERR_INVALID, "tradeoff plot: path too long: %.200s...", path);
     plsdev("pngcairo");
     plsfnam(tmp);
     char geometry[64];
