@@ -1,5 +1,6 @@
 /* granseg analyze: the measure set of `run`, evaluated on the frames of a saved trajectory. */
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,6 +13,7 @@
 #include "granseg/measures.h"
 #include "granseg/msw.h"
 #include "granseg/params.h"
+#include "granseg/path.h"
 #include "granseg/preset.h"
 #include "granseg/sim.h"
 #include "granseg/trajectory.h"
@@ -51,7 +53,7 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
     gs_csv_column *cols = NULL;
     double *row = NULL;
     gs_frame frame = {0};
-    char path[4096];
+    char path[PATH_MAX];
     gs_status s = gs_measure_set_create(&g->sample, &g->msw, &set);
     if (!s)
         s = gs_fs_mkdir_p(dir);
@@ -69,8 +71,8 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
         for (size_t k = 0; k < nc; k++)
             cols[k + 1].name = gs_measure_set_column_name(set, k);
         /* written as series.csv.part, renamed once every frame is in */
-        if (snprintf(path, sizeof path, "%.4000s/series.csv.part", dir) >= (int)sizeof path)
-            s = gs_error(GS_ERR_INVALID, "analyze: output path too long");
+        if (gs_path_join(path, sizeof path, dir, "series.csv.part"))
+            s = gs_error(GS_ERR_INVALID, "analyze: output path too long: %.200s...", dir);
         else
             s = gs_csv_open(path, cols, nc + 1, &csv);
     }
@@ -97,17 +99,18 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
     if (!s && *frames == 0)
         s = gs_error(GS_ERR_PARSE, "%s holds no frame", traj);
     if (csv) {
-        char final[4096];
-        snprintf(final, sizeof final, "%.4000s/series.csv", dir);
+        char final[PATH_MAX];
+        if (!s)
+            s = gs_path_join(final, sizeof final, dir, "series.csv");
         if (s)
             unlink(path);
         else if (rename(path, final) != 0)
             s = gs_error(GS_ERR_IO, "cannot rename %s to %s: %s", path, final, strerror(errno));
-        snprintf(path, sizeof path, "%s", final);
     }
     if (!s && (g->sample.measures & GS_MEASURE_VORONOI)) {
-        snprintf(path, sizeof path, "%.4000s/voronoi_hist.csv", dir);
-        s = gs_measure_set_write_histogram(set, path);
+        s = gs_path_join(path, sizeof path, dir, "voronoi_hist.csv");
+        if (!s)
+            s = gs_measure_set_write_histogram(set, path);
     }
     gs_traj_reader_close(reader);
     gs_frame_free(&frame);
@@ -132,15 +135,18 @@ int gs_cli_analyze(int argc, char **argv)
     /* a preset that names no measure (one written for images, say) gets the paper's two */
     if (!g.sample.measures)
         g.sample.measures = GS_MEASURE_MSW | GS_MEASURE_AVAILABLE_AREA;
-    char dir[4096];
+    char dir[PATH_MAX];
+    gs_status s = GS_OK;
     if (!out) {
         const char *slash = strrchr(traj, '/');
-        snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - traj) : 1, slash ? traj : ".");
+        s = gs_path_format(dir, sizeof dir, "%.*s", slash ? (int)(slash - traj) : 1,
+                           slash ? traj : ".");
         out = dir;
     }
     size_t frames = 0;
     gs_dir_lock *lock = NULL;
-    gs_status s = gs_fs_mkdir_p(out);
+    if (!s)
+        s = gs_fs_mkdir_p(out);
     if (!s)
         s = gs_dir_lock_take(out, &lock);
     if (!s)

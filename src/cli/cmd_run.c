@@ -1,9 +1,11 @@
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/commands.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/scene.h"
 
 enum { RUN_SEED, RUN_RESUME, RUN_FORCE };
@@ -114,7 +116,7 @@ int gs_cli_run(int argc, char **argv)
         else
             resume_dir = args.matches[i].value;
     }
-    static char resume_preset[4200];
+    static char resume_preset[PATH_MAX];
     const char *preset = args.n_positional ? args.positional[0] : NULL;
     const char *out_dir = args.out;
     if (!code && resume_dir) {
@@ -131,7 +133,10 @@ int gs_cli_run(int argc, char **argv)
                                   : "--force");
             code = GS_EXIT_USAGE;
         }
-        snprintf(resume_preset, sizeof resume_preset, "%s/params.ini", resume_dir);
+        if (!code && gs_path_join(resume_preset, sizeof resume_preset, resume_dir, "params.ini")) {
+            fprintf(stderr, "granseg run: --resume: %s\n", gs_last_error());
+            code = GS_EXIT_USAGE;
+        }
         preset = resume_preset;
         out_dir = resume_dir;
     } else if (!code && !preset) {
@@ -146,9 +151,12 @@ int gs_cli_run(int argc, char **argv)
     gs_cli_args_free(&args);
     if (code)
         return code < 0 ? GS_EXIT_OK : code;
-    static char default_dir[512];
+    static char default_dir[PATH_MAX];
     if (!out_dir) {
-        snprintf(default_dir, sizeof default_dir, "output/%s", scene.name);
+        if (gs_path_join(default_dir, sizeof default_dir, "output", scene.name)) {
+            fprintf(stderr, "granseg run: %s\n", gs_last_error());
+            return GS_EXIT_USAGE;
+        }
         out_dir = default_dir;
     }
     gs_run_options opt = {

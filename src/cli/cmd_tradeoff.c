@@ -1,10 +1,12 @@
 /* granseg tradeoff: cost and error of each setting of each knob, on the user's own scene. */
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/commands.h"
 #include "granseg/fs_util.h"
+#include "granseg/path.h"
 #include "granseg/tradeoff.h"
 
 enum { T_KNOB, T_SEEDS, T_DURATION, T_TOL, T_MEASURES, T_SAMPLE_INTERVAL };
@@ -116,14 +118,18 @@ int gs_cli_tradeoff(int argc, char **argv)
         def.progress = 0;
     if (rc)
         goto done;
-    char dir[4096], path[4200];
+    char dir[PATH_MAX], path[PATH_MAX];
     if (!out) {
         const char *base = strrchr(preset, '/');
         base = base ? base + 1 : preset;
         size_t len = strlen(base);
         if (len > 4 && strcmp(base + len - 4, ".ini") == 0)
             len -= 4;
-        snprintf(dir, sizeof dir, "output/%.*s-tradeoff", (int)len, base);
+        if (gs_path_format(dir, sizeof dir, "output/%.*s-tradeoff", (int)len, base)) {
+            fprintf(stderr, "granseg tradeoff: %s\n", gs_last_error());
+            rc = GS_EXIT_USAGE;
+            goto done;
+        }
         out = dir;
     }
     gs_tradeoff_result res;
@@ -135,14 +141,14 @@ int gs_cli_tradeoff(int argc, char **argv)
     }
     gs_tradeoff_print(&res, stdout);
     s = gs_fs_mkdir_p(out);
-    if (!s) {
-        snprintf(path, sizeof path, "%s/tradeoff.csv", out);
+    if (!s)
+        s = gs_path_join(path, sizeof path, out, "tradeoff.csv");
+    if (!s)
         s = gs_tradeoff_write_csv(&res, path);
-    }
-    if (!s) {
-        snprintf(path, sizeof path, "%s/tradeoff.png", out);
+    if (!s)
+        s = gs_path_join(path, sizeof path, out, "tradeoff.png");
+    if (!s)
         s = gs_tradeoff_plot(&res, path);
-    }
     gs_tradeoff_result_free(&res);
     if (s) {
         fprintf(stderr, "granseg tradeoff: %s: %s\n", gs_status_name(s), gs_last_error());

@@ -71,4 +71,23 @@ rc=0
 [ "$rc" -eq 1 ] && grep -q "checkpoint.bin" "$tmp/i.log" && grep -q "continue it with granseg run --resume" "$tmp/i.log" ||
   fail "rerun into an interrupted directory: exit $rc: $(cat "$tmp/i.log")"
 [ -f "$interrupted/checkpoint.bin" ] || fail "the refused rerun discarded the checkpoint"
+# a directory longer than PATH_MAX (25 nested names of 200 bytes): refused at once, naming the
+# path, never cut into a shorter path that names another directory
+long="$tmp/long"
+name=$(printf '%0200d' 0 | tr 0 d)
+i=0
+while [ $i -lt 25 ]; do long="$long/$name"; i=$((i + 1)); done
+for how in "--out" "--resume"; do
+  rc=0
+  if [ "$how" = --out ]; then
+    "$G" run presets/demo.ini --out "$long" --quiet 2>"$tmp/long.log" || rc=$?
+  else
+    "$G" run --resume "$long" --quiet 2>"$tmp/long.log" || rc=$?
+  fi
+  [ "$rc" -ne 0 ] || fail "a run with $how of ${#long} bytes exited 0"
+  grep -Eq "path too long|File name too long" "$tmp/long.log" ||
+    fail "$how of ${#long} bytes: no 'path too long': $(cut -c1-300 "$tmp/long.log")"
+  grep -qF "$tmp/long/ddd" "$tmp/long.log" || fail "$how of ${#long} bytes: the path is not named"
+  [ -z "$(find "$tmp/long" -type f 2>/dev/null)" ] || fail "$how of ${#long} bytes left files"
+done
 echo ok
