@@ -4,6 +4,7 @@
 #ifndef GRANSEG_PRESET_H
 #define GRANSEG_PRESET_H
 
+#include <limits.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -13,9 +14,9 @@
 typedef struct gs_preset_entry {
     char section[64];
     char key[64];
-    char *value;    ///< of any length, owned by the preset
-    char file[512]; ///< the INI file, or "--set" for a command-line override
-    int line;       ///< 1-based line in `file`, 0 for overrides
+    char *value;         ///< of any length, owned by the preset
+    char file[PATH_MAX]; ///< the INI file, or "--set" for a command-line override
+    int line;            ///< 1-based line in `file`, 0 for overrides
 } gs_preset_entry;
 
 typedef struct gs_preset gs_preset;

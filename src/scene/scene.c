@@ -175,7 +175,7 @@ static gs_status take_particles_from_file(const gs_preset *p, gs_scene *scene)
     static const char *const species[2] = {"c", "p"};
     static const char *const counts[2] = {"n_c", "n_p"};
     long *count_field[2] = {&d->n_c, &d->n_p};
-    char where[600];
+    char where[PATH_MAX + 16]; /* "file:line" */
     for (int k = 0; k < 2; k++) {
         long at = last_entry(p, "system", counts[k]);
         if (at > chosen && *count_field[k] != fp.count[k]) {
