@@ -194,14 +194,18 @@ static void covered_fraction_matches_analytic_area(void **state)
 
 /* A disk wider than the driver's largest point sprite (255 px on llvmpipe) goes down the quad
  * path and keeps its area; small disks go as sprites, and both paths draw the same pixels to
- * within rounding. */
+ * within rounding (render.disk_primitive = quads draws the small disk as a quad). */
 static void wide_disks_fall_back_to_quads_and_both_paths_agree(void **state)
 {
     (void)state;
     const double ppm = 20000.0; /* 800 x 400 px */
     gs_render_def d = test_def(LX, LY, ppm);
-    gs_renderer *r = NULL;
+    gs_renderer *r = NULL, *rq = NULL;
     if (gs_renderer_create(&d, LX, LY, &r))
+        fail_msg("renderer: %s", gs_last_error());
+    gs_render_def dq = d;
+    dq.disk_primitive = GS_DISK_QUADS;
+    if (gs_renderer_create(&dq, LX, LY, &rq))
         fail_msg("renderer: %s", gs_last_error());
     gs_frame f;
     test_frame(&f, 1, LX, LY);
@@ -215,11 +219,9 @@ static void wide_disks_fall_back_to_quads_and_both_paths_agree(void **state)
         double area = M_PI * rad * rad;
         assert_true(fabs(covered_pixels(&img) - area) < 0.01 * area);
         if (k == 1) {
-            setenv("GRANSEG_RENDER_QUADS", "1", 1);
             gs_image quads = {0};
-            assert_int_equal(gs_renderer_draw(r, &f.snap, NULL, &quads), GS_OK);
-            unsetenv("GRANSEG_RENDER_QUADS");
-            assert_int_equal(gs_renderer_disks_as_points(r), 0);
+            assert_int_equal(gs_renderer_draw(rq, &f.snap, NULL, &quads), GS_OK);
+            assert_int_equal(gs_renderer_disks_as_points(rq), 0);
             int worst = 0;
             for (size_t i = 0; i < (size_t)img.width * (size_t)img.height * 4; i++)
                 worst = abs(img.pixels[i] - quads.pixels[i]) > worst
@@ -231,6 +233,7 @@ static void wide_disks_fall_back_to_quads_and_both_paths_agree(void **state)
         gs_image_free(&img);
     }
     gs_renderer_free(r);
+    gs_renderer_free(rq);
     gs_frame_free(&f);
 }
 

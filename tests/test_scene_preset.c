@@ -424,6 +424,58 @@ static void free_section_is_written_verbatim(void **state)
     gs_preset_free(p);
 }
 
+/* The resolved definition of `scene`, malloc'ed. */
+static char *definition_of(const gs_scene *scene, size_t *len)
+{
+    char *text = NULL;
+    FILE *f = open_memstream(&text, len);
+    assert_non_null(f);
+    assert_int_equal(gs_scene_write_definition(scene, f), GS_OK);
+    assert_int_equal(fclose(f), 0);
+    return text;
+}
+
+/* A checkpoint's definition written without a key (by a granseg that lacks it) describes the
+   run the key's default gives: it is no difference there, and one at any other value. */
+static void a_stored_definition_without_a_key_stands_for_its_default(void **state)
+{
+    (void)state;
+    static gs_scene scene;
+    gs_scene_defaults(&scene);
+    size_t now_len, stored_len;
+    char *now = definition_of(&scene, &now_len);
+    char *stored = definition_of(&scene, &stored_len);
+    const char *line = "disk_primitive = auto\n";
+    char *at = strstr(stored, line);
+    assert_non_null(at);
+    memmove(at, at + strlen(line), strlen(at + strlen(line)) + 1);
+    stored_len = strlen(stored);
+    char diff[512];
+    assert_int_equal(gs_scene_stored_definition_diff(stored, stored_len, "checkpoint", now, now_len,
+                                                     "params.ini", diff, sizeof diff),
+                     0);
+    assert_int_equal(gs_scene_definition_diff(stored, stored_len, "checkpoint", now, now_len,
+                                              "params.ini", diff, sizeof diff),
+                     1);
+    scene.render.disk_primitive = GS_DISK_QUADS;
+    free(now);
+    now = definition_of(&scene, &now_len);
+    assert_int_equal(gs_scene_stored_definition_diff(stored, stored_len, "checkpoint", now, now_len,
+                                                     "params.ini", diff, sizeof diff),
+                     1);
+    assert_string_equal(diff, "[render] disk_primitive only in params.ini");
+    /* a key the stored text holds still has to agree */
+    scene.render.disk_primitive = GS_DISK_AUTO;
+    scene.render.width = 640;
+    free(now);
+    now = definition_of(&scene, &now_len);
+    assert_int_equal(gs_scene_stored_definition_diff(stored, stored_len, "checkpoint", now, now_len,
+                                                     "params.ini", diff, sizeof diff),
+                     1);
+    free(now);
+    free(stored);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
@@ -439,6 +491,7 @@ int main(void)
         cmocka_unit_test(indented_and_long_lines_load_as_written),
         cmocka_unit_test(resolved_parameters_read_back_identically),
         cmocka_unit_test(free_section_is_written_verbatim),
+        cmocka_unit_test(a_stored_definition_without_a_key_stands_for_its_default),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

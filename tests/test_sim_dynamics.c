@@ -3,6 +3,7 @@
 #include <gsl/gsl_errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <sched.h>
 #include <setjmp.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -625,6 +626,36 @@ static void sweep_results_do_not_depend_on_the_thread_count(void **state)
     same_bits_for_any_thread_count(GS_INTEGRATOR_SWEEP);
 }
 
+/* threads = 0 runs one thread per core of the process's affinity mask: narrowed to one core
+   (as taskset or a Slurm allocation narrows it), the end of an epoch stays on this thread. */
+static void zero_threads_run_one_per_core_the_process_may_run_on(void **state)
+{
+    (void)state;
+    cpu_set_t all, one;
+    assert_int_equal(sched_getaffinity(0, sizeof all, &all), 0);
+    assert_int_equal(gs_sim_cores_available(), CPU_COUNT(&all));
+    CPU_ZERO(&one);
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, &all)) {
+            CPU_SET(c, &one);
+            break;
+        }
+    gs_sim_def d = standard_box(0.09, 0.045, 400, 1400);
+    d.threads = 0;
+    assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+    assert_int_equal(sched_setaffinity(0, sizeof one, &one), 0);
+    assert_int_equal(gs_sim_cores_available(), 1);
+    gs_sim *sim;
+    assert_int_equal(gs_sim_create(&d, 21, &sim), GS_OK);
+    assert_null(sim->workers);
+    gs_sim_free(sim);
+    assert_int_equal(sched_setaffinity(0, sizeof all, &all), 0);
+    assert_int_equal(gs_sim_create(&d, 21, &sim), GS_OK);
+    if (CPU_COUNT(&all) > 1)
+        assert_non_null(sim->workers);
+    gs_sim_free(sim);
+}
+
 /* The dilute elastic p gas with the tray still (the standard preset with n_c = 0, n_p = 400,
    r_pp = r_pw = 1, tray amplitude 0, the end walls' A1 kept at 1.74e-4 m) must sit at the bath
    variance sigma^2/(m gamma) per component. Returns <v^2>/bath - 1 over both components of
@@ -786,6 +817,7 @@ int main(void)
         cmocka_unit_test(exact_keeps_the_paper_rule_bias_of_a_dilute_gas),
         cmocka_unit_test(snapshots_keep_particle_numbers_across_reordering),
         cmocka_unit_test(impossible_definitions_are_refused),
+        cmocka_unit_test(zero_threads_run_one_per_core_the_process_may_run_on),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -35,8 +35,11 @@ typedef struct gs_study_request {
     gs_study_action action;
     long index; ///< GS_STUDY_SIM and GS_STUDY_MEMBER: which one (0-based)
     int submit; ///< GS_STUDY_SLURM: also submit both scripts
-    long jobs;  ///< processes at once (0: one per core)
-    int quiet;  ///< no progress lines and no closing message
+    long jobs;  ///< processes at once (0: one per core this process may run on)
+    /// the cores the simulations share: a member with `method.threads = 0` runs cores / jobs
+    /// threads, at least 1 (0: the cores this process may run on)
+    long cores;
+    int quiet; ///< no progress lines and no closing message
 } gs_study_request;
 
 /// Runs a study command. `*bad_request` is set when the error lies in the request (a preset, an

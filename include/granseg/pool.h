@@ -10,8 +10,8 @@
 #include "granseg/study.h"
 
 /// How gs_pool_run runs a study's distinct simulations: each in a process of its own, as
-/// `argv` followed by `--sim K --quiet`, its output appended to the store's
-/// ROOT/<key>/log.txt.
+/// `argv` followed by `--sim K --cores C --quiet` (C: its share of the cores), its output
+/// appended to the store's ROOT/<key>/log.txt.
 typedef struct gs_pool {
     const char *command; ///< "batch" or "paper": the messages' prefix; a batch names its
                          ///< members mNNN, a paper figNN/mNNN
@@ -21,6 +21,8 @@ typedef struct gs_pool {
     size_t argc;
     const unsigned char *skip; ///< one flag per distinct simulation: not run (NULL: none)
     int jobs;                  ///< processes at once
+    long cores; ///< the cores the processes share, jobs at a time (0: those this process may
+                ///< run on); each is given cores / jobs, at least 1, for `method.threads = 0`
     int quiet;
 } gs_pool;
 

@@ -30,12 +30,19 @@ typedef enum gs_colour_by {
 
 typedef enum gs_colormap { GS_CMAP_VIRIDIS = 0, GS_CMAP_CIVIDIS } gs_colormap;
 
+/// How the disk layer draws its disks.
+typedef enum gs_disk_primitive {
+    GS_DISK_AUTO = 0, ///< point sprites, or quads where a disk is wider than the largest point
+    GS_DISK_QUADS,    ///< quads of four vertices always (benchmarks, comparisons)
+} gs_disk_primitive;
+
 /// Bits of gs_render_def.voronoi_style and .domain_style.
 enum { GS_STYLE_FILL = 1u << 0, GS_STYLE_EDGES = 1u << 1 };
 
 typedef struct gs_render_def {
     long width, height;  ///< output image size [px]; 0 height: from the tray's aspect
     long supersample;    ///< draw at k times the size and average down (1 = off)
+    int disk_primitive;  ///< gs_disk_primitive
     unsigned layers;     ///< GS_LAYER_* bits
     gs_double_list crop; ///< empty, or x0, y0, x1, y1 [m]: the region that fills the frame
     char background[GS_PARAM_STRING_MAX]; ///< tray colour, "#rrggbb"

@@ -85,6 +85,14 @@ gs_status gs_scene_write_definition(const gs_scene *scene, FILE *out);
 size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
                                 size_t b_len, const char *b_what, char *out, size_t size);
 
+/// As gs_scene_definition_diff for a stored definition (a checkpoint's) against the present
+/// one, except that a key the stored text lacks is no difference where the present one holds
+/// the key's default: a definition written by a granseg without that key describes a run that
+/// behaved as the default does.
+size_t gs_scene_stored_definition_diff(const char *stored, size_t stored_len,
+                                       const char *stored_what, const char *now, size_t now_len,
+                                       const char *now_what, char *out, size_t size);
+
 /// Prints the resolved parameters and the derived numbers (`granseg info`).
 void gs_scene_print_info(const gs_scene *scene, FILE *out);
 
@@ -94,6 +102,8 @@ typedef struct gs_run_options {
     int resume;          ///< continue from out_dir/checkpoint.bin
     int quiet;           ///< no progress line
     int force;           ///< a new run removes the products of an earlier run in out_dir first
+    long cores; ///< threads that `method.threads = 0` runs (0: one per core this process may
+                ///< run on); a process of a study's pool is given its share
 } gs_run_options;
 
 /// Runs a scene to its end (or to a signal, after which it saves a checkpoint and returns

@@ -63,8 +63,9 @@ typedef struct gs_sim_def {
     double update_fraction;              ///< t_minupdate / min(tau)
     double tc;                           ///< tc-model time t_tcolmin [s]; 0 disables the tc model
     double skin;     ///< neighbour-list skin as a fraction of the smallest radius
-    long threads;    ///< threads for the end of each update interval (0: all cores); results
-                     ///< do not depend on it
+    long threads;    ///< threads for the end of each update interval (0: one per core this
+                     ///< process may run on, gs_sim_cores_available); results do not depend
+                     ///< on it
     int init_method; ///< gs_init_method
     char init_file[GS_PARAM_STRING_MAX];
     double velocity_rms;     ///< initial rms per component [m/s]; < 0: each species' bath
@@ -121,6 +122,10 @@ typedef struct gs_sim_stats {
 } gs_sim_stats;
 
 typedef struct gs_sim gs_sim;
+
+/// The cores this process may run on (its CPU affinity mask, at least 1): the thread count of
+/// a definition with `threads = 0`.
+long gs_sim_cores_available(void);
 
 /// Builds the initial condition of a resolved definition and returns a simulation at t = 0.
 gs_status gs_sim_create(const gs_sim_def *def, uint64_t seed, gs_sim **out);

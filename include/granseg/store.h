@@ -62,7 +62,9 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
 /// same time resume together, the others share one fresh pass from t = 0. `scenes` must share
 /// their definition (GS_ERR_INVALID otherwise); duplicates (equal observer texts) are run once.
 /// Interrupted (GS_ERR_INTERRUPTED): every unfinished observer has saved its checkpoint.
-gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n, int quiet);
+/// `cores`: the threads of a definition with `method.threads = 0` (gs_run_options.cores).
+gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n, int quiet,
+                       long cores);
 
 /// Whether every observer of `scenes` is done in the store.
 int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n);

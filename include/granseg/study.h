@@ -77,8 +77,10 @@ void gs_study_order(const gs_study *paper, size_t *order);
 
 /// Runs distinct simulation `k` (every observer it lacks) in the store at `store`, in this
 /// process (a pool's task, or a Slurm array task). SIGINT/SIGTERM (gs_pool_request_stop)
-/// make it checkpoint and return GS_ERR_INTERRUPTED.
-gs_status gs_study_run_sim(const gs_study *paper, size_t k, const char *store, int quiet);
+/// make it checkpoint and return GS_ERR_INTERRUPTED. `cores`: the threads of a member with
+/// `method.threads = 0` (0: one per core this process may run on).
+gs_status gs_study_run_sim(const gs_study *paper, size_t k, const char *store, int quiet,
+                           long cores);
 
 /// Whether distinct simulation `k` is complete in the store.
 int gs_study_sim_done(const gs_study *paper, size_t k, const char *store);

@@ -5,11 +5,15 @@
 #include "granseg/execute.h"
 #include "granseg/pool.h"
 
-enum { B_JOBS, B_STORE, B_SLURM, B_SUBMIT, B_COLLECT, B_MEMBER, B_SIM, B_LIST };
+enum { B_JOBS, B_CORES, B_STORE, B_SLURM, B_SUBMIT, B_COLLECT, B_MEMBER, B_SIM, B_LIST };
 static const gs_cli_option batch_options[] = {
     {"--jobs", "-j", "N",
      "distinct simulations run at once on this computer, longest first, 1 to 4096 (default: one "
      "per core)"},
+    {"--cores", NULL, "N",
+     "the cores the simulations running at once share, 1 to 4096: a member with "
+     "method.threads = 0 runs N / jobs threads, at least 1 (N itself with --sim or --member; "
+     "default: the cores this process may run on)"},
     {"--store", NULL, "DIR", "the run store (default: output/runs)"},
     {"--slurm", NULL, NULL,
      "write DIR/batch.sbatch (a job array, one task per distinct simulation) and "
@@ -83,6 +87,9 @@ int gs_cli_batch(int argc, char **argv)
         const gs_cli_match *m = &args.matches[i];
         if (m->option == B_JOBS) {
             if (!gs_cli_parse_long("batch", "-j", m->value, 1, 4096, &req.jobs))
+                code = GS_EXIT_USAGE;
+        } else if (m->option == B_CORES) {
+            if (!gs_cli_parse_long("batch", "--cores", m->value, 1, 4096, &req.cores))
                 code = GS_EXIT_USAGE;
         } else if (m->option == B_STORE) {
             req.store = m->value;

@@ -5,7 +5,7 @@
 #include "granseg/execute.h"
 #include "granseg/pool.h"
 
-enum { P_FIGURES, P_PRESETS, P_STORE, P_JOBS, P_SLURM, P_SUBMIT, P_SIM, P_DRAW };
+enum { P_FIGURES, P_PRESETS, P_STORE, P_JOBS, P_CORES, P_SLURM, P_SUBMIT, P_SIM, P_DRAW };
 static const gs_cli_option paper_options[] = {
     {"--figures", NULL, "LIST",
      "the figures to make, by number: 1,3-6 (default: every figNN_*.ini of the presets)"},
@@ -13,6 +13,10 @@ static const gs_cli_option paper_options[] = {
     {"--store", NULL, "DIR", "the run store (default: output/runs)"},
     {"--jobs", "-j", "N",
      "distinct simulations run at once, longest first, 1 to 4096 (default: one per core)"},
+    {"--cores", NULL, "N",
+     "the cores the simulations running at once share, 1 to 4096: a member with "
+     "method.threads = 0 runs N / jobs threads, at least 1 (N itself with --sim; default: the "
+     "cores this process may run on)"},
     {"--slurm", NULL, NULL,
      "write DIR/paper.sbatch (a job array, one task per distinct simulation) and\n"
      "DIR/draw.sbatch (draws the figures after the array) instead of running"},
@@ -81,6 +85,9 @@ int gs_cli_paper(int argc, char **argv)
             req.store = m->value;
         else if (m->option == P_JOBS &&
                  !gs_cli_parse_long("paper", "-j", m->value, 1, 4096, &req.jobs))
+            code = GS_EXIT_USAGE;
+        else if (m->option == P_CORES &&
+                 !gs_cli_parse_long("paper", "--cores", m->value, 1, 4096, &req.cores))
             code = GS_EXIT_USAGE;
         else if (m->option == P_SIM &&
                  !gs_cli_parse_long("paper", "--sim", m->value, 0, 1000000000L, &req.index))

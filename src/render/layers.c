@@ -206,12 +206,12 @@ gs_status gs_layer_disks(gs_renderer *r, const gs_snapshot *snap, const gs_voron
     }
     /* The whole layer goes one way, so it stays one draw call: points unless one disk (with
      * its half-pixel ramp margin, as in disk_point.vert) is wider than the driver's largest
-     * point. GRANSEG_RENDER_QUADS forces quads, for benchmarks and comparisons. */
+     * point; render.disk_primitive = quads asks for quads always. */
     double r_max = 0;
     for (size_t i = 0; i < n; i++)
         r_max = fmax(r_max, snap->radius[i]);
     double size_px = 2.0 * r_max * r->px_per_m * r->k + 1.0;
-    r->drew_points = size_px <= r->max_point_px && !getenv("GRANSEG_RENDER_QUADS");
+    r->drew_points = size_px <= r->max_point_px && r->def.disk_primitive != GS_DISK_QUADS;
     gs_status s = r->drew_points ? disks_as_points(r, snap) : disks_as_quads(r, snap);
     return s ? s : gs_gl_check("disk layer");
 }

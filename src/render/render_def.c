@@ -6,6 +6,7 @@
 const char *const gs_render_layer_names[] = {"disks", "voronoi", "domains", "labels", NULL};
 static const char *const colour_by_names[] = {"paper", "species", "speed", "rho", NULL};
 static const char *const colormap_names[] = {"viridis", "cividis", NULL};
+static const char *const disk_primitive_names[] = {"auto", "quads", NULL};
 static const char *const style_names[] = {"fill", "edges", NULL};
 static const char *const png_names[] = {"fast", "small", NULL};
 static const char *const codec_names[] = {"h264", "vp9", "av1", "ffv1", NULL};
@@ -19,6 +20,7 @@ gs_render_def gs_render_def_default(void)
     d.height = 0; /* from the tray (or crop) aspect: 960 for the full tray */
     /* The disk shader antialiases analytically, so supersampling buys nothing at R >= 3 px. */
     d.supersample = 1;
+    d.disk_primitive = GS_DISK_AUTO;
     d.layers = GS_LAYER_DISKS | GS_LAYER_LABELS;
     /* The paper's photographs: a light tray, bronze spheres, black poppy seeds. The bronze is a
        muted mid tone, so that the c's stand out from the tray as clearly as the p's from the c's,
@@ -52,6 +54,10 @@ const gs_param gs_render_params[] = {
     R("width", GS_PARAM_INT, width, 16, 16384, NULL, "image width [px]"),
     R("height", GS_PARAM_INT, height, 0, 16384, NULL, "image height [px]; 0: from the aspect"),
     R("supersample", GS_PARAM_INT, supersample, 1, 4, NULL, "draw k times larger, average down"),
+    R("disk_primitive", GS_PARAM_CHOICE, disk_primitive, 1, 0, disk_primitive_names,
+      "how disks are drawn: auto (point sprites, quads where a disk is wider than the driver's "
+      "largest point) or quads (always: for benchmarks and comparisons; pixels within 2 of 255 "
+      "of auto's)"),
     R("layers", GS_PARAM_NAME_LIST, layers, 1, 0, gs_render_layer_names,
       "drawn layers: disks, voronoi, domains, labels"),
     R("crop", GS_PARAM_DOUBLE_LIST, crop, -10, 10, NULL,

@@ -93,6 +93,17 @@ static const char *path_in(runner *r, const char *name)
     return r->path;
 }
 
+/* The definition the simulation runs: `method.threads = 0` takes the run's share of the cores
+   where it has one (opt->cores). The scene keeps 0, as params.ini and the checkpoints record
+   it: the results do not depend on the count. */
+static gs_sim_def sim_def_of(const runner *r)
+{
+    gs_sim_def d = r->scene->sim;
+    if (d.threads == 0 && r->opt->cores > 0)
+        d.threads = r->opt->cores;
+    return d;
+}
+
 static double next_multiple(double interval, double after)
 {
     if (!(interval > 0))
@@ -289,8 +300,8 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
             drop_duration(now.data, &now.size);
         }
         char diff[1536];
-        size_t n = gs_scene_definition_diff(then, then_size, "checkpoint", now.data, now.size,
-                                            "params.ini", diff, sizeof diff);
+        size_t n = gs_scene_stored_definition_diff(then, then_size, "checkpoint", now.data,
+                                                   now.size, "params.ini", diff, sizeof diff);
         if (n)
             s = gs_error(GS_ERR_INVALID,
                          "%s belongs to another definition than the run's params.ini "
@@ -310,7 +321,8 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
         s = section_stream(ck, "sim", what, &in);
     gs_sim *sim = NULL;
     if (!s) {
-        s = gs_sim_load(&r->scene->sim, in, &sim);
+        gs_sim_def def = sim_def_of(r);
+        s = gs_sim_load(&def, in, &sim);
         s = close_section(in, s, what, "sim");
     }
     /* a simulation state without the by-species counts would continue collisions_cc, ... from
@@ -394,8 +406,9 @@ static gs_status open_trajectory(runner *r)
 static gs_status start_sim(runner *r)
 {
     const gs_scene *sc = r->scene;
+    gs_sim_def def = sim_def_of(r);
     if (sc->sim.init_method != GS_INIT_FILE)
-        return gs_sim_create(&sc->sim, (uint64_t)sc->run.seed, &r->sim);
+        return gs_sim_create(&def, (uint64_t)sc->run.seed, &r->sim);
     /* start from the last frame of a trajectory */
     gs_traj_reader *reader;
     gs_status s = gs_traj_reader_open(sc->sim.init_file, &reader);
@@ -420,7 +433,7 @@ static gs_status start_sim(runner *r)
     if (!s) {
         last.snap.lx = sc->sim.lx;
         last.snap.ly = sc->sim.ly;
-        s = gs_sim_create_from(&sc->sim, (uint64_t)sc->run.seed, &last.snap, &r->sim);
+        s = gs_sim_create_from(&def, (uint64_t)sc->run.seed, &last.snap, &r->sim);
     }
     gs_frame_free(&frame);
     gs_frame_free(&last);

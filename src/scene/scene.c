@@ -338,16 +338,24 @@ static const def_line *def_find(const def_line *lines, size_t n, const char *nam
     return NULL;
 }
 
+static int same_value(const def_line *x, const def_line *y)
+{
+    return x->value_len == y->value_len && memcmp(x->value, y->value, x->value_len) == 0;
+}
+
 /* Appends "name: A (a_what) vs B (b_what)" for each key of `a` that `b` lacks or holds
-   otherwise; `both` also lists keys of b missing from a. */
+   otherwise; with `only_missing`, only the keys `b` lacks, less those that hold the value the
+   `dflt` lines give them. */
 static size_t diff_into(const def_line *a, size_t na, const def_line *b, size_t nb,
-                        const char *a_what, const char *b_what, int only_missing, char *out,
-                        size_t size, size_t used, size_t *count)
+                        const def_line *dflt, size_t nd, const char *a_what, const char *b_what,
+                        int only_missing, char *out, size_t size, size_t used, size_t *count)
 {
     for (size_t i = 0; i < na; i++) {
         const def_line *o = def_find(b, nb, a[i].name);
-        if (o && (only_missing || (o->value_len == a[i].value_len &&
-                                   memcmp(o->value, a[i].value, a[i].value_len) == 0)))
+        if (o && (only_missing || same_value(o, &a[i])))
+            continue;
+        const def_line *d = o ? NULL : def_find(dflt, nd, a[i].name);
+        if (d && same_value(d, &a[i]))
             continue;
         (*count)++;
         if (used >= size)
@@ -363,26 +371,66 @@ static size_t diff_into(const def_line *a, size_t na, const def_line *b, size_t 
     return used;
 }
 
-size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
-                                size_t b_len, const char *b_what, char *out, size_t size)
+/* The comparison of both functions below: `dflt` (NULL: none) is the default definition's
+   text, whose values a key only `b` has may hold. */
+static size_t definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
+                              size_t b_len, const char *b_what, const char *dflt, size_t dflt_len,
+                              char *out, size_t size)
 {
     enum { CAP = 512 };
     def_line *la = malloc(CAP * sizeof *la), *lb = malloc(CAP * sizeof *lb);
-    if (!la || !lb) {
+    def_line *ld = dflt ? malloc(CAP * sizeof *ld) : NULL;
+    if (!la || !lb || (dflt && !ld)) {
         free(la);
         free(lb);
+        free(ld);
         snprintf(out, size, "(out of memory comparing definitions)");
         return 1;
     }
     size_t na = def_lines(a, a_len, la, CAP), nb = def_lines(b, b_len, lb, CAP);
+    size_t nd = dflt ? def_lines(dflt, dflt_len, ld, CAP) : 0;
     size_t count = 0;
     if (size)
         out[0] = '\0';
-    size_t used = diff_into(la, na, lb, nb, a_what, b_what, 0, out, size, 0, &count);
-    diff_into(lb, nb, la, na, b_what, a_what, 1, out, size, used, &count);
+    size_t used = diff_into(la, na, lb, nb, NULL, 0, a_what, b_what, 0, out, size, 0, &count);
+    diff_into(lb, nb, la, na, ld, nd, b_what, a_what, 1, out, size, used, &count);
     free(la);
     free(lb);
+    free(ld);
     return count;
+}
+
+size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what, const char *b,
+                                size_t b_len, const char *b_what, char *out, size_t size)
+{
+    return definition_diff(a, a_len, a_what, b, b_len, b_what, NULL, 0, out, size);
+}
+
+size_t gs_scene_stored_definition_diff(const char *stored, size_t stored_len,
+                                       const char *stored_what, const char *now, size_t now_len,
+                                       const char *now_what, char *out, size_t size)
+{
+    gs_scene *d = malloc(sizeof *d);
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = d ? open_memstream(&text, &len) : NULL;
+    int ok = f != NULL;
+    if (ok) {
+        gs_scene_defaults(d);
+        ok = gs_scene_write_definition(d, f) == GS_OK;
+    }
+    if (f && fclose(f) != 0)
+        ok = 0;
+    free(d);
+    if (!ok) {
+        free(text);
+        snprintf(out, size, "(out of memory comparing definitions)");
+        return 1;
+    }
+    size_t n = definition_diff(stored, stored_len, stored_what, now, now_len, now_what, text, len,
+                               out, size);
+    free(text);
+    return n;
 }
 
 void gs_scene_print_info(const gs_scene *scene, FILE *out)

@@ -5,6 +5,7 @@
    keeps the precision of a run of 1 s; the epoch start is epoch_index * epoch_length. */
 #include <gsl/gsl_randist.h>
 #include <math.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -22,15 +23,19 @@ static void *alloc_array(size_t n, size_t size, int *failed)
 /* Below this many particles an epoch's end is over before a second thread would wake. */
 #define THREADED_MIN_PARTICLES 1024
 
+long gs_sim_cores_available(void)
+{
+    /* the affinity mask, not the machine: taskset, cgroups and Slurm allocations narrow it */
+    cpu_set_t set;
+    if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0)
+        return CPU_COUNT(&set);
+    long online = sysconf(_SC_NPROCESSORS_ONLN);
+    return online > 0 ? online : 1;
+}
+
 static gs_status start_workers(gs_sim *sim)
 {
-    long members = sim->def.threads;
-    /* a batch tells its members how many threads each may use */
-    const char *env = getenv("GRANSEG_THREADS");
-    if (members <= 0 && env && atol(env) > 0)
-        members = atol(env);
-    if (members <= 0)
-        members = sysconf(_SC_NPROCESSORS_ONLN);
+    long members = sim->def.threads > 0 ? sim->def.threads : gs_sim_cores_available();
     if (members > GS_SWEEP_BLOCKS)
         members = GS_SWEEP_BLOCKS;
     if (members <= 1 || sim->n < THREADED_MIN_PARTICLES)

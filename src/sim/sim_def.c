@@ -104,7 +104,8 @@ const gs_param gs_sim_params[] = {
     {"method", "skin", GS_PARAM_DOUBLE, F(skin), 1e-3, 10, NULL,
      "neighbour-list skin / smallest radius"},
     {"method", "threads", GS_PARAM_INT, F(threads), 0, 64, NULL,
-     "threads for the update sweep and predictions (0: all cores); the results are the same "
+     "threads for the update sweep and predictions (0: one per core the process may run on; "
+     "in granseg batch and paper, the process's share of --cores); the results are the same "
      "for any count"},
     {"method", "stall_collisions", GS_PARAM_DOUBLE, F(stall_collisions), 1, 1e12, NULL,
      "collisions per particle per sweep that count as inelastic collapse"},

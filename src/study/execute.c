@@ -14,6 +14,7 @@
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
 #include "granseg/pool.h"
+#include "granseg/sim.h"
 #include "granseg/slurm.h"
 #include "granseg/study.h"
 
@@ -270,7 +271,7 @@ static gs_status run_one(context *c, int *bad_request)
     size_t k = member ? c->study.items[fig->first_item + (size_t)r->index].sim : (size_t)r->index;
     gs_status s = GS_OK;
     if (!member || !members_present(c, k))
-        s = gs_study_run_sim(&c->study, k, c->store, r->quiet);
+        s = gs_study_run_sim(&c->study, k, c->store, r->quiet, r->cores);
     if (s == GS_ERR_INTERRUPTED)
         return gs_error(s,
                         "simulation %zu interrupted: its observers saved their checkpoints in %s; "
@@ -332,11 +333,7 @@ static gs_status run_all(const context *c)
         for (size_t k = 0; k < st->n_sims; k++)
             skip[k] = (unsigned char)members_present(c, k);
     }
-    long jobs = r->jobs;
-    if (jobs <= 0) {
-        long cores = sysconf(_SC_NPROCESSORS_ONLN);
-        jobs = cores > 0 ? cores : 1;
-    }
+    long jobs = r->jobs > 0 ? r->jobs : gs_sim_cores_available();
     gs_pool pool = {.command = r->command,
                     .store = c->store,
                     .exe = c->exe,
@@ -344,6 +341,7 @@ static gs_status run_all(const context *c)
                     .argc = c->argc,
                     .skip = skip,
                     .jobs = (int)jobs,
+                    .cores = r->cores,
                     .quiet = r->quiet};
     gs_pool_report rep;
     gs_status ran = gs_pool_run(st, &pool, &rep);

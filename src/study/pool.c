@@ -17,6 +17,7 @@
 #include "granseg/clock.h"
 #include "granseg/fs_util.h"
 #include "granseg/pool.h"
+#include "granseg/sim.h"
 #include "granseg/store.h"
 #include "granseg/study.h"
 
@@ -35,8 +36,9 @@ static void log_path(const gs_study *p, size_t k, const char *store, char *dir, 
     snprintf(log, lsize, "%s/log.txt", dir);
 }
 
-/* Starts distinct simulation `k`; its stdout and stderr are appended to the run's log.txt. */
-static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, pid_t *pid)
+/* Starts distinct simulation `k` with its share of the cores (`share`, the text of --cores);
+   its stdout and stderr are appended to the run's log.txt. */
+static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, char *share, pid_t *pid)
 {
     char dir[2048], log[2100], num[32];
     log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log);
@@ -44,15 +46,17 @@ static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, pid_t *
     if (s)
         return s;
     snprintf(num, sizeof num, "%zu", k);
-    char **av = calloc(pool->argc + 4, sizeof *av);
+    char **av = calloc(pool->argc + 6, sizeof *av);
     if (!av)
         return gs_error(GS_ERR_NOMEM, "%s: cannot allocate", pool->command);
     for (size_t i = 0; i < pool->argc; i++)
         av[i] = pool->argv[i];
     av[pool->argc] = (char *)"--sim";
     av[pool->argc + 1] = num;
-    av[pool->argc + 2] = (char *)"--quiet";
-    av[pool->argc + 3] = NULL;
+    av[pool->argc + 2] = (char *)"--cores";
+    av[pool->argc + 3] = share;
+    av[pool->argc + 4] = (char *)"--quiet";
+    av[pool->argc + 5] = NULL;
     int fd = open(log, O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd < 0) {
         free(av);
@@ -178,15 +182,11 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
     for (size_t k = 0; !s && k < n; k++)
         if (!(pool->skip && pool->skip[k]))
             s = gs_store_claim(pool->store, p->items[p->sims[k].items[0]].definition);
-    if (!s) {
-        /* the sweep's threads: each process gets its share of the cores (results do not
-           depend on the count, so this is not a setting of the run); set here, not in the
-           child, where only async-signal-safe calls belong */
-        long cores = sysconf(_SC_NPROCESSORS_ONLN);
-        char threads[32];
-        snprintf(threads, sizeof threads, "%ld", cores / jobs > 1 ? cores / jobs : 1);
-        setenv("GRANSEG_THREADS", threads, 0);
-    }
+    /* each process's share of the cores, the threads of a member with method.threads = 0:
+       written here, not in the child, where only async-signal-safe calls belong */
+    long cores = pool->cores > 0 ? pool->cores : gs_sim_cores_available();
+    char share[32];
+    snprintf(share, sizeof share, "%ld", cores / jobs > 1 ? cores / jobs : 1);
     /* the ETA scales each simulation's plan estimate by what the finished ones took against
        theirs: a dense one costs several times a dilute one, so a mean of the finished ones'
        times would be far off early in a sweep */
@@ -204,7 +204,7 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
             int slot = 0;
             while (pids[slot])
                 slot++;
-            gs_status ss = spawn(p, k, pool, &pids[slot]);
+            gs_status ss = spawn(p, k, pool, share, &pids[slot]);
             if (ss) {
                 char what[1100];
                 describe(p, k, pool, what, sizeof what);

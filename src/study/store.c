@@ -374,12 +374,14 @@ static gs_status copy_file(const char *from, const char *to)
     return gs_atomic_commit(f);
 }
 
-/* Files of an observer directory that are the store's, not the scene's products. */
+/* Files of an observer directory that are the store's, not the scene's products; the lock
+   belongs to the directory it is in (it holds the id of the process that ran there). */
 static int store_file(const char *name)
 {
     return strcmp(name, "checkpoint.bin") == 0 || strcmp(name, "final.bin") == 0 ||
            strcmp(name, ".done") == 0 || strcmp(name, "params.ini") == 0 ||
-           strcmp(name, "log.txt") == 0 || strstr(name, ".tmp.") != NULL;
+           strcmp(name, "log.txt") == 0 || strcmp(name, ".granseg.lock") == 0 ||
+           strstr(name, ".tmp.") != NULL;
 }
 
 /* Copies every product (recursively: frames/, figure_panels/) of `from` into `to`; with
@@ -609,7 +611,8 @@ int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n)
     return 1;
 }
 
-gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n, int quiet)
+gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n, int quiet,
+                       long cores)
 {
     if (n == 0)
         return GS_OK;
@@ -655,6 +658,7 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
                 .out_dir = dirs[m],
                 .resume = st == GS_STORE_RESUME,
                 .quiet = quiet,
+                .cores = cores,
                 /* the store reruns this observer: what its directory holds is stale */
                 .force = st != GS_STORE_RESUME};
             if (st == GS_STORE_RESUME) {

@@ -245,7 +245,7 @@ static gs_status sim_scenes(const gs_study *p, size_t k, const gs_scene ***out)
     return GS_OK;
 }
 
-gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int quiet)
+gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int quiet, long cores)
 {
     if (k >= p->n_sims)
         return gs_error(GS_ERR_INVALID, "paper: --sim %zu: there are %zu distinct simulations", k,
@@ -253,7 +253,7 @@ gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int q
     const gs_scene **scenes;
     gs_status s = sim_scenes(p, k, &scenes);
     if (!s)
-        s = gs_store_run(store, scenes, p->sims[k].n_items, quiet);
+        s = gs_store_run(store, scenes, p->sims[k].n_items, quiet, cores);
     free(scenes);
     return s;
 }

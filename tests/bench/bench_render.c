@@ -1,7 +1,8 @@
 /* Rendering throughput for 11,200 disks at 1920x960 (the full tray at the paper's N):
  * drawing, the PNG sequence, and the video pipeline against the encoder alone.
  * `bench_render presets` also sweeps x264 presets (encoder alone) for the README table;
- * `bench_render video [X264_PRESET]` runs only the video pair, at veryfast or the preset given. */
+ * `bench_render video [X264_PRESET]` runs only the video pair, at veryfast or the preset given;
+ * `--quads` anywhere draws the disks with render.disk_primitive = quads. */
 #include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -141,6 +142,15 @@ static double bench_encoder(const gs_video_def *v, gs_image *frames, int n, cons
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
+    /* `--quads`: the disks as quads, to set the two disk paths side by side */
+    int quads = 0;
+    for (int a = 1; a < argc; a++)
+        if (strcmp(argv[a], "--quads") == 0) {
+            quads = 1;
+            memmove(&argv[a], &argv[a + 1], (size_t)(argc - a) * sizeof *argv);
+            argc--;
+            a--;
+        }
     int sweep = argc > 1 && strcmp(argv[1], "presets") == 0;
     /* `bench_render draw`: the draw stages only, for quick comparisons (LP_NUM_THREADS...) */
     int draw_only = argc > 1 && strcmp(argv[1], "draw") == 0;
@@ -155,6 +165,7 @@ int main(int argc, char **argv)
     f.snap.lx = LX;
     f.snap.ly = LY;
     gs_render_def r = gs_render_def_default(); /* 1920x960, disks + labels, paper look */
+    r.disk_primitive = quads ? GS_DISK_QUADS : GS_DISK_AUTO;
     gs_video_def v = gs_video_def_default();
     if (video_only && argc > 2) {
         /* the reference figure for x264 was taken at medium: the same pair there */

@@ -9,6 +9,22 @@
 #include "granseg/clock.h"
 #include "granseg/sim.h"
 
+/* A knob of the environment (the table in tests/bench/README.md): its number, or `dflt` when
+   unset; a value that is not a number within [lo, hi] ends the run with a message. */
+static double knob(const char *name, double dflt, double lo, double hi)
+{
+    const char *text = getenv(name);
+    if (!text)
+        return dflt;
+    char *end = NULL;
+    double v = strtod(text, &end);
+    if (end == text || *end || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "bench_sim: %s=%s: not a number in [%g, %g]\n", name, text, lo, hi);
+        exit(2);
+    }
+    return v;
+}
+
 static void elastic(double phi, long n, double target_collisions)
 {
     gs_sim_def d = gs_sim_def_default();
@@ -30,9 +46,7 @@ static void elastic(double phi, long n, double target_collisions)
     d.tc = 0;
     d.velocity_rms = 1;
     /* dense elastic disks collide often between re-lists: a wider skin pays here */
-    d.skin = 1.5;
-    if (getenv("GS_SKIN"))
-        d.skin = atof(getenv("GS_SKIN"));
+    d.skin = knob("GRANSEG_BENCH_SKIN", 1.5, 1e-3, 10);
     d.init_method = GS_INIT_PAPER;
     if (gs_sim_def_resolve(&d)) {
         fprintf(stderr, "%s\n", gs_last_error());
@@ -76,12 +90,9 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     d.n_c = nc;
     d.n_p = np;
     d.integrator = integrator;
-    if (getenv("GS_SKIN"))
-        d.skin = atof(getenv("GS_SKIN"));
-    if (getenv("GS_TRAY_AMPLITUDE"))
-        d.tray_amplitude = atof(getenv("GS_TRAY_AMPLITUDE"));
-    if (getenv("GS_THREADS"))
-        d.threads = atol(getenv("GS_THREADS"));
+    d.skin = knob("GRANSEG_BENCH_SKIN", d.skin, 1e-3, 10);
+    d.tray_amplitude = knob("GRANSEG_BENCH_TRAY_AMPLITUDE", d.tray_amplitude, 0, 1);
+    d.threads = (long)knob("GRANSEG_BENCH_THREADS", (double)d.threads, 0, 64);
     if (gs_sim_def_resolve(&d)) {
         fprintf(stderr, "%s\n", gs_last_error());
         exit(1);

@@ -7,8 +7,10 @@
 #   EDMD_DIR  a checkout of https://github.com/l09rin/EDMD (git clone it under /tmp; nothing of
 #             it enters this repository: it is copied and built under $WORK)
 #   ROUNDS    rounds per packing fraction (default 7); each round runs granseg, then EDMD
-# environment: WORK (default /tmp/granseg-edmd), CORE (default 1, the core both run on),
-#   PHIS (default "0.30 0.70"), N (default 10000), BENCH (default build/bench/bench_sim)
+# environment (tests/bench/README.md lists every knob): GRANSEG_BENCH_WORK (default
+#   /tmp/granseg-edmd), GRANSEG_BENCH_CORE (default 1, the core both run on), GRANSEG_BENCH_PHIS
+#   (default "0.30 0.70"), GRANSEG_BENCH_N (default 10000), GRANSEG_BENCH_BINARY (default
+#   build/bench/bench_sim); bench_sim's own knobs (GRANSEG_BENCH_SKIN, ...) reach it unchanged
 #
 # The system: N elastic hard disks, half of diameter ratio 1.4 to the other half, equal masses,
 # at packing fraction phi, no drive, no noise, no gravity, no thermostat. EDMD's box is
@@ -23,11 +25,11 @@ set -euo pipefail
 
 edmd=${1:?usage: tests/bench/peer_edmd.sh EDMD_DIR [ROUNDS]}
 rounds=${2:-7}
-work=${WORK:-/tmp/granseg-edmd}
-core=${CORE:-1}
-phis=${PHIS:-0.30 0.70}
-n=${N:-10000}
-bench=$(realpath "${BENCH:-build/bench/bench_sim}")
+work=${GRANSEG_BENCH_WORK:-/tmp/granseg-edmd}
+core=${GRANSEG_BENCH_CORE:-1}
+phis=${GRANSEG_BENCH_PHIS:-0.30 0.70}
+n=${GRANSEG_BENCH_N:-10000}
+bench=$(realpath "${GRANSEG_BENCH_BINARY:-build/bench/bench_sim}")
 if [ ! -f "$edmd/Cylinder2D/harddisks.c" ] || [ ! -f "$edmd/Grow/mdgrow2D.c" ]; then
     echo "peer_edmd: $edmd holds no Cylinder2D/harddisks.c and Grow/mdgrow2D.c" >&2
     exit 2

@@ -5,8 +5,9 @@
 # member drawn from the store is the bytes of the member run alone (granseg run); a second
 # batch of the preset writes nothing into the store and draws the same bytes; `granseg paper`
 # over the preset as a figure reuses the batch's runs, simulating nothing; --collect draws
-# from the store and keeps a member linked from another batch; --slurm writes one array task
-# per distinct simulation; --sim names its range.
+# from the store and keeps a member linked from another batch; method.threads = 0 with the
+# workers' share of --cores keeps the store's keys and every byte but params.ini's threads line;
+# --slurm writes one array task per distinct simulation; --sim names its range.
 set -eu
 G=${GRANSEG:-build/granseg}
 G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
@@ -89,6 +90,18 @@ cp b/m000/params.ini saved.ini
 [ -L l/m000 ] && cmp saved.ini b/m000/params.ini || fail "--collect replaced the linked member"
 [ "$(($(wc -l < l/members.csv) - 1))" -eq 1 ] || fail "--collect of one finished member"
 [ ! -e l/m001 ] || fail "--collect drew a member the store does not have"
+
+# method.threads = 0, each worker given its share of --cores: the same store keys, and the same
+# bytes but the threads line of the members' params.ini (results do not depend on the count)
+"$G" batch $P --set method.threads=0 --store runs0 --out t0 -j 1 --cores 2 --quiet
+(cd runs && ls -d ./*/o-* | sort) > keys.a
+(cd runs0 && ls -d ./*/o-* | sort) > keys.b
+cmp -s keys.a keys.b || { diff keys.a keys.b; fail "method.threads = 0 changed the store's keys"; }
+for p in t0/m0*/params.ini; do
+  grep -q '^threads = 0$' "$p" || fail "$p does not record threads = 0"
+  sed 's/^threads = 0$/threads = 1/' "$p" > p.tmp && mv p.tmp "$p"
+done
+same b t0 png
 
 # Slurm: one array task per distinct simulation, the store in the scripts
 "$G" batch $P --store runs --out s --slurm --quiet

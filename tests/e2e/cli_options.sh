@@ -88,6 +88,14 @@ for j in abc 1.5 99999999999 0 -3 ""; do
   [ "$rc" -eq 2 ] && grep -qF -- "-j $j: not an integer from 1 to 4096" "$tmp/err.txt" ||
     no "-j '$j': exit $rc, $(cat "$tmp/err.txt")"
 done
+for c in abc 0 4097; do
+  for args in "batch $tmp/tiny.ini --list" "paper $tmp/tiny.ini --draw"; do
+    # shellcheck disable=SC2086
+    "$G" $args --cores "$c" > /dev/null 2> "$tmp/err.txt"; rc=$?
+    [ "$rc" -eq 2 ] && grep -qF -- "--cores $c: not an integer from 1 to 4096" "$tmp/err.txt" ||
+      no "'$args --cores $c': exit $rc, $(cat "$tmp/err.txt")"
+  done
+done
 "$G" batch "$tmp/tiny.ini" -j4 --list > /dev/null || no "-j4 refused"
 "$G" batch "$tmp/tiny.ini" --jobs=2 --list > /dev/null || no "--jobs=2 refused"
 "$G" run "$tmp/tiny.ini" --seed abc --out "$tmp/s" 2> "$tmp/err.txt"; rc=$?
