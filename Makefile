@@ -1,5 +1,6 @@
 # granseg build. `make demo` and `make test` are the two commands a new user needs; both
-# check the Debian packages first (installing the missing ones when run as root).
+# check the Debian packages first (installing the missing ones when run as root), once: the
+# check leaves the stamp build/.deps-ok, and `make deps` checks again.
 
 CC      ?= cc
 BUILD   ?= build
@@ -8,11 +9,18 @@ OPT     ?= -O2
 SAN     ?=
 JOBS    ?= $(shell nproc 2>/dev/null || echo 2)
 
-PKG_MODULES  := gsl inih qhull_r libpng libavcodec libavformat libavutil libswscale osmesa cairo plplot cmocka \
-                nettle zlib
-DEB_PACKAGES := pkg-config libgsl-dev libinih-dev libqhull-dev libpng-dev libavcodec-dev \
-                libavformat-dev libswscale-dev libosmesa6-dev libcairo2-dev libplplot-dev \
-                plplot-driver-cairo libcmocka-dev nettle-dev zlib1g-dev clang
+# What the build needs, as KIND:NAME:PACKAGE (tools/check_deps.sh): pkg-config modules (pc),
+# an installed Debian package (deb) and commands (cmd), each with the Debian 12 package that
+# provides it.
+DEPS := pc:gsl:libgsl-dev pc:inih:libinih-dev pc:qhull_r:libqhull-dev pc:libpng:libpng-dev \
+        pc:libavcodec:libavcodec-dev pc:libavformat:libavformat-dev pc:libavutil:libavutil-dev \
+        pc:libswscale:libswscale-dev pc:osmesa:libosmesa6-dev pc:cairo:libcairo2-dev \
+        pc:plplot:libplplot-dev pc:cmocka:libcmocka-dev pc:nettle:nettle-dev pc:zlib:zlib1g-dev \
+        deb:plplot-driver-cairo:plplot-driver-cairo cmd:pkg-config:pkg-config cmd:clang:clang
+PKG_MODULES := $(foreach d,$(filter pc:%,$(DEPS)),$(word 2,$(subst :, ,$(d))))
+# One stamp for every BUILD directory: the nested makes of test, sanitize and fuzz-build do
+# not check again.
+DEPS_STAMP := build/.deps-ok
 
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKG_MODULES) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKG_MODULES) 2>/dev/null)
@@ -59,24 +67,19 @@ SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 .PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full gallery-claims \
         keys paper paper-quick fuzz fuzz-build fuzz-regressions fuzz-targets
 
-all: deps
+# The user-facing targets build in a nested make, which reads pkg-config's flags after the
+# check has installed what was missing.
+all: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) build
 
 build: $(BUILD)/granseg
 
 deps:
-	@missing=""; \
-	for m in $(PKG_MODULES); do pkg-config --exists $$m 2>/dev/null || missing="$$missing $$m"; done; \
-	dpkg -s plplot-driver-cairo >/dev/null 2>&1 || missing="$$missing plplot-driver-cairo"; \
-	command -v clang >/dev/null 2>&1 || missing="$$missing clang"; \
-	if [ -n "$$missing" ]; then \
-	  echo "granseg: missing:$$missing"; \
-	  if [ "$$(id -u)" = 0 ]; then \
-	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $(DEB_PACKAGES); \
-	  else \
-	    echo "granseg: run: sudo apt-get install -y $(DEB_PACKAGES)"; exit 1; \
-	  fi; \
-	fi
+	@sh tools/check_deps.sh $(DEPS)
+	@mkdir -p $(dir $(DEPS_STAMP)) && touch $(DEPS_STAMP)
+
+$(DEPS_STAMP):
+	@$(MAKE) --no-print-directory deps
 
 $(BUILD)/obj/%.o: src/%.c
 	@mkdir -p $(@D)
@@ -110,21 +113,21 @@ benches-build: $(BUILD)/granseg $(BENCH_BIN)
 
 # The plain suite also replays the fuzz targets' kept inputs and fuzzes each for FUZZ_CI_SECONDS
 # (the sanitized suite leaves that to it: the targets carry ASan and UBSan already).
-test: deps
+test: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) tests-build
 	@if [ -z "$(SAN)" ]; then $(MAKE) --no-print-directory fuzz-build; fi
 	@GRANSEG_FUZZ="$(if $(SAN),,$(FUZZ_BUILD) $(FUZZ_CI_SECONDS) $(FUZZ_TARGETS))" \
 	  sh tests/run_tests.sh $(BUILD)
 
-sanitize: deps
+sanitize: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory test BUILD=build-san OPT=-O1 \
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 
-bench: deps
+bench: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) benches-build
 	@for b in $(BENCH_BIN); do echo "== $$b"; $$b || exit 1; done
 
-stress: deps
+stress: $(DEPS_STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) tests-build
 	@GRANSEG_STRESS=full sh tests/run_tests.sh $(BUILD)
 
@@ -159,10 +162,14 @@ gallery-claims: all
 keys: all
 	$(BUILD)/granseg keys --markdown --out src/scene/KEYS.md
 
+# The presets keep their folders (presets/quick/, presets/claims/, ...): their `base =` lines
+# name each other by relative paths.
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/granseg/presets
 	install -m 755 $(BUILD)/granseg $(DESTDIR)$(PREFIX)/bin/granseg
-	install -m 644 presets/*.ini $(DESTDIR)$(PREFIX)/share/granseg/presets/
+	find presets -name '*.ini' | sort | while read -r f; do \
+	  install -D -m 644 "$$f" "$(DESTDIR)$(PREFIX)/share/granseg/$$f" || exit 1; \
+	done
 
 format:
 	clang-format -i $$(find src include tests -name '*.[ch]')
@@ -188,10 +195,10 @@ $(FUZZ_BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(call l
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -fsanitize=fuzzer -o $@ $< $(call libs_of,cli) $(LDFLAGS_ALL) $(LDLIBS_ALL) -lz
 
-fuzz: deps fuzz-build
+fuzz: $(DEPS_STAMP) fuzz-build
 	@sh tests/fuzz/run.sh $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
-fuzz-regressions: deps fuzz-build
+fuzz-regressions: $(DEPS_STAMP) fuzz-build
 	@sh tests/fuzz/run.sh $(FUZZ_BUILD) 0 $(FUZZ_TARGETS)
 
 clean:
