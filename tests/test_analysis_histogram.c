@@ -79,11 +79,10 @@ static void histogram_is_normalised_and_written(void **state)
     assert_true(fabs(integral - 1) < 1e-12);
     double bad = NAN;
     assert_int_equal(gs_histogram_add(h, 1, &bad), GS_ERR_INVALID);
-    char path[] = "/tmp/gs_hist_testXXXXXX";
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    assert_int_equal(gs_histogram_write_csv(h, "rho", path), GS_OK);
-    FILE *f = fopen(path, "r");
+    FILE *f = tmpfile();
+    assert_non_null(f);
+    assert_int_equal(gs_histogram_write_csv(h, "rho", f), GS_OK);
+    rewind(f);
     char line[256];
     assert_non_null(fgets(line, sizeof line, f));
     assert_string_equal(line, "rho,density\n");
@@ -92,7 +91,6 @@ static void histogram_is_normalised_and_written(void **state)
         rows++;
     assert_int_equal(rows, 50);
     fclose(f);
-    remove(path);
     assert_int_equal(gs_histogram_create(0, 0, 1, &h), GS_ERR_INVALID);
     gs_histogram_free(h);
 }

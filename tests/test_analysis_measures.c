@@ -98,7 +98,7 @@ static void intervals_schedule_and_mask_the_measures(void **state)
     /* Not computed what nobody asked for. */
     assert_null(gs_measure_set_voronoi(set));
     assert_non_null(gs_measure_set_msw_field(set));
-    assert_int_equal(gs_measure_set_write_histogram(set, "/tmp/none.csv"), GS_ERR_INVALID);
+    assert_int_equal(gs_measure_set_write_histogram(set, stdout), GS_ERR_INVALID);
     gs_measure_set_free(set);
     d.measures = 0;
     assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_OK);
@@ -140,16 +140,14 @@ static void values_equal_the_direct_computations(void **state)
     assert_int_equal(cells->n_cells, st.cells);
     for (int k = 5; k < 11; k++)
         assert_true(isfinite(row[k]));
-    char path[] = "/tmp/gs_measures_histXXXXXX";
-    int fd = mkstemp(path);
-    close(fd);
-    assert_int_equal(gs_measure_set_write_histogram(set, path), GS_OK);
-    FILE *fp = fopen(path, "r");
+    FILE *fp = tmpfile();
+    assert_non_null(fp);
+    assert_int_equal(gs_measure_set_write_histogram(set, fp), GS_OK);
+    rewind(fp);
     char line[128];
     assert_non_null(fgets(line, sizeof line, fp));
     assert_string_equal(line, "rho,density\n");
     fclose(fp);
-    remove(path);
     gs_voronoi_free(v);
     gs_measure_set_free(set);
     gs_frame_free(&f);

@@ -34,8 +34,9 @@ gs_status gs_histogram_save(const gs_histogram *h, FILE *out);
 /// range is refused, and `h` is then left as it was.
 gs_status gs_histogram_load(gs_histogram *h, FILE *in);
 
-/// Writes "rho,density" (or `x_name`,density) rows, to path.tmp then renamed to path.
-gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, const char *path);
+/// Writes "rho,density" (or `x_name`,density) rows to `out` (the caller makes the file whole or
+/// absent: gs_atomic_open in the io area); GS_ERR_IO when a write fails.
+gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, FILE *out);
 
 typedef struct gs_peak {
     double position; ///< x of the peak

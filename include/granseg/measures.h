@@ -69,9 +69,9 @@ const gs_scalar_field *gs_measure_set_msw_field(const gs_measure_set *set);
 /// The Voronoi cells of the c's last computed (voronoi measure), or NULL.
 const gs_voronoi_cells *gs_measure_set_voronoi(const gs_measure_set *set);
 
-/// Writes the rho histogram accumulated over every voronoi evaluation: CSV with header
-/// "rho,density" (bin centre, normalised density), to path.tmp and then renamed to path.
-gs_status gs_measure_set_write_histogram(const gs_measure_set *set, const char *path);
+/// Writes the rho histogram accumulated over every voronoi evaluation to `out`: CSV with header
+/// "rho,density" (bin centre, normalised density); see gs_histogram_write_csv.
+gs_status gs_measure_set_write_histogram(const gs_measure_set *set, FILE *out);
 
 /// Writes what the set has accumulated (when each measure is next due, the rho histogram) for a
 /// checkpoint, so that a set restored by gs_measure_set_load continues as if never stopped.

@@ -7,7 +7,7 @@
 #include "granseg/image.h"
 
 /// Writes `img` (gs_image BGRA, opaque) as an 8-bit RGB PNG. The file appears complete or not at
-/// all: it is written to "path.tmp" and renamed. `compression` is gs_png_compression.
+/// all: it is written to "path.tmp.<pid>" and renamed. `compression` is gs_png_compression.
 gs_status gs_png_write(const char *path, const gs_image *img, int compression);
 
 /// Reads a PNG into `img` in gs_image layout (for tests and tools).

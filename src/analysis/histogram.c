@@ -146,34 +146,16 @@ gs_status gs_histogram_load(gs_histogram *h, FILE *in)
     return GS_OK;
 }
 
-gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, const char *path)
+gs_status gs_histogram_write_csv(const gs_histogram *h, const char *x_name, FILE *out)
 {
-    if (!h || !path)
-        return gs_error(GS_ERR_INVALID, "histogram: no histogram or path");
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return gs_error(GS_ERR_INVALID, "histogram: path too long");
-    FILE *f = fopen(tmp, "w");
-    if (!f)
-        return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", tmp, strerror(errno));
-    int bad = fprintf(f, "%s,density\n", x_name ? x_name : "rho") < 0;
+    if (!h || !out)
+        return gs_error(GS_ERR_INVALID, "histogram: no histogram or stream");
+    int bad = fprintf(out, "%s,density\n", x_name ? x_name : "rho") < 0;
     for (size_t k = 0; k < h->h->n && !bad; k++)
-        bad =
-            fprintf(f, "%.17g,%.17g\n", gs_histogram_centre(h, k), gs_histogram_density(h, k)) < 0;
-    int err = bad ? errno : 0;
-    if (fclose(f) != 0 && !bad) {
-        bad = 1;
-        err = errno;
-    }
-    if (!bad && rename(tmp, path) != 0) {
-        bad = 1;
-        err = errno;
-    }
-    if (bad) {
-        remove(tmp);
-        return gs_error(GS_ERR_IO, "histogram: cannot write %s: %s", path,
-                        strerror(err ? err : EIO));
-    }
+        bad = fprintf(out, "%.17g,%.17g\n", gs_histogram_centre(h, k), gs_histogram_density(h, k)) <
+              0;
+    if (bad)
+        return gs_error(GS_ERR_IO, "histogram: write error: %s", strerror(errno ? errno : EIO));
     return GS_OK;
 }
 

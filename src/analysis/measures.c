@@ -271,9 +271,9 @@ gs_status gs_measure_set_load(gs_measure_set *set, FILE *in)
     return s;
 }
 
-gs_status gs_measure_set_write_histogram(const gs_measure_set *set, const char *path)
+gs_status gs_measure_set_write_histogram(const gs_measure_set *set, FILE *out)
 {
     if (!set || !set->hist)
         return gs_error(GS_ERR_INVALID, "measures: the voronoi measure is not in this set");
-    return gs_histogram_write_csv(set->hist, "rho", path);
+    return gs_histogram_write_csv(set->hist, "rho", out);
 }

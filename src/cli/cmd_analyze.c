@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "cli/commands.h"
+#include "granseg/atomic_file.h"
 #include "granseg/csv.h"
 #include "granseg/fs_util.h"
 #include "granseg/measures.h"
@@ -42,6 +43,23 @@ const gs_cli_command gs_cli_analyze_command = {
     .exit_codes =
         GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE " (a malformed trajectory included)",
 };
+
+/* The rho histogram into `path`, whole or not at all. */
+static gs_status write_histogram(const gs_measure_set *set, const char *path)
+{
+    gs_atomic_file *f;
+    gs_status s = gs_atomic_open(path, &f);
+    if (s)
+        return s;
+    s = gs_measure_set_write_histogram(set, gs_atomic_stream(f));
+    if (s) {
+        char why[512];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        gs_atomic_abort(f);
+        return gs_error(s, "%s: %s", path, why);
+    }
+    return gs_atomic_commit(f);
+}
 
 static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, size_t *frames)
 {
@@ -107,7 +125,7 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
     }
     if (!s && (g->sample.measures & GS_MEASURE_VORONOI)) {
         snprintf(path, sizeof path, "%.4000s/voronoi_hist.csv", dir);
-        s = gs_measure_set_write_histogram(set, path);
+        s = write_histogram(set, path);
     }
     gs_traj_reader_close(reader);
     gs_frame_free(&frame);

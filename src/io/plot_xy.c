@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "granseg/atomic_file.h"
 
@@ -302,8 +303,10 @@ static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_
                            const double *const *lo, const double *const *hi, const char *device,
                            const char *path)
 {
+    /* PLplot writes the file itself: into a temporary named as gs_atomic_open names them,
+       renamed when whole */
     char tmp[1100], geometry[64];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
     plsdev(device);
     plsfnam(tmp);
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */

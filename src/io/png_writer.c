@@ -101,8 +101,11 @@ static int write_rows(FILE *f, const gs_image *img, int compression, png_failure
 
 gs_status gs_png_write(const char *path, const gs_image *img, int compression)
 {
+    /* renamed over `path` when whole; named as gs_atomic_open names its temporaries, which a
+       later run's gs_fs_remove_stale and the run store recognise, but not fsynced: frames
+       come at video rates */
     char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
         return gs_error(GS_ERR_INVALID, "path too long: %s", path);
     FILE *f = fopen(tmp, "wb");
     if (!f)

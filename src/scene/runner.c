@@ -104,6 +104,23 @@ static gs_sim_def sim_def_of(const runner *r)
     return d;
 }
 
+/* The rho histogram into `path`, whole or not at all. */
+static gs_status write_histogram(const gs_measure_set *set, const char *path)
+{
+    gs_atomic_file *f;
+    gs_status s = gs_atomic_open(path, &f);
+    if (s)
+        return s;
+    s = gs_measure_set_write_histogram(set, gs_atomic_stream(f));
+    if (s) {
+        char why[512];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        gs_atomic_abort(f);
+        return gs_error(s, "%s: %s", path, why);
+    }
+    return gs_atomic_commit(f);
+}
+
 static double next_multiple(double interval, double after)
 {
     if (!(interval > 0))
@@ -641,7 +658,7 @@ static gs_status observer_finish(runner *r, gs_status run_status, int keep_final
         r->visuals = NULL;
     }
     if (ok && !close_s && r->measures && (r->plan.measures & GS_MEASURE_VORONOI))
-        close_s = gs_measure_set_write_histogram(r->measures, path_in(r, "voronoi_hist.csv"));
+        close_s = write_histogram(r->measures, path_in(r, "voronoi_hist.csv"));
     if (ok && !close_s && r->plan.plot)
         close_s = gs_plot_series_file(path_in(r, "series.csv"), r->opt->out_dir, scene->name);
     if (ok && !close_s) {

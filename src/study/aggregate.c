@@ -3,6 +3,7 @@
    two runs per compacity: the bar is half their difference, i.e. each run lies at the ends of
    the bar), and the figure; or the members' series as curves; or their rho histograms and the
    histograms' peaks. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -381,13 +382,18 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
     /* aggregate.csv stays numeric (gs_csv_read reads it); the curves' names go beside it */
     if (!s) {
         snprintf(path, sizeof path, "%s/curves.txt", opt->out_dir);
-        FILE *names = fopen(path, "w");
-        if (!names)
-            s = gs_error(GS_ERR_IO, "aggregate: cannot write %s", path);
-        for (size_t c = 0; names && c < n_curves; c++)
-            fprintf(names, "%zu %s\n", c, labels[c][0] ? labels[c] : "all");
-        if (names)
-            fclose(names);
+        gs_atomic_file *names;
+        s = gs_atomic_open(path, &names);
+        int bad = 0;
+        for (size_t c = 0; !s && !bad && c < n_curves; c++)
+            bad = fprintf(gs_atomic_stream(names), "%zu %s\n", c,
+                          labels[c][0] ? labels[c] : "all") < 0;
+        if (!s && bad) {
+            s = gs_error(GS_ERR_IO, "aggregate: cannot write %s: %s", path, strerror(errno));
+            gs_atomic_abort(names);
+        } else if (!s) {
+            s = gs_atomic_commit(names);
+        }
     }
     size_t n_fits = 0;
     double *fit_xy = NULL;

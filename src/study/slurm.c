@@ -111,13 +111,16 @@ static gs_status submit_pair(const char *dir, const char *array, const char *aft
         return s;
     char ids[PATH_MAX + 32];
     snprintf(ids, sizeof ids, "%s/slurm_jobs.txt", dir);
-    FILE *f = fopen(ids, "w");
-    if (!f)
-        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
-    fprintf(f, "array %s\n%s %s\n", array_id, after_name, after_id);
-    if (fclose(f) != 0)
-        return gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
-    return GS_OK;
+    gs_atomic_file *f;
+    s = gs_atomic_open(ids, &f);
+    if (s)
+        return s;
+    if (fprintf(gs_atomic_stream(f), "array %s\n%s %s\n", array_id, after_name, after_id) < 0) {
+        s = gs_error(GS_ERR_IO, "slurm: %s: %s", ids, strerror(errno));
+        gs_atomic_abort(f);
+        return s;
+    }
+    return gs_atomic_commit(f);
 }
 
 gs_status gs_slurm_write(const gs_slurm_job *job)

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <plplot.h>
 
@@ -191,8 +192,9 @@ gs_status gs_tradeoff_plot(const gs_tradeoff_result *res, const char *path)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: no settings");
     /* one panel for one knob, else two columns of as many rows as the knobs fill */
     int cols = knobs > 1 ? 2 : 1, rows = (int)((knobs + (size_t)cols - 1) / (size_t)cols);
+    /* PLplot writes the file itself: into a temporary named as gs_atomic_open names them */
     char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+    if (snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()) >= (int)sizeof tmp)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: path too long");
     plsdev("pngcairo");
     plsfnam(tmp);
