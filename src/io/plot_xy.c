@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "granseg/atomic_file.h"
 #include "granseg/path.h"
@@ -304,8 +305,10 @@ static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_
                            const double *const *lo, const double *const *hi, const char *device,
                            const char *path)
 {
+    /* PLplot writes the file itself: into a temporary named as gs_atomic_open names them,
+       renamed when whole */
     char tmp[PATH_MAX], geometry[64];
-    gs_status s = gs_path_format(tmp, sizeof tmp, "%s.tmp", path);
+    gs_status s = gs_path_format(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
     if (s)
         return s;
     plsdev(device);

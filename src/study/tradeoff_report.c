@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <plplot.h>
 
@@ -193,8 +194,9 @@ gs_status gs_tradeoff_plot(const gs_tradeoff_result *res, const char *path)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: no settings");
     /* one panel for one knob, else two columns of as many rows as the knobs fill */
     int cols = knobs > 1 ? 2 : 1, rows = (int)((knobs + (size_t)cols - 1) / (size_t)cols);
+    /* PLplot writes the file itself: into a temporary named as gs_atomic_open names them */
     char tmp[PATH_MAX];
-    if (gs_path_format(tmp, sizeof tmp, "%s.tmp", path))
+    if (gs_path_format(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()))
         return gs_error(GS_ERR_INVALID, "tradeoff plot: path too long: %.200s...", path);
     plsdev("pngcairo");
     plsfnam(tmp);
