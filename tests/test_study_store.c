@@ -123,6 +123,27 @@ static void observer_text_names_the_preset_only_where_a_plot_shows_it(void **sta
     assert_false(same_observer());
 }
 
+/* A key added with a default that draws what its absence drew is left out of the observer
+   text at that default, so that a store written before the key existed keeps its keys. */
+static void a_silent_default_keeps_the_observer_key(void **state)
+{
+    (void)state;
+    char *text;
+    load(&a, "presets/fig02_snapshots.ini", NULL, 0);
+    assert_int_equal(gs_store_observer_text(&a, &text), GS_OK);
+    assert_null(strstr(text, "disk_primitive"));
+    assert_non_null(strstr(text, "\n[render]\n"));
+    free(text);
+    char *quads[] = {"render.disk_primitive=quads"};
+    load(&b, "presets/fig02_snapshots.ini", quads, 1);
+    assert_int_equal(gs_store_observer_text(&b, &text), GS_OK);
+    assert_non_null(strstr(text, "\n[render]\n"));
+    assert_non_null(strstr(text, "\ndisk_primitive = quads\n"));
+    free(text);
+    assert_false(same_observer());
+    assert_true(same_definition());
+}
+
 static void a_differing_recorded_definition_is_refused_with_its_key(void **state)
 {
     (void)state;
@@ -238,6 +259,7 @@ int main(void)
         cmocka_unit_test(digest_is_sha256),
         cmocka_unit_test(definition_is_the_simulation_and_seed_only),
         cmocka_unit_test(observer_text_names_the_preset_only_where_a_plot_shows_it),
+        cmocka_unit_test(a_silent_default_keeps_the_observer_key),
         cmocka_unit_test(a_differing_recorded_definition_is_refused_with_its_key),
         cmocka_unit_test(a_shared_run_writes_each_scenes_bytes),
         cmocka_unit_test(the_figure_set_shares_its_runs),

@@ -35,20 +35,44 @@ static int exists(const char *path)
 }
 
 /* Drops comment lines and the `threads` key of [method]: neither changes a result. */
+/* Keys whose default gives the bytes that the program wrote before the key existed: at their
+   default they are left out of the texts, so that a store written without them keeps its keys. */
+static const struct {
+    const char *section, *line;
+} silent_defaults[] = {
+    {"[render]", "disk_primitive = auto"},
+};
+
+static int silent_default(const char *section, const char *line, size_t len)
+{
+    for (size_t k = 0; k < sizeof silent_defaults / sizeof silent_defaults[0]; k++) {
+        size_t n = strlen(silent_defaults[k].line);
+        if (strcmp(section, silent_defaults[k].section) == 0 &&
+            strncmp(line, silent_defaults[k].line, n) == 0 &&
+            (len == n || (len == n + 1 && line[n] == '\n')))
+            return 1;
+    }
+    return 0;
+}
+
 static void normalize(char *text)
 {
     char *w = text, *line = text;
-    int in_method = 0;
+    char section[64] = "";
     while (*line) {
         char *end = strchr(line, '\n');
         size_t len = end ? (size_t)(end - line) + 1 : strlen(line);
         int keep = 1;
-        if (line[0] == '[')
-            in_method = strncmp(line, "[method]", 8) == 0;
+        if (line[0] == '[') {
+            size_t n = strcspn(line, "\n");
+            snprintf(section, sizeof section, "%.*s", (int)(n < sizeof section ? n : 0), line);
+        }
         if (line[0] == ';' || line[0] == '#')
             keep = 0;
-        else if (in_method && strncmp(line, "threads", 7) == 0 &&
+        else if (strcmp(section, "[method]") == 0 && strncmp(line, "threads", 7) == 0 &&
                  (line[7] == ' ' || line[7] == '='))
+            keep = 0;
+        else if (silent_default(section, line, len))
             keep = 0;
         if (keep) {
             memmove(w, line, len);
