@@ -9,7 +9,7 @@
 
 #include <cmocka.h>
 
-#include "granseg/image.h"
+#include "granseg/image_scale.h"
 
 static void fill(gs_image *img, int x0, int y0, int x1, int y1, const uint8_t rgba[4])
 {

@@ -21,10 +21,6 @@ gs_status gs_image_resize(gs_image *img, int width, int height);
 /// Deep copy into `dst` (resized).
 gs_status gs_image_copy(gs_image *dst, const gs_image *src);
 
-/// Resamples `src` to width x height into `dst` (resized; not `src` itself), each output pixel
-/// the mean of the source area it covers (swscale's area filter).
-gs_status gs_image_scale(const gs_image *src, int width, int height, gs_image *dst);
-
 /// Releases the pixels and zeroes the image.
 void gs_image_free(gs_image *img);
 

@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "cli/commands.h"
-#include "granseg/image.h"
+#include "granseg/image_scale.h"
 #include "granseg/png_writer.h"
 #include "granseg/render.h"
 

@@ -3,7 +3,7 @@
    thumbnail, where nearest or bilinear sampling would alias the rims into noise. */
 #include <libswscale/swscale.h>
 
-#include "granseg/image.h"
+#include "granseg/image_scale.h"
 
 gs_status gs_image_scale(const gs_image *src, int width, int height, gs_image *dst)
 {
