@@ -6,6 +6,11 @@
 
 #include "granseg/image.h"
 
+/// PNG compression, both through libpng's regular API with no row filter (filters enlarge
+/// antialiased disk pictures and plots alike): fast is zlib level 1, the cheapest to write (for
+/// frame sequences), small is zlib level 9, the smallest file.
+typedef enum gs_png_compression { GS_PNG_FAST = 0, GS_PNG_SMALL } gs_png_compression;
+
 /// Writes `img` (gs_image BGRA, opaque) as an 8-bit RGB PNG. The file appears complete or not at
 /// all: it is written to "path.tmp" and renamed. `compression` is gs_png_compression.
 gs_status gs_png_write(const char *path, const gs_image *img, int compression);

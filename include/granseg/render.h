@@ -1,5 +1,6 @@
-/// Rendering and image products: the `[render]`, `[video]` and `[output]` preset sections, the
-/// off-screen renderer, and the frame sink (`gs_visuals`) that the runner feeds snapshots to.
+/// Rendering and image products: the `[render]` preset section, the off-screen renderer, and
+/// the frame sink (`gs_visuals`) that the runner feeds snapshots to; the sink's `[video]` and
+/// `[output]` sections are in video.h and output.h.
 #ifndef GRANSEG_RENDER_H
 #define GRANSEG_RENDER_H
 
@@ -8,9 +9,11 @@
 
 #include "granseg/fields.h"
 #include "granseg/image.h"
+#include "granseg/output.h"
 #include "granseg/params.h"
 #include "granseg/snapshot.h"
 #include "granseg/status.h"
+#include "granseg/video.h"
 
 /// Bits of gs_render_def.layers, in the order of `gs_render_layer_names`.
 enum {
@@ -62,57 +65,6 @@ gs_render_def gs_render_def_default(void);
 extern const gs_param gs_render_params[];
 extern const size_t gs_render_param_count;
 extern const char *const gs_render_layer_names[];
-
-typedef enum gs_video_codec {
-    GS_CODEC_H264 = 0, ///< libx264 in MP4, yuv420p, +faststart
-    GS_CODEC_VP9,      ///< libvpx-vp9 in WebM, yuv420p
-    GS_CODEC_AV1,      ///< libsvtav1 in WebM, yuv420p
-    GS_CODEC_FFV1,     ///< lossless FFV1 in Matroska, yuv444p
-} gs_video_codec;
-
-typedef struct gs_video_def {
-    int codec;                        ///< gs_video_codec
-    long crf;                         ///< constant rate factor (ignored by ffv1)
-    char preset[GS_PARAM_STRING_MAX]; ///< x264 preset name, or svt-av1 preset number; "" default
-    double fps;                       ///< playback frames per second
-    long queue;                       ///< frames the encoder thread may lag behind
-} gs_video_def;
-
-gs_video_def gs_video_def_default(void);
-extern const gs_param gs_video_params[];
-extern const size_t gs_video_param_count;
-
-/// The movie's file extension for a codec: "mp4", "webm" or "mkv".
-const char *gs_video_extension(int codec);
-
-/// Bits of gs_output_def.products, in the order of `gs_output_product_names`.
-enum {
-    GS_PRODUCT_MOVIE = 1u << 0,
-    GS_PRODUCT_FRAMES = 1u << 1,
-    GS_PRODUCT_FIGURE = 1u << 2,
-    GS_PRODUCT_SERIES = 1u << 3,
-    GS_PRODUCT_PLOT = 1u << 4,
-    GS_PRODUCT_TRAJECTORY = 1u << 5,
-};
-/// PNG compression, both through libpng's regular API with no row filter (filters enlarge
-/// antialiased disk pictures and plots alike): fast is zlib level 1, the cheapest to write (for
-/// frame sequences), small is zlib level 9, the smallest file.
-typedef enum gs_png_compression { GS_PNG_FAST = 0, GS_PNG_SMALL } gs_png_compression;
-
-/// Products that need the renderer (and so a GL context).
-#define GS_PRODUCTS_IMAGE (GS_PRODUCT_MOVIE | GS_PRODUCT_FRAMES | GS_PRODUCT_FIGURE)
-
-typedef struct gs_output_def {
-    unsigned products;           ///< GS_PRODUCT_* bits
-    long png_compression;        ///< gs_png_compression of frames and figures
-    long figure_columns;         ///< panels per row of the figure
-    gs_double_list figure_times; ///< panel times [s]; empty: the render frame_times
-} gs_output_def;
-
-gs_output_def gs_output_def_default(void);
-extern const gs_param gs_output_params[];
-extern const size_t gs_output_param_count;
-extern const char *const gs_output_product_names[];
 
 /// Parses "#rrggbb" (or "rrggbb") into 0..1 components.
 gs_status gs_colour_parse(const char *text, float rgb[3]);

@@ -1,11 +1,37 @@
-/// Encoded movies with libavcodec/libavformat/libswscale: a synchronous encoder, and the
-/// threaded writer that the frame sink uses (encoder on its own thread behind a bounded queue).
+/// Encoded movies with libavcodec/libavformat/libswscale: the `[video]` preset section, a
+/// synchronous encoder, and the threaded writer that the frame sink uses (encoder on its own
+/// thread behind a bounded queue).
 #ifndef GRANSEG_VIDEO_H
 #define GRANSEG_VIDEO_H
 
-#include "granseg/image.h"
-#include "granseg/render.h"
+#include <stddef.h>
 #include <stdint.h>
+
+#include "granseg/image.h"
+#include "granseg/params.h"
+#include "granseg/status.h"
+
+typedef enum gs_video_codec {
+    GS_CODEC_H264 = 0, ///< libx264 in fragmented MP4 (a fragment at every key frame), yuv420p
+    GS_CODEC_VP9,      ///< libvpx-vp9 in WebM, yuv420p
+    GS_CODEC_AV1,      ///< libsvtav1 in WebM, yuv420p
+    GS_CODEC_FFV1,     ///< lossless FFV1 in Matroska, BGR0
+} gs_video_codec;
+
+typedef struct gs_video_def {
+    int codec;                        ///< gs_video_codec
+    long crf;                         ///< constant rate factor (ignored by ffv1)
+    char preset[GS_PARAM_STRING_MAX]; ///< x264 preset name, or svt-av1 preset number; "" default
+    double fps;                       ///< playback frames per second
+    long queue;                       ///< frames the encoder thread may lag behind
+} gs_video_def;
+
+gs_video_def gs_video_def_default(void);
+extern const gs_param gs_video_params[];
+extern const size_t gs_video_param_count;
+
+/// The movie's file extension for a codec: "mp4", "webm" or "mkv".
+const char *gs_video_extension(int codec);
 
 typedef struct gs_video_encoder gs_video_encoder;
 

@@ -7,7 +7,6 @@
 #include "cli/commands.h"
 #include "granseg/image_scale.h"
 #include "granseg/png_writer.h"
-#include "granseg/render.h"
 
 static const gs_cli_option thumbnail_options[] = {
     {"--width", NULL, "W",

@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include "granseg/png_writer.h"
-#include "granseg/render.h"
 
 /* libpng reports errors by longjmp; the message is kept for gs_error. */
 typedef struct png_failure {

@@ -7,10 +7,6 @@ const char *const gs_render_layer_names[] = {"disks", "voronoi", "domains", "lab
 static const char *const colour_by_names[] = {"paper", "species", "speed", "rho", NULL};
 static const char *const colormap_names[] = {"viridis", "cividis", NULL};
 static const char *const style_names[] = {"fill", "edges", NULL};
-static const char *const png_names[] = {"fast", "small", NULL};
-static const char *const codec_names[] = {"h264", "vp9", "av1", "ffv1", NULL};
-const char *const gs_output_product_names[] = {"movie", "frames",     "figure", "series",
-                                               "plot",  "trajectory", NULL};
 
 gs_render_def gs_render_def_default(void)
 {
@@ -82,78 +78,6 @@ const gs_param gs_render_params[] = {
 };
 #undef R
 const size_t gs_render_param_count = sizeof gs_render_params / sizeof gs_render_params[0];
-
-gs_video_def gs_video_def_default(void)
-{
-    gs_video_def d = {0};
-    d.codec = GS_CODEC_H264;
-    /* crf 23 keeps every decoded frame of the paper look above 35 dB PSNR against the source,
-       which tests/test_render_video.c asserts on tray frames (35.9 dB at 320x160, disks of 5
-       to 8 px radius as in a full-size 1920 px frame). */
-    d.crf = 23;
-    /* "": x264 veryfast, libvpx cpu-used 5, svt-av1 preset 10 (src/render/README.md). */
-    d.preset[0] = '\0';
-    d.fps = 25.0;
-    d.queue = 8;
-    return d;
-}
-
-#define V(key, type, field, lo, hi, choices, doc)                                                  \
-    {                                                                                              \
-        "video", key, type, offsetof(gs_video_def, field), lo, hi, choices, doc                    \
-    }
-const gs_param gs_video_params[] = {
-    V("codec", GS_PARAM_CHOICE, codec, 1, 0, codec_names,
-      "h264 (mp4), vp9 (webm), av1 (webm), "
-      "ffv1 (mkv, lossless)"),
-    V("crf", GS_PARAM_INT, crf, 0, 63, NULL,
-      "constant rate factor, lower is better (23: decoded frames above 35 dB PSNR)"),
-    V("preset", GS_PARAM_STRING, preset, 1, 0, NULL,
-      "x264 preset (ultrafast..veryslow) or svt-av1 preset 0..13; empty: codec default"),
-    V("fps", GS_PARAM_DOUBLE, fps, 1, 240, NULL, "playback frame rate [1/s]"),
-    V("queue", GS_PARAM_INT, queue, 1, 256, NULL, "frames the encoder thread may lag behind"),
-};
-#undef V
-const size_t gs_video_param_count = sizeof gs_video_params / sizeof gs_video_params[0];
-
-const char *gs_video_extension(int codec)
-{
-    switch (codec) {
-    case GS_CODEC_VP9:
-    case GS_CODEC_AV1:
-        return "webm";
-    case GS_CODEC_FFV1:
-        return "mkv";
-    default:
-        return "mp4";
-    }
-}
-
-gs_output_def gs_output_def_default(void)
-{
-    gs_output_def d = {0};
-    d.products = GS_PRODUCT_SERIES;
-    /* See README-render.md: fast keeps the PNG sequence above 25 frames/s at 1920x960. */
-    d.png_compression = GS_PNG_FAST;
-    d.figure_columns = 3;
-    return d;
-}
-
-#define O(key, type, field, lo, hi, choices, doc)                                                  \
-    {                                                                                              \
-        "output", key, type, offsetof(gs_output_def, field), lo, hi, choices, doc                  \
-    }
-const gs_param gs_output_params[] = {
-    O("products", GS_PARAM_NAME_LIST, products, 1, 0, gs_output_product_names,
-      "what is written: movie, frames, figure, series, plot, trajectory"),
-    O("png_compression", GS_PARAM_CHOICE, png_compression, 1, 0, png_names,
-      "PNG compression, no row filter: fast (zlib level 1) or small (zlib level 9)"),
-    O("figure_columns", GS_PARAM_INT, figure_columns, 1, 16, NULL, "panels per figure row"),
-    O("figure_times", GS_PARAM_DOUBLE_LIST, figure_times, 0, 1e9, NULL,
-      "figure panel times [s]; empty: [render] frame_times"),
-};
-#undef O
-const size_t gs_output_param_count = sizeof gs_output_params / sizeof gs_output_params[0];
 
 static int hex_digit(char c)
 {
