@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "granseg/caption.h"
 #include "granseg/figure.h"
 #include "granseg/png_writer.h"
 
@@ -90,8 +91,6 @@ gs_status gs_figure_compose(const gs_figure *f, gs_image *out)
     cairo_surface_t *surf =
         cairo_image_surface_create_for_data(out->pixels, CAIRO_FORMAT_ARGB32, w, h, w * 4);
     cairo_t *cr = cairo_create(surf);
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_font_size(cr, 0.7 * caption);
     for (size_t i = 0; i < f->panels; i++) {
         int col = (int)(i % (size_t)f->columns), row = (int)(i / (size_t)f->columns);
         int x = gap + col * (f->pw + gap), y = gap + row * (f->ph + caption + gap);
@@ -100,13 +99,9 @@ gs_status gs_figure_compose(const gs_figure *f, gs_image *out)
                 memcpy(out->pixels + ((size_t)(y + j) * w + x) * 4,
                        f->images[i].pixels + (size_t)j * f->pw * 4, (size_t)f->pw * 4);
         char text[64];
-        if (i < 26)
-            snprintf(text, sizeof text, "(%c)  t = %.2f s", (char)('a' + i), f->times[i]);
-        else
-            snprintf(text, sizeof text, "(%zu)  t = %.2f s", i + 1, f->times[i]);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        cairo_move_to(cr, x, y + f->ph + 0.8 * caption);
-        cairo_show_text(cr, f->set[i] ? text : "(missing)");
+        gs_caption_panel(text, sizeof text, i, f->times[i]);
+        gs_caption_show(cr, x, y + f->ph + 0.8 * caption, f->set[i] ? text : "(missing)",
+                        0.7 * caption, 0);
     }
     cairo_status_t st = cairo_status(cr);
     cairo_destroy(cr);

@@ -2,25 +2,9 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "granseg/caption.h"
 #include "render/colormap.h"
 #include "render/renderer_private.h"
-
-/* Text on a translucent plate, so labels read over disks of any colour. */
-static void plate_text(cairo_t *cr, double x, double y, const char *text, double size, int bold)
-{
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
-                           bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_font_size(cr, size);
-    cairo_text_extents_t e;
-    cairo_text_extents(cr, text, &e);
-    double pad = 0.25 * size;
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.75);
-    cairo_rectangle(cr, x - pad, y + e.y_bearing - pad, e.x_advance + 2 * pad, e.height + 2 * pad);
-    cairo_fill(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, x, y);
-    cairo_show_text(cr, text);
-}
 
 static double text_width(cairo_t *cr, const char *text)
 {
@@ -37,7 +21,7 @@ static void scale_bar(const gs_renderer *r, cairo_t *cr, double size)
     double x = size, y = r->height - size;
     char text[32];
     snprintf(text, sizeof text, "%g mm", r->def.scale_bar_mm);
-    plate_text(cr, x, y - 0.6 * size, text, 0.8 * size, 0);
+    gs_caption_show(cr, x, y - 0.6 * size, text, 0.8 * size, GS_CAPTION_PLATE);
     cairo_set_source_rgba(cr, 1, 1, 1, 0.75);
     cairo_rectangle(cr, x - 2, y - 2, len + 4, 0.3 * size + 4);
     cairo_fill(cr);
@@ -51,7 +35,7 @@ static void colour_bar(const gs_renderer *r, cairo_t *cr, double size, double lo
 {
     double w = fmax(0.15 * r->width, 4 * size), h = 0.6 * size;
     double x = r->width - w - size, y = size;
-    plate_text(cr, x, y + 0.5 * size, title, 0.8 * size, 0);
+    gs_caption_show(cr, x, y + 0.5 * size, title, 0.8 * size, GS_CAPTION_PLATE);
     y += 0.9 * size;
     cairo_pattern_t *p = cairo_pattern_create_linear(x, 0, x + w, 0);
     for (int i = 0; i <= 16; i++) {
@@ -67,9 +51,8 @@ static void colour_bar(const gs_renderer *r, cairo_t *cr, double size, double lo
     snprintf(a, sizeof a, "%g", lo);
     snprintf(b, sizeof b, "%g", hi);
     double ty = y + h + 1.0 * size;
-    plate_text(cr, x, ty, a, 0.7 * size, 0);
-    cairo_set_font_size(cr, 0.7 * size);
-    plate_text(cr, x + w - text_width(cr, b), ty, b, 0.7 * size, 0);
+    gs_caption_show(cr, x, ty, a, 0.7 * size, GS_CAPTION_PLATE);
+    gs_caption_show(cr, x + w - text_width(cr, b), ty, b, 0.7 * size, GS_CAPTION_PLATE);
 }
 
 static void swatches(const gs_renderer *r, cairo_t *cr, double size)
@@ -95,10 +78,7 @@ static void swatches(const gs_renderer *r, cairo_t *cr, double size)
         cairo_set_source_rgb(cr, 0, 0, 0);
         cairo_set_line_width(cr, 1);
         cairo_stroke(cr);
-        cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-        cairo_set_font_size(cr, 0.8 * size);
-        cairo_move_to(cr, x + 1.2 * size, cy + 0.3 * size);
-        cairo_show_text(cr, names[s]);
+        gs_caption_show(cr, x + 1.2 * size, cy + 0.3 * size, names[s], 0.8 * size, 0);
     }
 }
 
@@ -116,13 +96,13 @@ gs_status gs_annotate(const gs_renderer *r, double time, gs_image *img)
     double size = fmax(10.0, img->height / 28.0);
     double x = size;
     if (r->def.panel_letter[0]) {
-        plate_text(cr, x, 1.5 * size, r->def.panel_letter, 1.2 * size, 1);
-        cairo_set_font_size(cr, 1.2 * size);
+        gs_caption_show(cr, x, 1.5 * size, r->def.panel_letter, 1.2 * size,
+                        GS_CAPTION_PLATE | GS_CAPTION_BOLD);
         x += text_width(cr, r->def.panel_letter) + size;
     }
     char label[64];
-    snprintf(label, sizeof label, "t = %.2f s", time);
-    plate_text(cr, x, 1.5 * size, label, size, 0);
+    gs_caption_time(label, sizeof label, time);
+    gs_caption_show(cr, x, 1.5 * size, label, size, GS_CAPTION_PLATE);
     scale_bar(r, cr, size);
     const gs_render_def *d = &r->def;
     if (d->colour_by == GS_COLOUR_SPEED)
