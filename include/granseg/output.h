@@ -6,6 +6,7 @@
 #include <stddef.h>
 
 #include "granseg/params.h"
+#include "granseg/png_writer.h"
 
 /// Bits of gs_output_def.products, in the order of `gs_output_product_names`.
 enum {
@@ -22,7 +23,7 @@ enum {
 
 typedef struct gs_output_def {
     unsigned products;           ///< GS_PRODUCT_* bits
-    long png_compression;        ///< gs_png_compression (png_writer.h) of frames and figures
+    long png_compression;        ///< gs_png_compression of frames and figures
     long figure_columns;         ///< panels per row of the figure
     gs_double_list figure_times; ///< panel times [s]; empty: the render frame_times
 } gs_output_def;

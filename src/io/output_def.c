@@ -1,7 +1,6 @@
 #include <stddef.h>
 
 #include "granseg/output.h"
-#include "granseg/png_writer.h"
 
 static const char *const png_names[] = {"fast", "small", NULL};
 const char *const gs_output_product_names[] = {"movie", "frames",     "figure", "series",
