@@ -1,5 +1,5 @@
-/* Plots: where the legend goes (a corner no curve crosses, else outside the box), and the
-   files a plot writes. */
+/* Plots: where the legend goes (a corner no curve crosses, else outside the box), the files a
+   plot writes, and pages of panels with their curves' own styles. */
 #include <gsl/gsl_errno.h>
 #include <math.h>
 #include <setjmp.h>
@@ -182,6 +182,119 @@ static void log_axes_space_decades_evenly(void **state)
     rmdir(dir);
 }
 
+/* Pixels of one colour (RGB, within 30 per channel) in columns x0..x1 and rows y0..y1. */
+static size_t count_colour(const gs_image *img, int x0, int x1, int y0, int y1, int r, int g, int b)
+{
+    size_t n = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            const uint8_t *p = img->pixels + 4 * ((size_t)y * (size_t)img->width + (size_t)x);
+            n += abs(p[2] - r) < 30 && abs(p[1] - g) < 30 && abs(p[0] - b) < 30;
+        }
+    return n;
+}
+
+/* Explicit error-bar ends bound the range, count for the legend's corner and go into the CSV
+   as lo and hi columns. */
+static void explicit_bar_ends_are_drawn_and_kept(void **state)
+{
+    (void)state;
+    double x[2] = {0.05, 0.5}, y[2] = {0.5, 0.5}, lo[2] = {0.45, 0.0}, hi[2] = {0.95, 0.6};
+    gs_plot_curve c = {.label = "a", .n = 2, .x = x, .y = y, .lo = lo, .hi = hi, .points = 1};
+    gs_plot_def def = gs_plot_def_default();
+    /* the first bar reaches the top left corner, the points stay out of it */
+    assert_int_not_equal(gs_plot_legend_place(&def, &c, 1, 1, 1, unit_axes), GS_LEGEND_TOP_LEFT);
+    char dir[] = "/tmp/gs_plot_test_XXXXXX", stem[64], path[80];
+    assert_non_null(mkdtemp(dir));
+    snprintf(stem, sizeof stem, "%s/ends", dir);
+    assert_int_equal(gs_plot_write(&def, &c, 1, stem), GS_OK);
+    snprintf(path, sizeof path, "%s.csv", stem);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char text[512] = {0};
+    assert_true(fread(text, 1, sizeof text - 1, f) > 0);
+    fclose(f);
+    assert_non_null(strstr(text, "curve,x,y,err,lo,hi\na,0.050000000000000003,0.5,,0.45"));
+    assert_non_null(strstr(text, "\na,0.5,0.5,,0,0.59999999999999998\n"));
+    static const char *const ext[] = {"png", "pdf", "csv"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(path, sizeof path, "%s.%s", stem, ext[i]);
+        assert_int_equal(access(path, R_OK), 0);
+        unlink(path);
+    }
+    rmdir(dir);
+}
+
+/* A page of three panels, two per row: one PNG of two rows of panels, nothing beside it; the
+   curves' own colours and their bars' colour are drawn in their panel only, and a panel
+   without curves shows its message. */
+static void a_page_of_panels_fills_its_grid(void **state)
+{
+    (void)state;
+    enum { N = 20 };
+    double x[N], y[N], lo[N], hi[N];
+    const char *text[N] = {"first"};
+    for (int i = 0; i < N; i++) {
+        x[i] = 1 + i;
+        y[i] = 10 + i;
+        lo[i] = y[i] - 3;
+        hi[i] = y[i] + 3;
+    }
+    gs_plot_curve left = {.n = N, .x = x, .y = y, .line = 1};
+    gs_plot_curve right[2] = {{.n = N,
+                               .x = x,
+                               .y = y,
+                               .lo = lo,
+                               .hi = hi,
+                               .points = 1,
+                               .colour = GS_PLOT_RGB(200, 30, 30),
+                               .bar_colour = GS_PLOT_RGB(0, 160, 0),
+                               .bars_under = 1,
+                               .text = text},
+                              {.label = "front",
+                               .n = 2,
+                               .x = x,
+                               .y = y,
+                               .points = 1,
+                               .line = 1,
+                               .symbol = GS_SYMBOL_CIRCLE,
+                               .colour = GS_PLOT_RGB(230, 120, 20),
+                               .width = 2}};
+    gs_plot_panel panels[3] = {
+        {.def = gs_plot_def_default(), .curves = &left, .n_curves = 1},
+        {.def = gs_plot_def_default(), .curves = right, .n_curves = 2},
+        {.def = gs_plot_def_default(), .message = "no successful setting"},
+    };
+    panels[1].def.log_x = panels[1].def.log_y = 1;
+    panels[1].def.x_range[0] = -0.5;
+    panels[1].def.x_range[1] = 2;
+    char dir[] = "/tmp/gs_plot_test_XXXXXX", path[80];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/page.png", dir);
+    assert_int_equal(gs_plot_write_panels(panels, 3, 2, 320, 240, path), GS_OK);
+    gs_image img = {0};
+    assert_int_equal(gs_png_read(path, &img), GS_OK);
+    assert_int_equal(img.width, 640);
+    assert_int_equal(img.height, 480);
+    assert_true(count_colour(&img, 320, 640, 0, 240, 200, 30, 30) > 20);
+    assert_true(count_colour(&img, 320, 640, 0, 240, 0, 160, 0) > 20);
+    assert_true(count_colour(&img, 320, 640, 0, 240, 230, 120, 20) > 20);
+    assert_int_equal(count_colour(&img, 0, 320, 0, 240, 200, 30, 30), 0);
+    assert_int_equal(count_colour(&img, 0, 640, 240, 480, 200, 30, 30), 0);
+    /* the message: text in the lower left panel, the lower right panel blank (all white) */
+    size_t pixels = 320 * 240;
+    assert_true(count_colour(&img, 0, 320, 240, 480, 255, 255, 255) < pixels - 100);
+    assert_int_equal(count_colour(&img, 320, 640, 240, 480, 255, 255, 255), pixels);
+    gs_image_free(&img);
+    snprintf(path, sizeof path, "%s/page.pdf", dir);
+    assert_int_not_equal(access(path, F_OK), 0);
+    snprintf(path, sizeof path, "%s/page.png", dir);
+    unlink(path);
+    assert_int_equal(rmdir(dir), 0); /* nothing else was written */
+    assert_int_equal(gs_plot_write_panels(panels, 0, 2, 320, 240, path), GS_ERR_INVALID);
+    assert_int_equal(gs_plot_write_panels(panels, 3, 2, 8, 240, path), GS_ERR_INVALID);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
@@ -191,6 +304,8 @@ int main(void)
         cmocka_unit_test(error_bars_count),
         cmocka_unit_test(a_full_box_puts_the_legend_outside),
         cmocka_unit_test(log_axes_space_decades_evenly),
+        cmocka_unit_test(explicit_bar_ends_are_drawn_and_kept),
+        cmocka_unit_test(a_page_of_panels_fills_its_grid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

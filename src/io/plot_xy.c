@@ -12,18 +12,53 @@
 
 gs_plot_def gs_plot_def_default(void)
 {
-    return (gs_plot_def){.title = "", .x_label = "", .y_label = "", .width = 800, .height = 560};
+    return (gs_plot_def){.title = "",
+                         .x_label = "",
+                         .y_label = "",
+                         .width = 800,
+                         .height = 560,
+                         .char_scale = 0.9,
+                         .text_scale = 0.7,
+                         .text_raise = 0.12};
 }
 
 /* Colour map 0: white background, black axes, then distinguishable curve colours (Okabe-Ito). */
 static const int palette[][3] = {{255, 255, 255}, {0, 0, 0},       {0, 114, 178}, {213, 94, 0},
                                  {0, 158, 115},   {204, 121, 167}, {230, 159, 0}, {86, 180, 233},
                                  {117, 112, 179}, {153, 153, 153}, {240, 228, 66}};
-enum { PALETTE = sizeof palette / sizeof palette[0], FIRST_CURVE = 2 };
+enum { PALETTE = sizeof palette / sizeof palette[0], FIRST_CURVE = 2, MAX_COLOURS = 64 };
 
-static int curve_colour(size_t i)
+/* PLplot draws in the colours of colour map 0, which is set before plinit: the palette, then
+   the curves' explicit colours after it. */
+typedef struct colours {
+    unsigned rgb[MAX_COLOURS]; /* GS_PLOT_RGB of entries PALETTE, PALETTE + 1, ... */
+    int n;
+} colours;
+
+static void add_colour(colours *cm, unsigned rgb)
 {
-    return FIRST_CURVE + (int)(i % (PALETTE - FIRST_CURVE));
+    if (!rgb)
+        return;
+    for (int i = 0; i < cm->n; i++)
+        if (cm->rgb[i] == rgb)
+            return;
+    if (cm->n < MAX_COLOURS)
+        cm->rgb[cm->n++] = rgb;
+}
+
+/* The colour map 0 entry of an explicit colour, or `otherwise` for 0 (or one beyond the
+   table's room). */
+static int colour_index(const colours *cm, unsigned rgb, int otherwise)
+{
+    for (int i = 0; rgb && i < cm->n; i++)
+        if (cm->rgb[i] == rgb)
+            return PALETTE + i;
+    return otherwise;
+}
+
+static int curve_colour(const colours *cm, const gs_plot_curve *c, size_t i)
+{
+    return colour_index(cm, c->colour, FIRST_CURVE + (int)(i % (PALETTE - FIRST_CURVE)));
 }
 
 static void data_range(const gs_plot_curve *c, size_t nc, double *x0, double *x1, double *y0,
@@ -40,6 +75,12 @@ static void data_range(const gs_plot_curve *c, size_t nc, double *x0, double *x1
                 e = 0;
             *x0 = fmin(*x0, x);
             *x1 = fmax(*x1, x);
+            if (c[k].lo && c[k].hi) {
+                double lo = c[k].lo[i], hi = c[k].hi[i];
+                *y0 = fmin(*y0, isfinite(lo) ? fmin(y, lo) : y);
+                *y1 = fmax(*y1, isfinite(hi) ? fmax(y, hi) : y);
+                continue;
+            }
             *y0 = fmin(*y0, y - e);
             *y1 = fmax(*y1, y + e);
         }
@@ -90,7 +131,11 @@ static size_t hits_in(const gs_plot_curve *c, size_t nc, const double axes[4], d
             if (!isfinite(u) || !isfinite(v))
                 continue;
             double e = cv->err && isfinite(cv->err[i]) ? cv->err[i] * sy : 0;
-            hits += u >= u0 && u <= u1 && v + e >= v0 && v - e <= v1;
+            if (cv->lo && cv->hi && isfinite(cv->lo[i]) && isfinite(cv->hi[i])) {
+                double lo = (cv->lo[i] - axes[2]) * sy, hi = (cv->hi[i] - axes[2]) * sy;
+                hits += u >= u0 && u <= u1 && fmax(v, hi) >= v0 && fmin(v, lo) <= v1;
+            } else
+                hits += u >= u0 && u <= u1 && v + e >= v0 && v - e <= v1;
             if (!joined || i + 1 >= cv->n)
                 continue;
             double un = (cv->x[i + 1] - axes[0]) * sx, vn = (cv->y[i + 1] - axes[2]) * sy;
@@ -128,16 +173,26 @@ gs_legend_place gs_plot_legend_place(const gs_plot_def *def, const gs_plot_curve
     return GS_LEGEND_OUTSIDE;
 }
 
-/* plenv's frame and labelled axes, with the plot box narrowed by `shrink` of its width on
-   the right (room for a legend outside it). */
+/* plenv's frame and labelled axes in the next (sub)page, with the plot box narrowed by
+   `shrink` of its width on the right (room for a legend outside it). */
 static void axes_box(const gs_plot_def *def, double x0, double x1, double y0, double y1,
                      double shrink)
 {
     pladv(0);
     plvsta();
-    PLFLT xl, xr, yb, yt;
-    plgvpd(&xl, &xr, &yb, &yt);
-    plvpor(xl, xr - shrink * (xr - xl), yb, yt);
+    if (shrink > 0) {
+        /* plgvpd answers in the page's normalised coordinates, plvpor takes the subpage's:
+           the subpage's own corners (a viewport of all of it) convert between them */
+        PLFLT xl, xr, yb, yt, sx0, sx1, sy0, sy1;
+        plgvpd(&xl, &xr, &yb, &yt);
+        plvpor(0, 1, 0, 1);
+        plgvpd(&sx0, &sx1, &sy0, &sy1);
+        xl = (xl - sx0) / (sx1 - sx0);
+        xr = (xr - sx0) / (sx1 - sx0);
+        yb = (yb - sy0) / (sy1 - sy0);
+        yt = (yt - sy0) / (sy1 - sy0);
+        plvpor(xl, xr - shrink * (xr - xl), yb, yt);
+    }
     plwind(x0, x1, y0, y1);
     plbox(def->log_x ? "bclnst" : "bcnst", 0, 0, def->log_y ? "bclnstv" : "bcnstv", 0, 0);
 }
@@ -177,22 +232,24 @@ static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log
     for (size_t k = 0; k < nc; k++) {
         gs_plot_curve *cv = &out->curves[k];
         *cv = c[k];
+        int ends = c[k].lo && c[k].hi;
         double *x = v, *y = v + c[k].n, *lo = v + 2 * c[k].n, *hi = v + 3 * c[k].n;
         v += 4 * c[k].n;
         for (size_t i = 0; i < c[k].n; i++) {
             double e = c[k].err && isfinite(c[k].err[i]) ? c[k].err[i] : 0;
             x[i] = axis_value(c[k].x[i], def->log_x);
             y[i] = axis_value(c[k].y[i], def->log_y);
-            lo[i] = axis_value(c[k].y[i] - e, def->log_y);
-            hi[i] = axis_value(c[k].y[i] + e, def->log_y);
+            lo[i] = axis_value(ends ? c[k].lo[i] : c[k].y[i] - e, def->log_y);
+            hi[i] = axis_value(ends ? c[k].hi[i] : c[k].y[i] + e, def->log_y);
             /* an error bar whose lower end falls at or below 0 reaches the axis's bottom */
             if (!isfinite(lo[i]) && isfinite(y[i]))
                 lo[i] = -INFINITY;
         }
         cv->x = x;
         cv->y = y;
-        cv->err = NULL; /* the range takes the points; the bars are drawn from lo and hi */
-        if (c[k].err) {
+        /* the range takes the points; the bars are drawn from lo and hi */
+        cv->err = cv->lo = cv->hi = NULL;
+        if (c[k].err || ends) {
             out->lo[k] = lo;
             out->hi[k] = hi;
         }
@@ -200,15 +257,64 @@ static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log
     return 1;
 }
 
-/* `lo` and `hi` (per curve, or NULL): the error bars' ends where they are not y -+ err. */
-static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, const double *const *lo,
-                 const double *const *hi)
+/* One panel to draw: the curves (log copies on logarithmic axes), and `lo` and `hi` (per
+   curve, or NULL) for the error bars' ends where they are not the curves' own. */
+typedef struct panel {
+    const gs_plot_def *def;
+    const gs_plot_curve *curves;
+    size_t n_curves;
+    const double *const *lo, *const *hi;
+    const char *message;
+} panel;
+
+/* Curve k's error bars, in the current colour; a bar whose lower end a logarithmic axis
+   cannot show ends at the axis's bottom y0. */
+static void draw_bars(const panel *pn, size_t k, double y0)
 {
-    for (int i = 0; i < PALETTE; i++)
-        plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
-    plinit();
+    const gs_plot_curve *cv = &pn->curves[k];
+    int copied = pn->lo && pn->lo[k];
+    for (size_t m = 0; m < cv->n; m++) {
+        PLFLT xm = cv->x[m], bottom, top;
+        if (copied) {
+            bottom = isinf(pn->lo[k][m]) ? y0 : pn->lo[k][m];
+            top = pn->hi[k][m];
+        } else if (cv->lo && cv->hi) {
+            bottom = cv->lo[m];
+            top = cv->hi[m];
+        } else {
+            bottom = cv->y[m] - cv->err[m];
+            top = cv->y[m] + cv->err[m];
+        }
+        if (!(isfinite(xm) && isfinite(cv->y[m]) && isfinite(bottom) && isfinite(top)))
+            continue;
+        plerry(1, &xm, &bottom, &top);
+    }
+}
+
+static void draw_panel(const panel *pn, const colours *cm)
+{
+    const gs_plot_def *def = pn->def;
+    const gs_plot_curve *c = pn->curves;
+    size_t nc = pn->n_curves;
+    if (nc == 0 && pn->message) {
+        plcol0(1);
+        plschr(0, def->char_scale);
+        pladv(0);
+        plvpor(0.1, 0.9, 0.1, 0.9);
+        plwind(0, 1, 0, 1);
+        plptex(0.5, 0.5, 1, 0, 0.5, pn->message);
+        return;
+    }
     double x0, x1, y0, y1;
     data_range(c, nc, &x0, &x1, &y0, &y1);
+    if (def->x_range[0] < def->x_range[1]) {
+        x0 = def->x_range[0];
+        x1 = def->x_range[1];
+    }
+    if (def->y_range[0] < def->y_range[1]) {
+        y0 = def->y_range[0];
+        y1 = def->y_range[1];
+    }
     size_t entries = 0, chars = 0;
     for (size_t k = 0; k < nc && entries < 64; k++)
         if (c[k].label && c[k].label[0]) {
@@ -219,7 +325,7 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, cons
     gs_legend_place place =
         entries ? gs_plot_legend_place(def, c, nc, entries, chars, axes) : GS_LEGEND_TOP_LEFT;
     plcol0(1);
-    plschr(0, 0.9);
+    plschr(0, def->char_scale);
     /* outside: the legend's own width (without the inside estimate's margins) and a gap,
        taken from the plot box */
     axes_box(def, x0, x1, y0, y1, place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0);
@@ -229,9 +335,21 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, cons
     PLFLT lwid[64], sscale[64];
     const char *text[64], *sym[64];
     PLINT n_leg = 0;
+    int any_text = 0;
     for (size_t k = 0; k < nc; k++) {
         const gs_plot_curve *cv = &c[k];
-        plcol0(curve_colour(k));
+        int colour = curve_colour(cm, cv, k);
+        int bars = (cv->err || (cv->lo && cv->hi) || (pn->lo && pn->lo[k])) && cv->points;
+        int symbol = cv->symbol == GS_SYMBOL_CIRCLE ? 4 : 17;
+        any_text |= cv->text != NULL;
+        plcol0(colour);
+        if (cv->width > 0)
+            plwidth(cv->width);
+        if (bars && cv->bars_under) {
+            plcol0(colour_index(cm, cv->bar_colour, colour));
+            draw_bars(pn, k, y0);
+            plcol0(colour);
+        }
         /* draw the finite runs only: a NaN breaks the line */
         size_t i = 0;
         while (i < cv->n) {
@@ -244,36 +362,39 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, cons
                 if (cv->line || !cv->points)
                     plline((PLINT)(j - i), cv->x + i, cv->y + i);
                 if (cv->points)
-                    plpoin((PLINT)(j - i), cv->x + i, cv->y + i, 17);
+                    plpoin((PLINT)(j - i), cv->x + i, cv->y + i, symbol);
             }
             i = j;
         }
-        if ((cv->err || (lo && lo[k])) && cv->points)
-            for (size_t m = 0; m < cv->n; m++) {
-                PLFLT xm = cv->x[m], bottom, top;
-                if (lo && lo[k]) {
-                    bottom = isinf(lo[k][m]) ? y0 : lo[k][m];
-                    top = hi[k][m];
-                } else {
-                    bottom = cv->y[m] - cv->err[m];
-                    top = cv->y[m] + cv->err[m];
-                }
-                if (!(isfinite(xm) && isfinite(cv->y[m]) && isfinite(bottom) && isfinite(top)))
-                    continue;
-                plerry(1, &xm, &bottom, &top);
-            }
+        if (bars && !cv->bars_under) {
+            if (cv->bar_colour)
+                plcol0(colour_index(cm, cv->bar_colour, colour));
+            draw_bars(pn, k, y0);
+        }
+        if (cv->width > 0)
+            plwidth(1);
         if (cv->label && cv->label[0] && n_leg < 64) {
             int li = n_leg++;
             opt[li] = (cv->line || !cv->points ? PL_LEGEND_LINE : 0) |
                       (cv->points ? PL_LEGEND_SYMBOL : 0);
-            lcol[li] = scol[li] = curve_colour(k);
+            lcol[li] = scol[li] = colour;
             lsty[li] = 1;
-            lwid[li] = 1;
+            lwid[li] = cv->width > 0 ? cv->width : 1;
             sscale[li] = 1;
             snum[li] = 3;
             text[li] = cv->label;
-            sym[li] = "#(850)";
+            sym[li] = cv->symbol == GS_SYMBOL_CIRCLE ? "#(840)" : "#(850)";
         }
+    }
+    /* the points' texts over every curve */
+    if (any_text) {
+        plcol0(1);
+        plschr(0, def->text_scale);
+        for (size_t k = 0; k < nc; k++)
+            for (size_t i = 0; c[k].text && i < c[k].n; i++)
+                if (c[k].text[i] && isfinite(c[k].x[i]) && isfinite(c[k].y[i]))
+                    plptex(c[k].x[i], c[k].y[i] + def->text_raise, 1, 0, 0.5, c[k].text[i]);
+        plschr(0, def->char_scale);
     }
     if (n_leg > 0) {
         PLFLT w, h;
@@ -295,21 +416,52 @@ static void draw(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, cons
                  1.6, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum,
                  sym);
     }
+}
+
+/* What one file shows: its panels, `columns` per row on subpages (or a single plot). */
+typedef struct page {
+    const panel *panels;
+    size_t n;
+    int columns, rows;
+    int paged; /* 0: one plot on the whole page */
+} page;
+
+static void draw(const page *pg)
+{
+    colours cm = {0};
+    for (size_t p = 0; p < pg->n; p++)
+        for (size_t k = 0; k < pg->panels[p].n_curves; k++) {
+            add_colour(&cm, pg->panels[p].curves[k].colour);
+            add_colour(&cm, pg->panels[p].curves[k].bar_colour);
+        }
+    /* PLplot's colour map 0 holds 16 entries unless told otherwise */
+    if (PALETTE + cm.n > 16)
+        plscmap0n(PALETTE + cm.n);
+    for (int i = 0; i < PALETTE; i++)
+        plscol0(i, palette[i][0], palette[i][1], palette[i][2]);
+    for (int i = 0; i < cm.n; i++)
+        plscol0(PALETTE + i, (int)(cm.rgb[i] >> 16 & 0xff), (int)(cm.rgb[i] >> 8 & 0xff),
+                (int)(cm.rgb[i] & 0xff));
+    if (pg->paged)
+        plssub(pg->columns, pg->rows);
+    plinit();
+    for (size_t p = 0; p < pg->n; p++)
+        draw_panel(&pg->panels[p], &cm);
     plend();
 }
 
-static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_t nc,
-                           const double *const *lo, const double *const *hi, const char *device,
+static gs_status render_to(const page *pg, int width, int height, const char *device,
                            const char *path)
 {
-    char tmp[1100], geometry[64];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    char tmp[4200], geometry[64];
+    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
+        return gs_error(GS_ERR_INVALID, "plot: path %s is too long", path);
     plsdev(device);
     plsfnam(tmp);
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */
-    snprintf(geometry, sizeof geometry, "%dx%d", def->width, def->height);
+    snprintf(geometry, sizeof geometry, "%dx%d", width, height);
     plsetopt("geometry", geometry);
-    draw(def, c, nc, lo, hi);
+    draw(pg);
     FILE *f = fopen(tmp, "rb");
     if (!f)
         return gs_error(GS_ERR_IO, "plot: PLplot (%s) wrote no %s", device, tmp);
@@ -319,14 +471,24 @@ static gs_status render_to(const gs_plot_def *def, const gs_plot_curve *c, size_
     return GS_OK;
 }
 
+static void csv_value(FILE *out, double v, char end)
+{
+    if (isfinite(v))
+        fprintf(out, "%.17g", v);
+    fputc(end, out);
+}
+
 static gs_status write_csv(const gs_plot_curve *c, size_t nc, const char *path)
 {
+    int ends = 0;
+    for (size_t k = 0; k < nc; k++)
+        ends |= c[k].lo && c[k].hi;
     gs_atomic_file *f;
     gs_status s = gs_atomic_open(path, &f);
     if (s)
         return s;
     FILE *out = gs_atomic_stream(f);
-    fprintf(out, "curve,x,y,err\n");
+    fprintf(out, ends ? "curve,x,y,err,lo,hi\n" : "curve,x,y,err\n");
     for (size_t k = 0; k < nc; k++)
         for (size_t i = 0; i < c[k].n; i++) {
             /* labels may hold commas (e.g. "scale=1, C"): quote-free CSV wants none */
@@ -336,11 +498,13 @@ static gs_status write_csv(const gs_plot_curve *c, size_t nc, const char *path)
                 if (*p == ',' || *p == '"' || *p == '\n')
                     *p = ';';
             fprintf(out, "%s,", label);
-            const double v[3] = {c[k].x[i], c[k].y[i], c[k].err ? c[k].err[i] : NAN};
-            for (int j = 0; j < 3; j++) {
-                if (isfinite(v[j]))
-                    fprintf(out, "%.17g", v[j]);
-                fputc(j < 2 ? ',' : '\n', out);
+            csv_value(out, c[k].x[i], ',');
+            csv_value(out, c[k].y[i], ',');
+            csv_value(out, c[k].err ? c[k].err[i] : NAN, ends ? ',' : '\n');
+            if (ends) {
+                int has = c[k].lo && c[k].hi;
+                csv_value(out, has ? c[k].lo[i] : NAN, ',');
+                csv_value(out, has ? c[k].hi[i] : NAN, '\n');
             }
         }
     if (ferror(out)) {
@@ -348,6 +512,30 @@ static gs_status write_csv(const gs_plot_curve *c, size_t nc, const char *path)
         return gs_error(GS_ERR_IO, "plot: cannot write %s", path);
     }
     return gs_atomic_commit(f);
+}
+
+/* The panel as drawn: on logarithmic axes from a copy in log10 coordinates, made in `lc`. */
+static gs_status panel_of(const gs_plot_def *def, const gs_plot_curve *curves, size_t n_curves,
+                          const char *message, const char *name, log_copy *lc, panel *out)
+{
+    *lc = (log_copy){0};
+    *out = (panel){.def = def, .curves = curves, .n_curves = n_curves, .message = message};
+    if (!def->log_x && !def->log_y)
+        return GS_OK;
+    if (!to_log(def, curves, n_curves, lc))
+        return gs_error(GS_ERR_NOMEM, "plot: cannot allocate the logarithmic copy of %s", name);
+    out->curves = lc->curves;
+    out->lo = lc->lo;
+    out->hi = lc->hi;
+    return GS_OK;
+}
+
+static void log_copy_free(log_copy *lc)
+{
+    free(lc->curves);
+    free(lc->lo);
+    free(lc->hi);
+    free(lc->values);
 }
 
 gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, size_t n_curves,
@@ -363,22 +551,48 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
     /* the CSV holds the values; the PNG and the PDF draw them, on logarithmic axes as one copy
        in log10 coordinates for both */
     log_copy lc = {0};
-    const gs_plot_curve *drawn = curves;
-    if (!s && (def->log_x || def->log_y)) {
-        if (to_log(def, curves, n_curves, &lc))
-            drawn = lc.curves;
-        else
-            s = gs_error(GS_ERR_NOMEM, "plot: cannot allocate the logarithmic copy of %s", stem);
-    }
+    panel pn;
+    if (!s)
+        s = panel_of(def, curves, n_curves, NULL, stem, &lc, &pn);
+    page pg = {.panels = &pn, .n = 1, .columns = 1, .rows = 1, .paged = 0};
     snprintf(path, sizeof path, "%s.png", stem);
     if (!s)
-        s = render_to(def, drawn, n_curves, lc.lo, lc.hi, "pngcairo", path);
+        s = render_to(&pg, def->width, def->height, "pngcairo", path);
     snprintf(path, sizeof path, "%s.pdf", stem);
     if (!s)
-        s = render_to(def, drawn, n_curves, lc.lo, lc.hi, "pdfcairo", path);
-    free(lc.curves);
-    free(lc.lo);
-    free(lc.hi);
-    free(lc.values);
+        s = render_to(&pg, def->width, def->height, "pdfcairo", path);
+    log_copy_free(&lc);
+    return s;
+}
+
+gs_status gs_plot_write_panels(const gs_plot_panel *panels, size_t n, int columns, int panel_width,
+                               int panel_height, const char *path)
+{
+    if (!panels || n == 0 || columns <= 0 || !path)
+        return gs_error(GS_ERR_INVALID, "plot: no panels, columns or file");
+    if (panel_width < 16 || panel_height < 16)
+        return gs_error(GS_ERR_INVALID, "plot: panel size %dx%d is too small", panel_width,
+                        panel_height);
+    int cols = (size_t)columns < n ? columns : (int)n;
+    size_t rows = (n + (size_t)cols - 1) / (size_t)cols;
+    if ((long)panel_width * cols > 32768 || (long)panel_height * (long)rows > 32768)
+        return gs_error(GS_ERR_INVALID, "plot: %zu panels of %dx%d are too large a page", n,
+                        panel_width, panel_height);
+    for (size_t p = 0; p < n; p++)
+        if (!panels[p].curves && panels[p].n_curves)
+            return gs_error(GS_ERR_INVALID, "plot: panel %zu has no curves", p);
+    panel *pn = calloc(n, sizeof *pn);
+    log_copy *lc = calloc(n, sizeof *lc);
+    gs_status s = pn && lc ? GS_OK : gs_error(GS_ERR_NOMEM, "plot: %zu panels", n);
+    for (size_t p = 0; !s && p < n; p++)
+        s = panel_of(&panels[p].def, panels[p].curves, panels[p].n_curves, panels[p].message, path,
+                     &lc[p], &pn[p]);
+    page pg = {.panels = pn, .n = n, .columns = cols, .rows = (int)rows, .paged = 1};
+    if (!s)
+        s = render_to(&pg, panel_width * cols, panel_height * (int)rows, "pngcairo", path);
+    for (size_t p = 0; lc && p < n; p++)
+        log_copy_free(&lc[p]);
+    free(lc);
+    free(pn);
     return s;
 }

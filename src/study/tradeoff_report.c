@@ -1,14 +1,12 @@
-/* granseg tradeoff, the reporting part: the table, tradeoff.csv and the error/cost plot. The
-   plot is drawn here with PLplot directly (pngcairo) rather than through src/io/plot_*, which
-   was being written at the same time. */
+/* granseg tradeoff, the reporting part: the table, tradeoff.csv and the error/cost plot, a
+   panel per knob drawn through io's plots (plot.h). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <plplot.h>
-
 #include "granseg/atomic_file.h"
+#include "granseg/plot.h"
 #include "granseg/tradeoff.h"
 
 /* "+1.2e-03 ± 4e-04", "n/a", or "0" for the reference; '~' marks a difference within two
@@ -181,6 +179,98 @@ gs_status gs_tradeoff_write_csv(const gs_tradeoff_result *res, const char *path)
 /* The error axis is logarithmic: a zero error (the reference) is drawn at the floor. */
 #define ERROR_FLOOR 1e-5
 
+/* One knob's panel: every successful setting's cost and worst error with its error bar, and
+   the Pareto front joined in order of cost. */
+typedef struct knob_plot {
+    double cpu[GS_TRADEOFF_MAX_VALUES], err[GS_TRADEOFF_MAX_VALUES];
+    double lo[GS_TRADEOFF_MAX_VALUES], hi[GS_TRADEOFF_MAX_VALUES];
+    double front_cpu[GS_TRADEOFF_MAX_VALUES], front_err[GS_TRADEOFF_MAX_VALUES];
+    const char *labels[GS_TRADEOFF_MAX_VALUES];
+    gs_plot_curve curves[2];
+} knob_plot;
+
+/* Fills `kp` and `panel` with knob k's settings. */
+static void knob_panel(const gs_tradeoff_result *res, size_t k, knob_plot *kp, gs_plot_panel *panel)
+{
+    const char *key = "";
+    int pareto[GS_TRADEOFF_MAX_VALUES];
+    double front_key[GS_TRADEOFF_MAX_VALUES];
+    int n = 0, np = 0;
+    for (size_t i = 0; i < res->count && n < GS_TRADEOFF_MAX_VALUES; i++) {
+        const gs_tradeoff_row *r = &res->rows[i];
+        if (r->knob != k || r->failed || !(r->cpu > 0))
+            continue;
+        key = r->key;
+        double bar = 0;
+        for (int m = 0; m < GS_TM_COUNT; m++)
+            if (isfinite(r->error[m]) && fabs(r->error[m]) == r->worst && isfinite(r->error_bar[m]))
+                bar = r->error_bar[m];
+        kp->cpu[n] = r->cpu;
+        kp->err[n] = fmax(r->worst, ERROR_FLOOR);
+        kp->lo[n] = fmax(r->worst - bar, ERROR_FLOOR);
+        kp->hi[n] = fmax(r->worst + bar, ERROR_FLOOR);
+        pareto[n] = r->pareto;
+        kp->labels[n] = r->value_text;
+        n++;
+    }
+    /* the Pareto front in order of cost, as the axis places it (log10) */
+    for (int i = 0; i < n; i++)
+        if (pareto[i]) {
+            double at_key = log10(kp->cpu[i]);
+            int at = np++;
+            while (at > 0 && front_key[at - 1] > at_key) {
+                front_key[at] = front_key[at - 1];
+                kp->front_cpu[at] = kp->front_cpu[at - 1];
+                kp->front_err[at] = kp->front_err[at - 1];
+                at--;
+            }
+            front_key[at] = at_key;
+            kp->front_cpu[at] = kp->cpu[i];
+            kp->front_err[at] = kp->err[i];
+        }
+    kp->curves[0] = (gs_plot_curve){.n = (size_t)n,
+                                    .x = kp->cpu,
+                                    .y = kp->err,
+                                    .lo = kp->lo,
+                                    .hi = kp->hi,
+                                    .points = 1,
+                                    .colour = GS_PLOT_RGB(31, 119, 180),
+                                    .bar_colour = GS_PLOT_RGB(140, 140, 140),
+                                    .bars_under = 1,
+                                    .text = kp->labels};
+    kp->curves[1] = (gs_plot_curve){.n = (size_t)np,
+                                    .x = kp->front_cpu,
+                                    .y = kp->front_err,
+                                    .points = 1,
+                                    .line = np > 1,
+                                    .symbol = GS_SYMBOL_CIRCLE,
+                                    .colour = GS_PLOT_RGB(230, 120, 20),
+                                    .width = 2};
+    gs_plot_def def = gs_plot_def_default();
+    def.title = key;
+    def.x_label = "CPU s per run";
+    def.y_label = "worst |relative error|";
+    def.log_x = def.log_y = 1;
+    def.char_scale = 1;
+    *panel = (gs_plot_panel){.def = def, .message = "no successful setting"};
+    if (n == 0)
+        return;
+    panel->curves = kp->curves;
+    panel->n_curves = 2;
+    /* whole decades of cost, so that the logarithmic axis always carries a labelled tick; the
+       error axis from below the floor to above the highest bar */
+    double x0 = log10(kp->cpu[0]), x1 = x0, y1 = log10(kp->err[0]);
+    for (int i = 0; i < n; i++) {
+        x0 = fmin(x0, log10(kp->cpu[i]));
+        x1 = fmax(x1, log10(kp->cpu[i]));
+        y1 = fmax(y1, log10(kp->hi[i]));
+    }
+    panel->def.x_range[0] = floor(x0 - 0.05);
+    panel->def.x_range[1] = ceil(x1 + 0.05);
+    panel->def.y_range[0] = log10(ERROR_FLOOR) - 0.2;
+    panel->def.y_range[1] = y1 + 0.3;
+}
+
 gs_status gs_tradeoff_plot(const gs_tradeoff_result *res, const char *path)
 {
     size_t knobs = 0;
@@ -189,105 +279,17 @@ gs_status gs_tradeoff_plot(const gs_tradeoff_result *res, const char *path)
             knobs = res->rows[i].knob + 1;
     if (knobs == 0)
         return gs_error(GS_ERR_INVALID, "tradeoff plot: no settings");
+    knob_plot *kp = calloc(knobs, sizeof *kp);
+    gs_plot_panel *panels = calloc(knobs, sizeof *panels);
+    gs_status s = GS_OK;
+    if (!kp || !panels)
+        s = gs_error(GS_ERR_NOMEM, "tradeoff plot: %zu knobs", knobs);
+    for (size_t k = 0; !s && k < knobs; k++)
+        knob_panel(res, k, &kp[k], &panels[k]);
     /* one panel for one knob, else two columns of as many rows as the knobs fill */
-    int cols = knobs > 1 ? 2 : 1, rows = (int)((knobs + (size_t)cols - 1) / (size_t)cols);
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp)
-        return gs_error(GS_ERR_INVALID, "tradeoff plot: path too long");
-    plsdev("pngcairo");
-    plsfnam(tmp);
-    char geometry[64];
-    snprintf(geometry, sizeof geometry, "%dx%d", 640 * cols, 420 * rows);
-    plsetopt("geometry", geometry);
-    /* palette: 0 background white, 1 axes black, 2 points blue, 3 front orange, 4 bars grey */
-    plscol0(0, 255, 255, 255);
-    plscol0(1, 0, 0, 0);
-    plscol0(2, 31, 119, 180);
-    plscol0(3, 230, 120, 20);
-    plscol0(4, 140, 140, 140);
-    plssub(cols, rows);
-    plinit();
-    for (size_t k = 0; k < knobs; k++) {
-        double xs[GS_TRADEOFF_MAX_VALUES], ys[GS_TRADEOFF_MAX_VALUES];
-        double lo[GS_TRADEOFF_MAX_VALUES], hi[GS_TRADEOFF_MAX_VALUES];
-        int pareto[GS_TRADEOFF_MAX_VALUES];
-        const char *labels[GS_TRADEOFF_MAX_VALUES];
-        const char *key = "";
-        int n = 0;
-        for (size_t i = 0; i < res->count && n < GS_TRADEOFF_MAX_VALUES; i++) {
-            const gs_tradeoff_row *r = &res->rows[i];
-            if (r->knob != k || r->failed || !(r->cpu > 0))
-                continue;
-            key = r->key;
-            double bar = 0;
-            for (int m = 0; m < GS_TM_COUNT; m++)
-                if (isfinite(r->error[m]) && fabs(r->error[m]) == r->worst &&
-                    isfinite(r->error_bar[m]))
-                    bar = r->error_bar[m];
-            xs[n] = log10(r->cpu);
-            ys[n] = log10(fmax(r->worst, ERROR_FLOOR));
-            lo[n] = log10(fmax(r->worst - bar, ERROR_FLOOR));
-            hi[n] = log10(fmax(r->worst + bar, ERROR_FLOOR));
-            pareto[n] = r->pareto;
-            labels[n] = r->value_text;
-            n++;
-        }
-        pladv(0);
-        plcol0(1);
-        if (n == 0) {
-            plvpor(0.1, 0.9, 0.1, 0.9);
-            plwind(0, 1, 0, 1);
-            plptex(0.5, 0.5, 1, 0, 0.5, "no successful setting");
-            continue;
-        }
-        double x0 = xs[0], x1 = xs[0], y0 = log10(ERROR_FLOOR), y1 = ys[0];
-        for (int i = 0; i < n; i++) {
-            x0 = fmin(x0, xs[i]);
-            x1 = fmax(x1, xs[i]);
-            y1 = fmax(y1, hi[i]);
-        }
-        /* whole decades, so that the logarithmic axis always carries a labelled tick */
-        x0 = floor(x0 - 0.05);
-        x1 = ceil(x1 + 0.05);
-        y1 += 0.3;
-        plvsta();
-        plwind(x0, x1, y0 - 0.2, y1);
-        plcol0(1);
-        plbox("bclnst", 0, 0, "bclnstv", 0, 0);
-        plcol0(1);
-        pllab("CPU s per run", "worst |relative error|", key);
-        plcol0(4);
-        plerry(n, xs, lo, hi);
-        plcol0(2);
-        plpoin(n, xs, ys, 17);
-        /* the Pareto front, joined in order of cost */
-        double px[GS_TRADEOFF_MAX_VALUES], py[GS_TRADEOFF_MAX_VALUES];
-        int np = 0;
-        for (int i = 0; i < n; i++)
-            if (pareto[i]) {
-                int at = np++;
-                while (at > 0 && px[at - 1] > xs[i]) {
-                    px[at] = px[at - 1];
-                    py[at] = py[at - 1];
-                    at--;
-                }
-                px[at] = xs[i];
-                py[at] = ys[i];
-            }
-        plcol0(3);
-        plwidth(2);
-        if (np > 1)
-            plline(np, px, py);
-        plpoin(np, px, py, 4);
-        plwidth(1);
-        plcol0(1);
-        plschr(0, 0.7);
-        for (int i = 0; i < n; i++)
-            plptex(xs[i], ys[i] + 0.12, 1, 0, 0.5, labels[i]);
-        plschr(0, 1);
-    }
-    plend();
-    if (rename(tmp, path) != 0)
-        return gs_error(GS_ERR_IO, "tradeoff plot: cannot rename %s to %s", tmp, path);
-    return GS_OK;
+    if (!s)
+        s = gs_plot_write_panels(panels, knobs, 2, 640, 420, path);
+    free(panels);
+    free(kp);
+    return s;
 }

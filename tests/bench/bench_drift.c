@@ -169,14 +169,27 @@ static int plot(const char *stem, const char *title, const char *y_label, series
     const char *names[3] = {"paper: total", "exact: total", "sweep: total"};
     for (int k = 0; k < 3; k++)
         if (total[k].n)
-            curves[n++] =
-                (gs_plot_curve){names[k], total[k].n, total[k].x, total[k].y, total[k].e, 1, 1};
+            curves[n++] = (gs_plot_curve){.label = names[k],
+                                          .n = total[k].n,
+                                          .x = total[k].x,
+                                          .y = total[k].y,
+                                          .err = total[k].e,
+                                          .points = 1,
+                                          .line = 1};
     if (weight->n)
-        curves[n++] = (gs_plot_curve){
-            "exact: time-weighting H/S-1", weight->n, weight->x, weight->y, NULL, 1, 1};
+        curves[n++] = (gs_plot_curve){.label = "exact: time-weighting H/S-1",
+                                      .n = weight->n,
+                                      .x = weight->x,
+                                      .y = weight->y,
+                                      .points = 1,
+                                      .line = 1};
     if (rest->n)
-        curves[n++] =
-            (gs_plot_curve){"exact: the rest (per hold)", rest->n, rest->x, rest->y, NULL, 1, 1};
+        curves[n++] = (gs_plot_curve){.label = "exact: the rest (per hold)",
+                                      .n = rest->n,
+                                      .x = rest->x,
+                                      .y = rest->y,
+                                      .points = 1,
+                                      .line = 1};
     gs_plot_def def = gs_plot_def_default();
     def.title = title;
     def.x_label = "log10 update_fraction";
