@@ -252,6 +252,8 @@ static void knob_panel(const gs_tradeoff_result *res, size_t k, knob_plot *kp, g
     def.y_label = "worst |relative error|";
     def.log_x = def.log_y = 1;
     def.char_scale = 1;
+    def.text_scale = 0.7;
+    def.text_raise = 0.12; /* decades */
     *panel = (gs_plot_panel){.def = def, .message = "no successful setting"};
     if (n == 0)
         return;
