@@ -5,9 +5,8 @@
 #include <string.h>
 
 #include "cli/commands.h"
-#include "granseg/image.h"
+#include "granseg/image_scale.h"
 #include "granseg/png_writer.h"
-#include "granseg/render.h"
 
 static const gs_cli_option thumbnail_options[] = {
     {"--width", NULL, "W",

@@ -8,7 +8,6 @@
 
 #include "granseg/path.h"
 #include "granseg/png_writer.h"
-#include "granseg/render.h"
 
 /* libpng reports errors by longjmp; the message is kept for gs_error. */
 typedef struct png_failure {
