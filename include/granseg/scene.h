@@ -129,6 +129,11 @@ gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, doub
 /// against `scene`'s, the simulation and measure state) without running anything.
 gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, size_t size);
 
+/// Writes the normalised rho histogram of a measure set's `voronoi` measure (voronoi_hist.csv:
+/// `rho,density`) to `path`, whole or not at all; what `granseg run` and `granseg analyze`
+/// write.
+gs_status gs_scene_write_histogram(const gs_measure_set *set, const char *path);
+
 /// Set from a signal handler: the runner saves a checkpoint and stops at its next step.
 void gs_scene_request_stop(void);
 

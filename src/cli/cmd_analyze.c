@@ -16,6 +16,7 @@
 #include "granseg/params.h"
 #include "granseg/path.h"
 #include "granseg/preset.h"
+#include "granseg/scene.h"
 #include "granseg/sim.h"
 #include "granseg/trajectory.h"
 
@@ -47,22 +48,6 @@ const gs_cli_command gs_cli_analyze_command = {
 };
 
 /* The rho histogram into `path`, whole or not at all. */
-static gs_status write_histogram(const gs_measure_set *set, const char *path)
-{
-    gs_atomic_file *f;
-    gs_status s = gs_atomic_open(path, &f);
-    if (s)
-        return s;
-    s = gs_measure_set_write_histogram(set, gs_atomic_stream(f));
-    if (s) {
-        char why[512];
-        snprintf(why, sizeof why, "%s", gs_last_error());
-        gs_atomic_abort(f);
-        return gs_error(s, "%s: %s", path, why);
-    }
-    return gs_atomic_commit(f);
-}
-
 static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, size_t *frames)
 {
     gs_measure_set *set = NULL;
@@ -128,7 +113,7 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
     if (!s && (g->sample.measures & GS_MEASURE_VORONOI)) {
         s = gs_path_join(path, sizeof path, dir, "voronoi_hist.csv");
         if (!s)
-            s = write_histogram(set, path);
+            s = gs_scene_write_histogram(set, path);
     }
     gs_traj_reader_close(reader);
     gs_frame_free(&frame);

@@ -106,8 +106,8 @@ static gs_sim_def sim_def_of(const runner *r)
     return d;
 }
 
-/* The rho histogram into `path`, whole or not at all. */
-static gs_status write_histogram(const gs_measure_set *set, const char *path)
+/* Through the atomic module: a histogram cut by a full disk never looks whole. */
+gs_status gs_scene_write_histogram(const gs_measure_set *set, const char *path)
 {
     gs_atomic_file *f;
     gs_status s = gs_atomic_open(path, &f);
@@ -676,7 +676,7 @@ static gs_status observer_finish(runner *r, gs_status run_status, int keep_final
     if (ok && !close_s && r->measures && (r->plan.measures & GS_MEASURE_VORONOI)) {
         close_s = path_in(r, "voronoi_hist.csv");
         if (!close_s)
-            close_s = write_histogram(r->measures, r->path);
+            close_s = gs_scene_write_histogram(r->measures, r->path);
     }
     if (ok && !close_s && r->plan.plot) {
         close_s = path_in(r, "series.csv");

@@ -315,6 +315,20 @@ static int first_difference(const char *stored, const char *request, char *why, 
     return 0;
 }
 
+/* A recorded text (a params.ini in the store) against the request's: GS_ERR_INVALID naming the
+   file, the first differing key and both values, when they differ. */
+static gs_status compare_recorded(const char *path, const char *stored, const char *request,
+                                  const char *what, const char *sharers, const char *dir)
+{
+    char why[2300];
+    if (!first_difference(stored, request, why, sizeof why))
+        return GS_OK;
+    return gs_error(GS_ERR_INVALID,
+                    "%s: %s (%s): the file was edited, or %s share the digest's first %d "
+                    "hexadecimal digits; move %s away to run this one",
+                    path, what, why, sharers, GS_STORE_KEY_HEX, dir);
+}
+
 gs_status gs_store_claim(const char *root, const char *definition)
 {
     char dir[PATH_MAX], path[PATH_MAX];
@@ -342,13 +356,8 @@ gs_status gs_store_claim(const char *root, const char *definition)
     if (s)
         return s;
     normalize(stored);
-    char why[2300];
-    if (first_difference(stored, definition, why, sizeof why))
-        s = gs_error(GS_ERR_INVALID,
-                     "%s: the stored run has another definition (%s): the file was edited, or "
-                     "two definitions share the digest's first %d hexadecimal digits; move %s "
-                     "away to run this one",
-                     path, why, GS_STORE_KEY_HEX, dir);
+    s = compare_recorded(path, stored, definition, "the stored run has another definition",
+                         "two definitions", dir);
     free(stored);
     return s;
 }
@@ -560,13 +569,8 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
         char *stored;
         s = read_observer(p, has_title(obs), &stored);
         if (!s) {
-            char why[2300];
-            if (first_difference(stored, obs, why, sizeof why))
-                s = gs_error(GS_ERR_INVALID,
-                             "%s: the stored products belong to other keys (%s): the file was "
-                             "edited, or two scenes share the digest's first %d hexadecimal "
-                             "digits; move %s away to run this one",
-                             p, why, GS_STORE_KEY_HEX, dir);
+            s = compare_recorded(p, stored, obs, "the stored products belong to other keys",
+                                 "two scenes", dir);
             free(stored);
         }
         if (!s)
