@@ -38,9 +38,9 @@ static void usage(FILE *out)
     fprintf(out, "usage: granseg COMMAND [options]\n\ncommands:\n");
     for (size_t i = 0; i < gs_cli_command_count; i++)
         fprintf(out, "  %-9s %s\n", gs_cli_commands[i].cmd->name, gs_cli_commands[i].summary);
-    fprintf(out, "\nEvery command takes --set section.key=value, --out, --quiet and --help as\n"
-                 "its help describes. 'granseg COMMAND --help' describes one command, its\n"
-                 "options and its exit codes.\n");
+    fprintf(out, "\nEvery command takes --out, --quiet and --help, and every command that reads\n"
+                 "a preset --set section.key=value, as its help describes. 'granseg COMMAND\n"
+                 "--help' describes one command, its options and its exit codes.\n");
 }
 
 int main(int argc, char **argv)
