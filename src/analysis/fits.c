@@ -11,10 +11,13 @@ typedef struct series {
     double *x, *y;
 } series;
 
-/* Copies the finite points: the runner's series holds NaN where a measure was not due. */
-static gs_status gather(size_t n, const double *x, const double *y, size_t need, series *s,
-                        const char *what)
+/* Checks that there is a result to fill and copies the finite points: the runner's series holds
+ * NaN where a measure was not due. */
+static gs_status gather(const void *out, size_t n, const double *x, const double *y, size_t need,
+                        series *s, const char *what)
 {
+    if (!out)
+        return gs_error(GS_ERR_INVALID, "%s: no result", what);
     if (!x || !y)
         return gs_error(GS_ERR_INVALID, "%s: no data", what);
     s->x = malloc(2 * (n ? n : 1) * sizeof(double));
@@ -34,18 +37,57 @@ static gs_status gather(size_t n, const double *x, const double *y, size_t need,
     return GS_OK;
 }
 
-typedef int (*model_f)(const gsl_vector *p, void *data, gsl_vector *f);
-typedef int (*model_df)(const gsl_vector *p, void *data, gsl_matrix *J);
+/* A model y(x; p): its value at x and, where `grad` is not NULL, its derivative in each
+ * parameter there. One function serves the residuals and the Jacobian, so that they cannot
+ * describe different curves. */
+typedef double (*model)(const double *p, double x, double *grad);
+
+enum { MAX_PARAMS = 4 };
+
+typedef struct problem {
+    const series *s;
+    model at;
+    size_t np;
+} problem;
+
+static void params_of(const gsl_vector *v, size_t np, double *p)
+{
+    for (size_t k = 0; k < np; k++)
+        p[k] = gsl_vector_get(v, k);
+}
+
+static int residuals(const gsl_vector *v, void *data, gsl_vector *f)
+{
+    const problem *q = data;
+    double p[MAX_PARAMS];
+    params_of(v, q->np, p);
+    for (size_t i = 0; i < q->s->n; i++)
+        gsl_vector_set(f, i, q->at(p, q->s->x[i], NULL) - q->s->y[i]);
+    return GSL_SUCCESS;
+}
+
+static int jacobian(const gsl_vector *v, void *data, gsl_matrix *J)
+{
+    const problem *q = data;
+    double p[MAX_PARAMS], grad[MAX_PARAMS];
+    params_of(v, q->np, p);
+    for (size_t i = 0; i < q->s->n; i++) {
+        q->at(p, q->s->x[i], grad);
+        for (size_t k = 0; k < q->np; k++)
+            gsl_matrix_set(J, i, k, grad[k]);
+    }
+    return GSL_SUCCESS;
+}
 
 typedef struct fit_out {
-    double p[4], err[4], rss;
-    size_t iterations;
+    double p[MAX_PARAMS], err[MAX_PARAMS], rss, rms;
+    size_t points, iterations;
     int converged;
 } fit_out;
 
 /* One nonlinear least-squares fit; GSL's own error handler is switched off around it so that
  * a singular Jacobian comes back as a status rather than an abort. */
-static gs_status nlinear(series *s, size_t np, const double *p0, model_f f, model_df df, fit_out *o)
+static gs_status nlinear(const series *s, size_t np, const double *p0, model at, fit_out *o)
 {
     gsl_error_handler_t *old = gsl_set_error_handler_off();
     gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
@@ -55,7 +97,9 @@ static gs_status nlinear(series *s, size_t np, const double *p0, model_f f, mode
         gsl_set_error_handler(old);
         return gs_error(GS_ERR_NOMEM, "fit: cannot allocate a workspace");
     }
-    gsl_multifit_nlinear_fdf fdf = {.f = f, .df = df, .n = s->n, .p = np, .params = s};
+    problem q = {.s = s, .at = at, .np = np};
+    gsl_multifit_nlinear_fdf fdf = {
+        .f = residuals, .df = jacobian, .n = s->n, .p = np, .params = &q};
     gsl_vector_const_view x0 = gsl_vector_const_view_array(p0, np);
     int info = 0;
     int status = gsl_multifit_nlinear_init(&x0.vector, &fdf, w);
@@ -74,6 +118,8 @@ static gs_status nlinear(series *s, size_t np, const double *p0, model_f f, mode
         o->err[k] = cstatus ? NAN : sqrt(fmax(gsl_matrix_get(cov, k, k), 0) * chi2 / dof);
     }
     o->rss = chi2;
+    o->rms = sqrt(chi2 / (double)s->n);
+    o->points = s->n;
     o->iterations = gsl_multifit_nlinear_niter(w);
     o->converged = status == GSL_SUCCESS && isfinite(chi2);
     gsl_matrix_free(cov);
@@ -82,34 +128,23 @@ static gs_status nlinear(series *s, size_t np, const double *p0, model_f f, mode
     return GS_OK;
 }
 
-static int exp_f(const gsl_vector *p, void *data, gsl_vector *f)
+/* y_inf + (y0 - y_inf) exp(-x / tau) */
+static double exponential(const double *p, double x, double *grad)
 {
-    series *s = data;
-    double yi = gsl_vector_get(p, 0), y0 = gsl_vector_get(p, 1), tau = gsl_vector_get(p, 2);
-    for (size_t i = 0; i < s->n; i++)
-        gsl_vector_set(f, i, yi + (y0 - yi) * exp(-s->x[i] / tau) - s->y[i]);
-    return GSL_SUCCESS;
-}
-
-static int exp_df(const gsl_vector *p, void *data, gsl_matrix *J)
-{
-    series *s = data;
-    double yi = gsl_vector_get(p, 0), y0 = gsl_vector_get(p, 1), tau = gsl_vector_get(p, 2);
-    for (size_t i = 0; i < s->n; i++) {
-        double e = exp(-s->x[i] / tau);
-        gsl_matrix_set(J, i, 0, 1 - e);
-        gsl_matrix_set(J, i, 1, e);
-        gsl_matrix_set(J, i, 2, (y0 - yi) * e * s->x[i] / (tau * tau));
+    double yi = p[0], y0 = p[1], tau = p[2];
+    double e = exp(-x / tau);
+    if (grad) {
+        grad[0] = 1 - e;
+        grad[1] = e;
+        grad[2] = (y0 - yi) * e * x / (tau * tau);
     }
-    return GSL_SUCCESS;
+    return yi + (y0 - yi) * e;
 }
 
 gs_status gs_fit_exponential(size_t n, const double *t, const double *y, gs_fit_exp *out)
 {
-    if (!out)
-        return gs_error(GS_ERR_INVALID, "exponential fit: no result");
     series s;
-    gs_status st = gather(n, t, y, 4, &s, "exponential fit");
+    gs_status st = gather(out, n, t, y, 4, &s, "exponential fit");
     if (st)
         return st;
     /* Start: the first value, the mean of the last tenth, and the time at which the distance
@@ -126,7 +161,7 @@ gs_status gs_fit_exponential(size_t n, const double *t, const double *y, gs_fit_
         }
     double p0[3] = {late, s.y[0], tau > 0 ? tau : 1.0};
     fit_out o = {0};
-    st = nlinear(&s, 3, p0, exp_f, exp_df, &o);
+    st = nlinear(&s, 3, p0, exponential, &o);
     if (!st) {
         *out = (gs_fit_exp){.y_inf = o.p[0],
                             .y0 = o.p[1],
@@ -135,8 +170,8 @@ gs_status gs_fit_exponential(size_t n, const double *t, const double *y, gs_fit_
                             .y0_err = o.err[1],
                             .tau_err = o.err[2],
                             .rss = o.rss,
-                            .rms = sqrt(o.rss / (double)s.n),
-                            .points = s.n,
+                            .rms = o.rms,
+                            .points = o.points,
                             .iterations = o.iterations,
                             .converged = o.converged};
         /* A time constant far beyond the data means the series has no visible limit. */
@@ -150,38 +185,25 @@ gs_status gs_fit_exponential(size_t n, const double *t, const double *y, gs_fit_
     return st;
 }
 
-static int sig_f(const gsl_vector *p, void *data, gsl_vector *f)
+/* low + (high - low) / (1 + exp(-(x - c_mid) / width)) */
+static double sigmoid(const double *p, double x, double *grad)
 {
-    series *s = data;
-    double lo = gsl_vector_get(p, 0), hi = gsl_vector_get(p, 1);
-    double c0 = gsl_vector_get(p, 2), w = gsl_vector_get(p, 3);
-    for (size_t i = 0; i < s->n; i++)
-        gsl_vector_set(f, i, lo + (hi - lo) / (1 + exp(-(s->x[i] - c0) / w)) - s->y[i]);
-    return GSL_SUCCESS;
-}
-
-static int sig_df(const gsl_vector *p, void *data, gsl_matrix *J)
-{
-    series *s = data;
-    double lo = gsl_vector_get(p, 0), hi = gsl_vector_get(p, 1);
-    double c0 = gsl_vector_get(p, 2), w = gsl_vector_get(p, 3);
-    for (size_t i = 0; i < s->n; i++) {
-        double u = (s->x[i] - c0) / w, g = 1 / (1 + exp(-u));
+    double lo = p[0], hi = p[1], c0 = p[2], w = p[3];
+    if (grad) {
+        double u = (x - c0) / w, g = 1 / (1 + exp(-u));
         double dg = g * (1 - g); /* dg/du */
-        gsl_matrix_set(J, i, 0, 1 - g);
-        gsl_matrix_set(J, i, 1, g);
-        gsl_matrix_set(J, i, 2, -(hi - lo) * dg / w);
-        gsl_matrix_set(J, i, 3, -(hi - lo) * dg * u / w);
+        grad[0] = 1 - g;
+        grad[1] = g;
+        grad[2] = -(hi - lo) * dg / w;
+        grad[3] = -(hi - lo) * dg * u / w;
     }
-    return GSL_SUCCESS;
+    return lo + (hi - lo) / (1 + exp(-(x - c0) / w));
 }
 
 gs_status gs_fit_sigmoid_compute(size_t n, const double *c, const double *y, gs_fit_sigmoid *out)
 {
-    if (!out)
-        return gs_error(GS_ERR_INVALID, "sigmoid fit: no result");
     series s;
-    gs_status st = gather(n, c, y, 5, &s, "sigmoid fit");
+    gs_status st = gather(out, n, c, y, 5, &s, "sigmoid fit");
     if (st)
         return st;
     double lo = INFINITY, hi = -INFINITY, cmin = INFINITY, cmax = -INFINITY;
@@ -201,7 +223,7 @@ gs_status gs_fit_sigmoid_compute(size_t n, const double *c, const double *y, gs_
     double range = cmax - cmin > 0 ? cmax - cmin : 1;
     double p0[4] = {lo, hi, c0, range / 10};
     fit_out o = {0};
-    st = nlinear(&s, 4, p0, sig_f, sig_df, &o);
+    st = nlinear(&s, 4, p0, sigmoid, &o);
     if (!st) {
         *out = (gs_fit_sigmoid){.low = o.p[0],
                                 .high = o.p[1],
@@ -212,8 +234,8 @@ gs_status gs_fit_sigmoid_compute(size_t n, const double *c, const double *y, gs_
                                 .c_mid_err = o.err[2],
                                 .width_err = o.err[3],
                                 .rss = o.rss,
-                                .rms = sqrt(o.rss / (double)s.n),
-                                .points = s.n,
+                                .rms = o.rms,
+                                .points = o.points,
                                 .iterations = o.iterations,
                                 .converged = o.converged};
         if (!out->converged)
@@ -255,10 +277,8 @@ static double sqrt_rss(const series *s, double ct, double *b, double *d)
 
 gs_status gs_fit_reis_mullin(size_t n, const double *c, const double *y, gs_fit_sqrt *out)
 {
-    if (!out)
-        return gs_error(GS_ERR_INVALID, "Reis-Mullin fit: no result");
     series s;
-    gs_status st = gather(n, c, y, 3, &s, "Reis-Mullin fit");
+    gs_status st = gather(out, n, c, y, 3, &s, "Reis-Mullin fit");
     if (st)
         return st;
     double cmin = INFINITY, cmax = -INFINITY;

@@ -23,19 +23,13 @@ static gs_status reserve_inputs(gs_voronoi *v, size_t nc)
     return s;
 }
 
-gs_status gs_voronoi_of_c(gs_voronoi *v, const gs_snapshot *snap, double extra)
+/* The diagram of the c's, with which particle each site is: the power diagram of weights
+ * (radius + extra)^2 when `weighted`, otherwise the Voronoi diagram. Equal weights give the
+ * Voronoi diagram too, so that one diagram serves both the density and the available area. */
+static gs_status diagram_of_c(gs_voronoi *v, const gs_snapshot *snap, double extra, int weighted)
 {
-    if (!v)
-        return gs_error(GS_ERR_INVALID, "voronoi: no workspace");
-    gs_status s = gs_analysis_check_snapshot(snap, GS_SPECIES_C, "voronoi");
-    if (s)
-        return s;
-    if (!(isfinite(extra) && extra >= 0))
-        return gs_error(GS_ERR_INVALID, "voronoi: extra radius %g", extra);
     size_t nc = gs_snapshot_count(snap, GS_SPECIES_C);
-    if (nc == 0)
-        return gs_error(GS_ERR_INVALID, "voronoi: the snapshot has no c's");
-    s = reserve_inputs(v, nc);
+    gs_status s = reserve_inputs(v, nc);
     if (s)
         return s;
     size_t k = 0;
@@ -45,14 +39,15 @@ gs_status gs_voronoi_of_c(gs_voronoi *v, const gs_snapshot *snap, double extra)
             continue;
         v->in_x[k] = snap->x[i];
         v->in_y[k] = snap->y[i];
-        double a = snap->radius[i] + extra;
-        v->in_w[k] = a * a;
-        equal &= v->in_w[k] == v->in_w[0];
+        if (weighted) {
+            double a = snap->radius[i] + extra;
+            v->in_w[k] = a * a;
+            equal &= v->in_w[k] == v->in_w[0];
+        }
         k++;
     }
-    /* Equal radii: the power diagram is the Voronoi diagram, so one diagram serves both the
-     * density and the available area. */
-    s = gs_voronoi_power(v, nc, v->in_x, v->in_y, equal ? NULL : v->in_w, snap->lx, snap->ly);
+    s = gs_voronoi_power(v, nc, v->in_x, v->in_y, weighted && !equal ? v->in_w : NULL, snap->lx,
+                         snap->ly);
     if (s)
         return s;
     k = 0;
@@ -60,6 +55,20 @@ gs_status gs_voronoi_of_c(gs_voronoi *v, const gs_snapshot *snap, double extra)
         if (snap->species[i] == GS_SPECIES_C)
             v->particle[k++] = i;
     return GS_OK;
+}
+
+gs_status gs_voronoi_of_c(gs_voronoi *v, const gs_snapshot *snap, double extra)
+{
+    if (!v)
+        return gs_error(GS_ERR_INVALID, "voronoi: no workspace");
+    gs_status s = gs_analysis_check_snapshot(snap, GS_SPECIES_C, "voronoi");
+    if (s)
+        return s;
+    if (!(isfinite(extra) && extra >= 0))
+        return gs_error(GS_ERR_INVALID, "voronoi: extra radius %g", extra);
+    if (gs_snapshot_count(snap, GS_SPECIES_C) == 0)
+        return gs_error(GS_ERR_INVALID, "voronoi: the snapshot has no c's");
+    return diagram_of_c(v, snap, extra, 1);
 }
 
 int gs_voronoi_is_plain_of_c(const gs_voronoi *v, const gs_snapshot *snap)
@@ -144,25 +153,11 @@ gs_status gs_voronoi_density(gs_voronoi *v, const gs_snapshot *snap, gs_voronoi_
         return s;
     if (gs_snapshot_count(snap, GS_SPECIES_C) < 3)
         return gs_error(GS_ERR_INVALID, "voronoi: the density needs at least 3 c's");
+    /* The c radii do not enter the Voronoi diagram of the density. */
     if (!gs_voronoi_is_plain_of_c(v, snap)) {
-        /* Weights zero: the c radii do not enter the Voronoi diagram of the density. */
-        size_t nc = gs_snapshot_count(snap, GS_SPECIES_C);
-        s = reserve_inputs(v, nc);
+        s = diagram_of_c(v, snap, 0, 0);
         if (s)
             return s;
-        size_t k = 0;
-        for (size_t i = 0; i < snap->n; i++)
-            if (snap->species[i] == GS_SPECIES_C) {
-                v->in_x[k] = snap->x[i];
-                v->in_y[k++] = snap->y[i];
-            }
-        s = gs_voronoi_power(v, nc, v->in_x, v->in_y, NULL, snap->lx, snap->ly);
-        if (s)
-            return s;
-        k = 0;
-        for (size_t i = 0; i < snap->n; i++)
-            if (snap->species[i] == GS_SPECIES_C)
-                v->particle[k++] = i;
     }
     return density_of_diagram(v, snap, stats, cells);
 }
