@@ -101,10 +101,16 @@ enum {
     FLAG_SPECIES_COUNTS = 1u << 1 /* the by-species counts cover the whole run */
 };
 
-typedef struct scalars {
+/* The tray's epoch clock: the first five words of every scalars layout alike, so that an older
+   file's clock converts whole. */
+typedef struct clock_words {
     int64_t epoch_index;
     double epoch_length, now, phase0;
     uint64_t epoch_collisions;
+} clock_words;
+
+typedef struct scalars {
+    clock_words clock;
     gs_sim_stats stats;
     uint32_t heap_size;
     uint32_t flags;
@@ -117,15 +123,15 @@ typedef struct stats_v3 {
 } stats_v3;
 
 typedef struct scalars_v3 {
-    int64_t epoch_index;
-    double epoch_length, now, phase0;
-    uint64_t epoch_collisions;
+    clock_words clock;
     stats_v3 stats;
     uint32_t heap_size;
 } scalars_v3;
 
 /* The raw layouts are the files' layouts: no padding inside them, a size that only grows. */
-_Static_assert(sizeof(scalars) == 5 * 8 + sizeof(gs_sim_stats) + 8, "scalars are packed");
+_Static_assert(sizeof(clock_words) == 5 * 8, "the clock is packed");
+_Static_assert(sizeof(scalars) == sizeof(clock_words) + sizeof(gs_sim_stats) + 8,
+               "scalars are packed");
 _Static_assert(sizeof(gs_sim_stats) == 11 * 8, "gs_sim_stats is 11 words");
 _Static_assert(sizeof(scalars_v3) == 12 * 8, "GSSMCHK3 scalars are 96 bytes");
 
@@ -135,11 +141,7 @@ static scalars scalars_from_v3(const scalars_v3 *o, int mt_streams)
 {
     scalars sc;
     memset(&sc, 0, sizeof sc);
-    sc.epoch_index = o->epoch_index;
-    sc.epoch_length = o->epoch_length;
-    sc.now = o->now;
-    sc.phase0 = o->phase0;
-    sc.epoch_collisions = o->epoch_collisions;
+    sc.clock = o->clock;
     sc.stats.pair_collisions = o->stats.pair_collisions;
     sc.stats.wall_collisions = o->stats.wall_collisions;
     sc.stats.events = o->stats.events;
@@ -188,11 +190,11 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     uint64_t head[2] = {CHECKPOINT_MAGIC, sim->n};
     scalars sc;
     memset(&sc, 0, sizeof sc);
-    sc.epoch_index = sim->epoch_index;
-    sc.epoch_length = sim->epoch_length;
-    sc.now = sim->now;
-    sc.phase0 = sim->phase0;
-    sc.epoch_collisions = sim->epoch_collisions;
+    sc.clock = (clock_words){.epoch_index = sim->epoch_index,
+                             .epoch_length = sim->epoch_length,
+                             .now = sim->now,
+                             .phase0 = sim->phase0,
+                             .epoch_collisions = sim->epoch_collisions};
     sc.stats = sim->stats;
     sc.heap_size = sim->cal.size;
     sc.flags = (sim->block_ctx[0].rng->type == gsl_rng_mt19937 ? FLAG_MT_STREAMS : 0) |
@@ -309,13 +311,13 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (ok)
         gs_engine_copy_references(sim);
     if (ok && !s) {
-        sim->epoch_index = sc.epoch_index;
-        sim->epoch_length = sc.epoch_length;
-        sim->now = sc.now;
-        sim->phase0 = sc.phase0;
-        sim->epoch_sin = sin(sc.phase0);
-        sim->epoch_cos = cos(sc.phase0);
-        sim->epoch_collisions = sc.epoch_collisions;
+        sim->epoch_index = sc.clock.epoch_index;
+        sim->epoch_length = sc.clock.epoch_length;
+        sim->now = sc.clock.now;
+        sim->phase0 = sc.clock.phase0;
+        sim->epoch_sin = sin(sc.clock.phase0);
+        sim->epoch_cos = cos(sc.clock.phase0);
+        sim->epoch_collisions = sc.clock.epoch_collisions;
         sim->stats = sc.stats;
         sim->species_counts_complete = (sc.flags & FLAG_SPECIES_COUNTS) != 0;
         gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
