@@ -37,6 +37,13 @@ typedef struct gs_param {
     const char *doc;            ///< one line, with units
 } gs_param;
 
+/// A table entry for `field` of the def struct `def`, keyed `section`.`key`: a module's table
+/// wraps it in a short macro of its own that fixes the section and the struct.
+#define GS_PARAM(section, def, key, type, field, min, max, choices, doc)                           \
+    {                                                                                              \
+        section, key, type, offsetof(def, field), min, max, choices, doc                           \
+    }
+
 /// Sets `base`'s field described by `param` from text. On failure writes a message without
 /// file or line (the caller adds those) to `why` and returns GS_ERR_PARSE or GS_ERR_INVALID.
 gs_status gs_param_parse(const gs_param *param, void *base, const char *text, char *why,

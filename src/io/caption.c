@@ -38,3 +38,14 @@ void gs_caption_show(cairo_t *cr, double x, double y, const char *text, double s
     cairo_move_to(cr, x, y);
     cairo_show_text(cr, text);
 }
+
+gs_status gs_caption_finish(cairo_t *cr, cairo_surface_t *surf)
+{
+    cairo_status_t st = cairo_status(cr);
+    cairo_destroy(cr);
+    cairo_surface_flush(surf);
+    cairo_surface_destroy(surf);
+    if (st != CAIRO_STATUS_SUCCESS)
+        return gs_error(GS_ERR_UNAVAILABLE, "cairo: %s", cairo_status_to_string(st));
+    return GS_OK;
+}

@@ -46,17 +46,9 @@ gs_status gs_figure_set_panel(gs_figure *f, size_t index, const gs_image *img, d
     if (img->width != f->pw || img->height != f->ph)
         return gs_error(GS_ERR_INVALID, "panel %dx%d in a figure of %dx%d panels", img->width,
                         img->height, f->pw, f->ph);
-    gs_image *dst = &f->images[index];
-    size_t need = (size_t)f->pw * (size_t)f->ph * 4;
-    if (!dst->pixels) {
-        dst->pixels = malloc(need);
-        if (!dst->pixels)
-            return gs_error(GS_ERR_NOMEM, "figure panel");
-        dst->capacity = need;
-    }
-    dst->width = f->pw;
-    dst->height = f->ph;
-    memcpy(dst->pixels, img->pixels, need);
+    /* the panel has the figure's positive panel size, so that only memory can fail */
+    if (gs_image_copy(&f->images[index], img))
+        return gs_error(GS_ERR_NOMEM, "figure panel");
     f->times[index] = time;
     f->set[index] = 1;
     return GS_OK;
@@ -77,17 +69,10 @@ gs_status gs_figure_compose(const gs_figure *f, gs_image *out)
     int caption = f->ph / 16 + 12;
     int w = f->columns * f->pw + (f->columns + 1) * gap;
     int h = rows * (f->ph + caption) + (rows + 1) * gap;
-    size_t need = (size_t)w * (size_t)h * 4;
-    if (need > out->capacity) {
-        uint8_t *p = realloc(out->pixels, need);
-        if (!p)
-            return gs_error(GS_ERR_NOMEM, "figure %dx%d", w, h);
-        out->pixels = p;
-        out->capacity = need;
-    }
-    out->width = w;
-    out->height = h;
-    memset(out->pixels, 0xff, need);
+    /* w and h are positive, so that only memory can fail */
+    if (gs_image_resize(out, w, h))
+        return gs_error(GS_ERR_NOMEM, "figure %dx%d", w, h);
+    memset(out->pixels, 0xff, (size_t)w * (size_t)h * 4);
     cairo_surface_t *surf =
         cairo_image_surface_create_for_data(out->pixels, CAIRO_FORMAT_ARGB32, w, h, w * 4);
     cairo_t *cr = cairo_create(surf);
@@ -103,13 +88,7 @@ gs_status gs_figure_compose(const gs_figure *f, gs_image *out)
         gs_caption_show(cr, x, y + f->ph + 0.8 * caption, f->set[i] ? text : "(missing)",
                         0.7 * caption, 0);
     }
-    cairo_status_t st = cairo_status(cr);
-    cairo_destroy(cr);
-    cairo_surface_flush(surf);
-    cairo_surface_destroy(surf);
-    if (st != CAIRO_STATUS_SUCCESS)
-        return gs_error(GS_ERR_UNAVAILABLE, "cairo: %s", cairo_status_to_string(st));
-    return GS_OK;
+    return gs_caption_finish(cr, surf);
 }
 
 gs_status gs_figure_write(const gs_figure *f, const char *path, int compression)

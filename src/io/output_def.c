@@ -17,10 +17,7 @@ gs_output_def gs_output_def_default(void)
     return d;
 }
 
-#define O(key, type, field, lo, hi, choices, doc)                                                  \
-    {                                                                                              \
-        "output", key, type, offsetof(gs_output_def, field), lo, hi, choices, doc                  \
-    }
+#define O(...) GS_PARAM("output", gs_output_def, __VA_ARGS__)
 const gs_param gs_output_params[] = {
     O("products", GS_PARAM_NAME_LIST, products, 1, 0, gs_output_product_names,
       "what is written: movie, frames, figure, series, plot, trajectory"),

@@ -19,10 +19,7 @@ gs_video_def gs_video_def_default(void)
     return d;
 }
 
-#define V(key, type, field, lo, hi, choices, doc)                                                  \
-    {                                                                                              \
-        "video", key, type, offsetof(gs_video_def, field), lo, hi, choices, doc                    \
-    }
+#define V(...) GS_PARAM("video", gs_video_def, __VA_ARGS__)
 const gs_param gs_video_params[] = {
     V("codec", GS_PARAM_CHOICE, codec, 1, 0, codec_names,
       "h264 (mp4), vp9 (webm), av1 (webm), "

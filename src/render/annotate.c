@@ -112,11 +112,5 @@ gs_status gs_annotate(const gs_renderer *r, double time, gs_image *img)
         colour_bar(r, cr, size, d->rho_min, d->rho_max, "rho");
     else if (d->layers & GS_LAYER_DISKS)
         swatches(r, cr, size);
-    cairo_status_t st = cairo_status(cr);
-    cairo_destroy(cr);
-    cairo_surface_flush(surf);
-    cairo_surface_destroy(surf);
-    if (st != CAIRO_STATUS_SUCCESS)
-        return gs_error(GS_ERR_UNAVAILABLE, "cairo: %s", cairo_status_to_string(st));
-    return GS_OK;
+    return gs_caption_finish(cr, surf);
 }

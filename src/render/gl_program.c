@@ -22,20 +22,36 @@ static int log_line(const char *log)
     return 0;
 }
 
+/* The status and log getters and the deleter, of one signature for shaders and programs. */
+typedef void(APIENTRYP gl_get_iv)(GLuint obj, GLenum pname, GLint *params);
+typedef void(APIENTRYP gl_get_log)(GLuint obj, GLsizei size, GLsizei *length, GLchar *log);
+typedef void(APIENTRYP gl_delete)(GLuint obj);
+
+/* A shader's or a program's status, read with the functions of its kind. On failure the object
+ * is deleted and `log` holds the first line of its info log. */
+static int gl_object_ok(GLuint obj, GLenum status, gl_get_iv get_iv, gl_get_log get_log,
+                        gl_delete del, char *log, GLsizei size)
+{
+    GLint ok = 0;
+    get_iv(obj, status, &ok);
+    if (ok)
+        return 1;
+    log[0] = '\0';
+    get_log(obj, size, NULL, log);
+    del(obj);
+    log[strcspn(log, "\n")] = '\0';
+    return 0;
+}
+
 gs_status gs_gl_shader_compile(GLenum type, const char *name, const char *text, GLuint *out)
 {
     GLuint sh = glCreateShader(type);
     glShaderSource(sh, 1, &text, NULL);
     glCompileShader(sh);
-    GLint ok = 0;
-    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[1024] = "";
-        glGetShaderInfoLog(sh, sizeof log, NULL, log);
-        glDeleteShader(sh);
-        log[strcspn(log, "\n")] = '\0';
+    char log[1024];
+    if (!gl_object_ok(sh, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, glDeleteShader, log,
+                      sizeof log))
         return gs_error(GS_ERR_UNAVAILABLE, "shaders/%s:%d: %s", name, log_line(log), log);
-    }
     *out = sh;
     return GS_OK;
 }
@@ -61,16 +77,11 @@ gs_status gs_gl_program(const char *vert_name, const char *frag_name, GLuint *ou
     glLinkProgram(prog);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    GLint ok = 0;
-    glGetProgramiv(prog, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[1024] = "";
-        glGetProgramInfoLog(prog, sizeof log, NULL, log);
-        glDeleteProgram(prog);
-        log[strcspn(log, "\n")] = '\0';
+    char log[1024];
+    if (!gl_object_ok(prog, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, glDeleteProgram,
+                      log, sizeof log))
         return gs_error(GS_ERR_UNAVAILABLE, "linking shaders/%s + shaders/%s: %s", vert_name,
                         frag_name, log);
-    }
     *out = prog;
     return GS_OK;
 }

@@ -42,10 +42,7 @@ gs_render_def gs_render_def_default(void)
     return d;
 }
 
-#define R(key, type, field, lo, hi, choices, doc)                                                  \
-    {                                                                                              \
-        "render", key, type, offsetof(gs_render_def, field), lo, hi, choices, doc                  \
-    }
+#define R(...) GS_PARAM("render", gs_render_def, __VA_ARGS__)
 const gs_param gs_render_params[] = {
     R("width", GS_PARAM_INT, width, 16, 16384, NULL, "image width [px]"),
     R("height", GS_PARAM_INT, height, 0, 16384, NULL, "image height [px]; 0: from the aspect"),
