@@ -28,7 +28,7 @@ static const gs_cli_option analyze_options[] = {
 
 const gs_cli_command gs_cli_analyze_command = {
     .name = "analyze",
-    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
+    GS_CLI_TRAJECTORY_LINE,
     .description =
         "Computes the measures named by [sample] measures (msw, available_area, voronoi,\n"
         "temperature, walls; msw and available_area when the preset names none) on the frames of "
@@ -36,13 +36,9 @@ const gs_cli_command gs_cli_analyze_command = {
         "saved trajectory, at the [sample] intervals, and writes DIR/series.csv (t and one\n"
         "column per value) and, with voronoi, DIR/voronoi_hist.csv. Radii and masses come\n"
         "from the preset's species [c], [p] where the file does not give them.",
-    .options = analyze_options,
-    .n_options = sizeof analyze_options / sizeof analyze_options[0],
-    .set_help = "overrides one preset key after --preset (repeatable)",
+    GS_CLI_OPTIONS(analyze_options),
     .out_help = "where series.csv goes (default: the trajectory's directory)",
-    .quiet_help = "no closing message on stderr; errors are still printed",
-    .min_positional = 1,
-    .max_positional = 1,
+    .quiet_help = GS_CLI_QUIET_NO_CLOSING,
     .exit_codes =
         GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE " (a malformed trajectory included)",
 };
@@ -125,19 +121,14 @@ static gs_status analyze(const char *traj, const gs_scene *g, const char *dir, s
 
 int gs_cli_analyze(int argc, char **argv)
 {
-    static gs_scene g;
-    gs_cli_args args;
-    int code = gs_cli_parse(&gs_cli_analyze_command, argc, argv, &args);
-    if (!code)
-        code = gs_cli_trajectory_scene("analyze", &args, &g);
-    const char *traj = args.n_positional ? args.positional[0] : NULL, *out = args.out;
-    int quiet = args.quiet;
-    gs_cli_args_free(&args);
+    static gs_cli_trajectory line;
+    int code = gs_cli_trajectory_parse(&gs_cli_analyze_command, argc, argv, &line);
     if (code)
         return code < 0 ? GS_EXIT_OK : code;
+    const char *traj = line.traj, *out = line.out;
     /* a preset that names no measure (one written for images, say) gets the paper's two */
-    if (!g.sample.measures)
-        g.sample.measures = GS_MEASURE_MSW | GS_MEASURE_AVAILABLE_AREA;
+    if (!line.scene.sample.measures)
+        line.scene.sample.measures = GS_MEASURE_MSW | GS_MEASURE_AVAILABLE_AREA;
     char dir[PATH_MAX];
     gs_status s = GS_OK;
     if (!out) {
@@ -153,13 +144,13 @@ int gs_cli_analyze(int argc, char **argv)
     if (!s)
         s = gs_dir_lock_take(out, &lock);
     if (!s)
-        s = analyze(traj, &g, out, &frames);
+        s = analyze(traj, &line.scene, out, &frames);
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg analyze: %s: %s\n", gs_status_name(s), gs_last_error());
         return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
-    if (!quiet)
+    if (!line.quiet)
         fprintf(stderr, "granseg analyze: %zu frames of %s into %s/series.csv\n", frames, traj,
                 out);
     return GS_EXIT_OK;

@@ -1,4 +1,5 @@
-/* granseg batch: the options of a one-preset study (gs_study_execute runs it). */
+/* granseg batch: the options of a one-preset study, and how a study command (batch, paper) runs
+   its request (gs_study_execute) and ends. */
 #include <stdio.h>
 
 #include "cli/commands.h"
@@ -48,19 +49,29 @@ const gs_cli_command gs_cli_batch_command = {
         "table in DIR. Every member is checked before any runs. A simulation the store has\n"
         "finished is not run again (a second batch, or `granseg paper`, reuses it); one that\n"
         "was interrupted resumes from its checkpoints; a member finished in DIR is kept.",
-    .options = batch_options,
-    .n_options = sizeof batch_options / sizeof batch_options[0],
+    GS_CLI_OPTIONS(batch_options),
     .set_help = "overrides one preset key in every member (repeatable);\n"
                 "sweep.section.key=START:STOP:STEP or sweep.section.key=V1,V2 changes the sweep",
     .out_help = "the batch directory (default output/<preset name>)",
-    .quiet_help = "no progress lines and no closing message on stderr; errors are still printed",
+    .quiet_help = GS_CLI_QUIET_NO_PROGRESS,
     .min_positional = 1,
     .max_positional = 1,
     .exit_codes = GS_CLI_EXIT_OK
     "1    a member's simulation failed (the figure is still made from the members that\n"
     "     finished), or the aggregation or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
-        GS_CLI_EXIT_INTERRUPTED " (each running simulation saves its checkpoints)",
+        GS_CLI_EXIT_STUDY_INTERRUPTED,
 };
+
+int gs_cli_study_execute(const gs_study_request *req, int code)
+{
+    int bad_request = 0;
+    gs_status s = code ? GS_OK : gs_study_execute(req, &bad_request);
+    if (s) {
+        fprintf(stderr, "granseg %s: %s\n", req->command, gs_last_error());
+        code = bad_request ? GS_EXIT_USAGE : gs_cli_exit_code(s);
+    }
+    return code;
+}
 
 int gs_cli_batch(int argc, char **argv)
 {
@@ -106,12 +117,7 @@ int gs_cli_batch(int argc, char **argv)
     /* from the start: a signal while the members load still stops the run cleanly */
     if (!code && req.action != GS_STUDY_LIST)
         gs_cli_catch_stop_signals(gs_pool_request_stop);
-    int bad_request = 0;
-    gs_status s = code ? GS_OK : gs_study_execute(&req, &bad_request);
-    if (s) {
-        fprintf(stderr, "granseg batch: %s\n", gs_last_error());
-        code = bad_request ? GS_EXIT_USAGE : gs_cli_exit_code(s);
-    }
+    code = gs_cli_study_execute(&req, code);
     gs_cli_args_free(&args);
     return code < 0 ? GS_EXIT_OK : code;
 }

@@ -19,18 +19,16 @@ const gs_cli_command gs_cli_keys_command = {
     .description = "Lists every key a preset accepts, one section.key a line, from the tables the\n"
                    "preset reader applies ([sweep] options included; any section.key can be\n"
                    "swept as sweep.section.key).",
-    .options = keys_options,
-    .n_options = sizeof keys_options / sizeof keys_options[0],
+    GS_CLI_OPTIONS(keys_options),
     .set_help = NULL,
     .no_set = "refused: the reference shows the program's defaults, which no preset changes",
     .out_help = "write the list or reference to FILE (replaced whole, only once complete)\n"
                 "instead of stdout",
     .out_value = "FILE",
-    .quiet_help = "accepted for uniformity; keys prints only its result, which --quiet keeps",
+    .quiet_help = GS_CLI_QUIET_RESULT_ONLY("keys"),
     .min_positional = 0,
     .max_positional = 0,
-    .exit_codes = GS_CLI_EXIT_OK "1    FILE cannot be written\n"
-                                 "2    bad command line",
+    .exit_codes = GS_CLI_EXIT_OK "1    FILE cannot be written\n" GS_CLI_EXIT_BAD_LINE,
 };
 
 int gs_cli_keys(int argc, char **argv)

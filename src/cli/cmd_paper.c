@@ -43,16 +43,15 @@ const gs_cli_command gs_cli_paper_command = {
         "an interrupted one resumes from its checkpoints, a finished one is not run again.\n"
         "Preset files named on the command line are the set instead of the figure presets\n"
         "(each drawn into DIR/<its name>/, or DIR/figNN/ for a figNN_*.ini).",
-    .options = paper_options,
-    .n_options = sizeof paper_options / sizeof paper_options[0],
+    GS_CLI_OPTIONS(paper_options),
     .set_help = "overrides one preset key in every figure's members (repeatable), as for batch",
     .out_help = "where the figures are drawn, DIR/figNN/ (default output/paper)",
-    .quiet_help = "no progress lines and no closing message on stderr; errors are still printed",
+    .quiet_help = GS_CLI_QUIET_NO_PROGRESS,
     .min_positional = 0,
     .max_positional = 4096,
     .exit_codes = GS_CLI_EXIT_OK
     "1    a simulation failed, or drawing a figure or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
-        GS_CLI_EXIT_INTERRUPTED " (each running simulation saves its checkpoints)",
+        GS_CLI_EXIT_STUDY_INTERRUPTED,
 };
 
 int gs_cli_paper(int argc, char **argv)
@@ -96,12 +95,7 @@ int gs_cli_paper(int argc, char **argv)
             req.action = actions[m->option];
         req.submit |= m->option == P_SUBMIT;
     }
-    int bad_request = 0;
-    gs_status s = code ? GS_OK : gs_study_execute(&req, &bad_request);
-    if (s) {
-        fprintf(stderr, "granseg paper: %s\n", gs_last_error());
-        code = bad_request ? GS_EXIT_USAGE : gs_cli_exit_code(s);
-    }
+    code = gs_cli_study_execute(&req, code);
     gs_cli_args_free(&args);
     return code < 0 ? GS_EXIT_OK : code;
 }

@@ -27,7 +27,7 @@ const gs_cli_command gs_cli_plan_command = {
     .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",
     .out_help = "the directory to report, as `granseg run` or `granseg batch` would use it\n"
                 "(default output/<preset name>); nothing is written",
-    .quiet_help = "accepted for uniformity; plan prints only its result, which --quiet keeps",
+    .quiet_help = GS_CLI_QUIET_RESULT_ONLY("plan"),
     .min_positional = 1,
     .max_positional = 4096,
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,

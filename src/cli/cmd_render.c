@@ -29,20 +29,16 @@ static const gs_cli_option render_options[] = {
 
 const gs_cli_command gs_cli_render_command = {
     .name = "render",
-    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
+    GS_CLI_TRAJECTORY_LINE,
     .description =
         "Renders every frame of a saved trajectory with the [render] layers into the\n"
         "[output] products (a movie when the preset names no image product): DIR/movie.mp4\n"
         "(.webm, .mkv by codec), DIR/frames/frame_000000.png, DIR/figure.png. Radii and\n"
         "masses come from the preset's species; the Voronoi and domain overlays are\n"
         "computed as the run command computes them ([msw] keys).",
-    .options = render_options,
-    .n_options = sizeof render_options / sizeof render_options[0],
-    .set_help = "overrides one preset key after --preset (repeatable)",
+    GS_CLI_OPTIONS(render_options),
     .out_help = "where the images go (default output/render)",
-    .quiet_help = "no closing message on stderr; errors are still printed",
-    .min_positional = 1,
-    .max_positional = 1,
+    .quiet_help = GS_CLI_QUIET_NO_CLOSING,
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE GS_CLI_EXIT_INTERRUPTED
     " (the movie so far is finalised)",
 };
@@ -115,20 +111,14 @@ static gs_status render_all(const char *traj, const gs_scene *g, const char *out
 
 int gs_cli_render(int argc, char **argv)
 {
-    static gs_scene g;
-    gs_cli_args args;
-    int code = gs_cli_parse(&gs_cli_render_command, argc, argv, &args);
-    if (!code)
-        code = gs_cli_trajectory_scene("render", &args, &g);
-    const char *traj = args.n_positional ? args.positional[0] : NULL;
-    const char *out_dir = args.out ? args.out : "output/render";
-    int quiet = args.quiet;
-    gs_cli_args_free(&args);
+    static gs_cli_trajectory line;
+    int code = gs_cli_trajectory_parse(&gs_cli_render_command, argc, argv, &line);
     if (code)
         return code < 0 ? GS_EXIT_OK : code;
+    const char *out_dir = line.out ? line.out : "output/render";
     /* A preset written for `run` may name no image product; render is asked for images. */
-    if (!(g.output.products & GS_PRODUCTS_IMAGE))
-        g.output.products |= GS_PRODUCT_MOVIE;
+    if (!(line.scene.output.products & GS_PRODUCTS_IMAGE))
+        line.scene.output.products |= GS_PRODUCT_MOVIE;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     gs_dir_lock *lock = NULL;
@@ -136,7 +126,7 @@ int gs_cli_render(int argc, char **argv)
     if (!s)
         s = gs_dir_lock_take(out_dir, &lock);
     if (!s)
-        s = render_all(traj, &g, out_dir, quiet);
+        s = render_all(line.traj, &line.scene, out_dir, line.quiet);
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg render: %s\n", gs_last_error());

@@ -30,12 +30,10 @@ const gs_cli_command gs_cli_run_command = {
         "products name: params.ini (every resolved value), series.csv, traj.xyz, frames,\n"
         "movie, figure, plots. SIGINT or SIGTERM saves DIR/checkpoint.bin and exits 130;\n"
         "--resume continues from it.",
-    .options = run_options,
-    .n_options = sizeof run_options / sizeof run_options[0],
-    .set_help = "overrides one preset key after the preset and its base (repeatable);\n"
-                "`granseg keys` lists the keys",
+    GS_CLI_OPTIONS(run_options),
+    .set_help = GS_CLI_SET_AFTER_BASE ";\n`granseg keys` lists the keys",
     .out_help = "the run directory (default output/<preset name>)",
-    .quiet_help = "no progress line and no closing message on stderr; errors are still printed",
+    .quiet_help = "no progress line and " GS_CLI_QUIET_NO_CLOSING,
     .min_positional = 0,
     .max_positional = 1,
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE GS_CLI_EXIT_INTERRUPTED
@@ -55,12 +53,11 @@ const gs_cli_command gs_cli_info_command = {
         "derived numbers (N, compacity, relaxation times, lone-particle amplitudes, the\n"
         "update interval), what the run computes and its estimated cost, and every\n"
         "resolved key in the INI form of params.ini.",
-    .options = info_options,
-    .n_options = sizeof info_options / sizeof info_options[0],
-    .set_help = "overrides one preset key after the preset and its base (repeatable)",
+    GS_CLI_OPTIONS(info_options),
+    .set_help = GS_CLI_SET_AFTER_BASE,
     .out_help = "the run directory to report, as `granseg run --out DIR` would use it\n"
                 "(default output/<preset name>); nothing is written",
-    .quiet_help = "accepted for uniformity; info prints only its result, which --quiet keeps",
+    .quiet_help = GS_CLI_QUIET_RESULT_ONLY("info"),
     .min_positional = 1,
     .max_positional = 1,
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,

@@ -22,8 +22,7 @@ const gs_cli_command gs_cli_thumbnail_command = {
         "Writes a smaller copy of a PNG (a figure or a frame) for galleries, each pixel\n"
         "the area average of the pixels it covers, so that disk pictures keep their "
         "look.",
-    .options = thumbnail_options,
-    .n_options = sizeof thumbnail_options / sizeof thumbnail_options[0],
+    GS_CLI_OPTIONS(thumbnail_options),
     .set_help = NULL,
     .no_set = "refused: thumbnail reads no preset",
     .out_help = "the thumbnail's file, instead of the second argument",
@@ -31,8 +30,8 @@ const gs_cli_command gs_cli_thumbnail_command = {
     .quiet_help = "no note on stderr when the image keeps its size; errors are still printed",
     .min_positional = 1,
     .max_positional = 2,
-    .exit_codes = GS_CLI_EXIT_OK "1    IN.png cannot be read or OUT.png cannot be written\n"
-                                 "2    bad command line",
+    .exit_codes = GS_CLI_EXIT_OK
+    "1    IN.png cannot be read or OUT.png cannot be written\n" GS_CLI_EXIT_BAD_LINE,
 };
 
 int gs_cli_thumbnail(int argc, char **argv)

@@ -45,8 +45,7 @@ const gs_cli_command gs_cli_tradeoff_command = {
         "movies (frames encoded, decoded back and compared: PSNR, bytes per frame). Writes\n"
         "DIR/tradeoff.csv and DIR/tradeoff.png and prints the cheapest setting of each knob\n"
         "whose every error is within --tol.",
-    .options = tradeoff_options,
-    .n_options = sizeof tradeoff_options / sizeof tradeoff_options[0],
+    GS_CLI_OPTIONS(tradeoff_options),
     .set_help = "overrides one preset key in every run (repeatable)",
     .out_help = "where tradeoff.csv and tradeoff.png go (default output/<preset name>-tradeoff)",
     .quiet_help = "no progress lines on stderr; the table on stdout and errors are still printed",

@@ -38,6 +38,10 @@ typedef struct gs_cli_command {
     const char *exit_codes; /* lines "CODE  meaning", '\n'-separated */
 } gs_cli_command;
 
+/* A command's own options in a gs_cli_command initializer: the table and its length, counted
+   from the table itself. */
+#define GS_CLI_OPTIONS(table) .options = (table), .n_options = sizeof(table) / sizeof(table)[0]
+
 /* One occurrence of a command's own option, in command-line order. */
 typedef struct gs_cli_match {
     size_t option;     /* index into the command's options */

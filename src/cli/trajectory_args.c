@@ -1,17 +1,28 @@
-/* The scene of the commands that work on a saved trajectory (analyze, render). */
+/* The command line and scene of the commands on a saved trajectory (analyze, render). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/commands.h"
 
-int gs_cli_trajectory_scene(const char *command, const gs_cli_args *args, gs_scene *scene)
+int gs_cli_trajectory_parse(const gs_cli_command *cmd, int argc, char **argv,
+                            gs_cli_trajectory *line)
 {
-    /* --preset is each command's first option */
-    const char *preset = NULL;
-    for (size_t i = 0; i < args->n_matches; i++)
-        if (args->matches[i].option == 0)
-            preset = args->matches[i].value;
-    /* the whole scene, so that any preset written for `run` applies as it is */
-    return gs_cli_load_preset(command, preset, args, NULL, scene);
+    gs_cli_args args;
+    int code = gs_cli_parse(cmd, argc, argv, &args);
+    if (!code) {
+        /* --preset is each command's first option */
+        const char *preset = NULL;
+        for (size_t i = 0; i < args.n_matches; i++)
+            if (args.matches[i].option == 0)
+                preset = args.matches[i].value;
+        /* the whole scene, so that any preset written for `run` applies as it is */
+        code = gs_cli_load_preset(cmd->name, preset, &args, NULL, &line->scene);
+    }
+    /* the names point into argv, and outlive `args` */
+    line->traj = args.n_positional ? args.positional[0] : NULL;
+    line->out = args.out;
+    line->quiet = args.quiet;
+    gs_cli_args_free(&args);
+    return code;
 }
