@@ -1,5 +1,4 @@
-/* granseg batch: the options of a one-preset study, and how a study command (batch, paper) runs
-   its request (gs_study_execute) and ends. */
+/* granseg batch: the options of a one-preset study (gs_study_execute runs it). */
 #include <stdio.h>
 
 #include "cli/commands.h"
@@ -61,17 +60,6 @@ const gs_cli_command gs_cli_batch_command = {
     "     finished), or the aggregation or a Slurm submission failed\n" GS_CLI_EXIT_USAGE
         GS_CLI_EXIT_STUDY_INTERRUPTED,
 };
-
-int gs_cli_study_execute(const gs_study_request *req, int code)
-{
-    int bad_request = 0;
-    gs_status s = code ? GS_OK : gs_study_execute(req, &bad_request);
-    if (s) {
-        fprintf(stderr, "granseg %s: %s\n", req->command, gs_last_error());
-        code = bad_request ? GS_EXIT_USAGE : gs_cli_exit_code(s);
-    }
-    return code;
-}
 
 int gs_cli_batch(int argc, char **argv)
 {

@@ -1,4 +1,5 @@
-/* One command-line parser for every subcommand (see options.h). */
+/* One command-line parser for every subcommand (see options.h), and the exit codes the
+   commands share. */
 #include "cli/options.h"
 
 #include <errno.h>
@@ -6,6 +7,8 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "cli/commands.h"
 
 static const char help_text[] = "print this help and exit";
 
@@ -306,4 +309,16 @@ int gs_cli_exit_code(gs_status status)
     return status == GS_OK                ? GS_EXIT_OK
            : status == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED
                                           : GS_EXIT_FAILED;
+}
+
+/* A study command's end: its error printed once, a request error as a usage error. */
+int gs_cli_study_execute(const gs_study_request *req, int code)
+{
+    int bad_request = 0;
+    gs_status s = code ? GS_OK : gs_study_execute(req, &bad_request);
+    if (s) {
+        fprintf(stderr, "granseg %s: %s\n", req->command, gs_last_error());
+        code = bad_request ? GS_EXIT_USAGE : gs_cli_exit_code(s);
+    }
+    return code;
 }
