@@ -87,8 +87,8 @@ size_t gs_scene_definition_diff(const char *a, size_t a_len, const char *a_what,
 
 /// As gs_scene_definition_diff for a stored definition (a checkpoint's) against the present
 /// one, except that a key the stored text lacks is no difference where the present one holds
-/// the key's default: a definition written by a granseg without that key describes a run that
-/// behaved as the default does.
+/// the key's default: a definition without a key describes a run that behaves as its default
+/// does.
 size_t gs_scene_stored_definition_diff(const char *stored, size_t stored_len,
                                        const char *stored_what, const char *now, size_t now_len,
                                        const char *now_what, char *out, size_t size);
@@ -112,9 +112,9 @@ typedef struct gs_run_options {
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
 
 /// Runs one simulation for several scenes at once (observers): every scene must have the same
-/// simulation definition and seed (the caller checks: see gs_store_key); each has its own
-/// options (output directory, resume), measures, sinks and duration, and writes the bytes it
-/// writes when run alone by gs_scene_run. The simulation runs to the longest duration. Either
+/// simulation definition and seed (the caller checks: the run store compares their
+/// gs_store_definition texts); each has its own options (output directory, resume), measures,
+/// sinks and duration, and writes the bytes it writes when run alone by gs_scene_run. The simulation runs to the longest duration. Either
 /// every observer resumes from its checkpoint.bin or none does. On a signal every unfinished
 /// observer saves its checkpoint (all at the same simulated time). With `keep_final` each
 /// finished observer also keeps its state at its end in final.bin, from which a longer run of
