@@ -334,17 +334,47 @@ static int get(FILE *f, void *p, size_t size)
     return size == 0 || fread(p, size, 1, f) == 1;
 }
 
+/* The rows' and cells' unused room as zeros, and each cell member field by field into zeroed
+   bytes (its padding is undefined): a checkpoint holds the state and nothing else, so that
+   the same state gives the same bytes. */
+static int put_lists(const gs_neighbors *nb, size_t n, size_t cells, FILE *out)
+{
+    size_t row = (size_t)nb->cap, cell_row = (size_t)nb->cell_cap;
+    uint32_t *list = calloc(row ? row : 1, sizeof *list);
+    gs_cell_member *members = calloc(cell_row ? cell_row : 1, sizeof *members);
+    int ok = list && members;
+    for (size_t i = 0; ok && i < n; i++) {
+        memcpy(list, nb->list + i * row, sizeof *list * nb->count[i]);
+        memset(list + nb->count[i], 0, sizeof *list * (row - nb->count[i]));
+        ok = put(out, list, sizeof *list * row);
+    }
+    ok = ok && put(out, nb->ref, sizeof *nb->ref * n) &&
+         put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
+         put(out, nb->cell_count, sizeof(uint32_t) * cells);
+    for (size_t c = 0; ok && c < cells; c++) {
+        memset(members, 0, sizeof *members * cell_row);
+        for (size_t k = 0; k < nb->cell_count[c]; k++) {
+            const gs_cell_member *m = &nb->cell_members[c * cell_row + k];
+            members[k].x = m->x;
+            members[k].y = m->y;
+            members[k].radius = m->radius;
+            members[k].index = m->index;
+        }
+        ok = put(out, members, sizeof *members * cell_row);
+    }
+    free(list);
+    free(members);
+    return ok;
+}
+
 /* The lists are saved whole, order included: predictions break exact ties by list order, so
    a rebuilt list could send a resumed run down another path. */
 int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
 {
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
     return put(out, &nb->cap, sizeof nb->cap) && put(out, nb->count, sizeof(uint32_t) * n) &&
-           put(out, nb->list, sizeof(uint32_t) * n * nb->cap) &&
-           put(out, nb->ref, sizeof *nb->ref * n) && put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
-           put(out, nb->cell_count, sizeof(uint32_t) * cells) &&
-           put(out, nb->cell_members, sizeof *nb->cell_members * cells * nb->cell_cap) &&
-           put(out, nb->slot, sizeof(uint32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
+           put_lists(nb, n, cells, out) && put(out, nb->slot, sizeof(uint32_t) * n) &&
+           put(out, nb->cell, sizeof(int32_t) * n);
 }
 
 static int resize(void **p, size_t bytes)

@@ -206,12 +206,20 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     if (ok) {
         /* the calendar as the set of particles in it: their events order it uniquely */
         gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
-        ok = entries != NULL;
+        gs_calendar_slot *clean = calloc(sim->n ? sim->n : 1, sizeof *clean);
+        ok = entries != NULL && clean != NULL;
         if (ok) {
             size_t count = gs_calendar_entries(&sim->cal, entries);
-            ok = put(out, entries, sizeof *entries * count);
+            /* field by field into zeroed slots: a slot's padding is undefined, and the same
+               state must give the same bytes */
+            for (size_t i = 0; i < count; i++) {
+                clean[i].time = entries[i].time;
+                clean[i].particle = entries[i].particle;
+            }
+            ok = put(out, clean, sizeof *clean * count);
         }
         free(entries);
+        free(clean);
     }
     ok = ok && gsl_rng_fwrite(out, sim->rng) == 0;
     for (int b = 0; ok && b < GS_SWEEP_BLOCKS; b++)
