@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -66,6 +67,7 @@ static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, char *s
         return gs_error(GS_ERR_IO, "%s: %s: %s", pool->command, log, strerror(errno));
     }
     fflush(NULL);
+    pid_t parent = getpid();
     pid_t c = fork();
     if (c < 0) {
         close(fd);
@@ -76,6 +78,11 @@ static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, char *s
         /* the child: its own signal dispositions, output to the log, then the run */
         signal(SIGINT, SIG_DFL);
         signal(SIGTERM, SIG_DFL);
+        /* a worker whose study is gone (killed, even by SIGKILL) is stopped as SIGTERM stops
+           it, at a checkpoint, so that it does not hold its observers' locks against the
+           rerun; a parent that died before the request took effect is seen by getppid */
+        if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent)
+            _exit(130);
         dup2(fd, 1);
         dup2(fd, 2);
         execv(pool->exe, av);
