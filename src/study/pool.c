@@ -108,10 +108,11 @@ static void describe(const gs_study *p, size_t k, const gs_pool *pool, char *wha
         snprintf(what, size, "sim %zu (%s)", k, who);
 }
 
-/* What failed, and the end of its log, so the user sees why without opening it. */
+/* What failed, and the end of its log, so the user sees why without opening it: the lines
+   that end in it (a tail that starts inside a line starts after it), or that it is empty. */
 static void report_failure(const gs_study *p, size_t k, const gs_pool *pool, int status)
 {
-    char dir[PATH_MAX], log[PATH_MAX], what[1100];
+    char dir[PATH_MAX], log[PATH_MAX], what[1100], how[64];
     describe(p, k, pool, what, sizeof what);
     if (log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log)) {
         /* spawn built the same paths: this does not fail, but never prints a cut one */
@@ -119,18 +120,20 @@ static void report_failure(const gs_study *p, size_t k, const gs_pool *pool, int
         return;
     }
     if (WIFSIGNALED(status))
-        fprintf(stderr, "\ngranseg %s: %s killed by signal %d; log %s:\n", pool->command, what,
-                WTERMSIG(status), log);
+        snprintf(how, sizeof how, "killed by signal %d", WTERMSIG(status));
     else
-        fprintf(stderr, "\ngranseg %s: %s failed (exit %d); log %s:\n", pool->command, what,
-                WEXITSTATUS(status), log);
+        snprintf(how, sizeof how, "failed (exit %d)", WEXITSTATUS(status));
     FILE *f = fopen(log, "rb");
-    if (!f)
+    if (!f) {
+        fprintf(stderr, "\ngranseg %s: %s %s; its log %s cannot be read: %s\n", pool->command, what,
+                how, log, strerror(errno));
         return;
+    }
     char buf[1500];
     fseek(f, 0, SEEK_END);
     long size = ftell(f);
-    fseek(f, size > (long)sizeof buf - 1 ? size - (long)sizeof buf + 1 : 0, SEEK_SET);
+    long from = size > (long)sizeof buf - 1 ? size - (long)sizeof buf + 1 : 0;
+    fseek(f, from, SEEK_SET);
     size_t n = fread(buf, 1, sizeof buf - 1, f);
     buf[n] = 0;
     fclose(f);
@@ -138,7 +141,17 @@ static void report_failure(const gs_study *p, size_t k, const gs_pool *pool, int
     for (char *c = buf; *c; c++)
         if (*c == '\r')
             *c = '\n';
-    fprintf(stderr, "%s\n", buf);
+    char *text = buf;
+    if (from > 0 && strchr(text, '\n') && strchr(text, '\n')[1])
+        text = strchr(text, '\n') + 1;
+    size_t blank = strspn(text, " \t\n");
+    if (!text[blank]) {
+        fprintf(stderr, "\ngranseg %s: %s %s; its log %s is empty\n", pool->command, what, how,
+                log);
+        return;
+    }
+    fprintf(stderr, "\ngranseg %s: %s %s; log %s:\n%s\n", pool->command, what, how, log,
+            text + blank);
 }
 
 static void progress(const gs_pool *pool, size_t n, size_t done, size_t running, size_t failed,
