@@ -101,15 +101,16 @@ static void product_of_keys_varies_the_first_slowest_and_scales_sigma(void **sta
 }
 
 /* scale.restitution multiplies the five coefficients and stops each at 1 (0.9 x 1.5 would be
-   1.35); scale.drive takes the tray and the end walls together, 0 the undriven system */
+   1.35); scale.drive takes the tray and the end walls together, 0 the undriven system. The
+   sweeps of standard.ini (no measures) aggregate nothing: their default msw is no column. */
 static void restitution_scale_caps_at_one_and_drive_scale_stops_both_walls(void **state)
 {
     (void)state;
-    char *sets[] = {"sweep.scale.restitution=1.5", "sweep.scale.drive=0"};
+    char *sets[] = {"sweep.scale.restitution=1.5", "sweep.scale.drive=0", "sweep.aggregate=none"};
     gs_sweep sw;
     gs_member *m;
     size_t n;
-    expand("presets/standard.ini", sets, 2, &sw, &m, &n);
+    expand("presets/standard.ini", sets, 3, &sw, &m, &n);
     assert_int_equal(n, 1);
     assert_int_equal(m[0].n_sets, 7);
     assert_string_equal(m[0].sets[0], "restitution.cc=1");
@@ -120,8 +121,8 @@ static void restitution_scale_caps_at_one_and_drive_scale_stops_both_walls(void 
     assert_string_equal(m[0].sets[5], "tray.amplitude=0");
     assert_string_equal(m[0].sets[6], "tray.end_wall_amplitude=0");
     free(m);
-    char *half[] = {"sweep.scale.drive=0.5"};
-    expand("presets/standard.ini", half, 1, &sw, &m, &n);
+    char *half[] = {"sweep.scale.drive=0.5", "sweep.aggregate=none"};
+    expand("presets/standard.ini", half, 2, &sw, &m, &n);
     assert_string_equal(m[0].sets[0], "tray.amplitude=0.00087");
     assert_string_equal(m[0].sets[1], "tray.end_wall_amplitude=8.7e-05");
     free(m);
@@ -134,11 +135,12 @@ static void restitution_scale_caps_at_one_and_drive_scale_stops_both_walls(void 
 static void linked_keys_and_lists(void **state)
 {
     (void)state;
-    char *sets[] = {"sweep.c.sigma_x+c.sigma_y=1e-8, 2e-8", "sweep.system.n_p=4800"};
+    char *sets[] = {"sweep.c.sigma_x+c.sigma_y=1e-8, 2e-8", "sweep.system.n_p=4800",
+                    "sweep.aggregate=none"};
     gs_sweep sw;
     gs_member *m;
     size_t n;
-    expand("presets/standard.ini", sets, 2, &sw, &m, &n);
+    expand("presets/standard.ini", sets, 3, &sw, &m, &n);
     assert_int_equal(n, 2);
     assert_int_equal(m[0].n_sets, 3);
     assert_string_equal(m[0].sets[0], "c.sigma_x=1e-8");
@@ -168,6 +170,78 @@ static void bad_sweeps_name_the_key(void **state)
     assert_int_not_equal(gs_sweep_expand(&sw, "presets/standard.ini", d, 1, &m, &n), GS_OK);
     assert_non_null(strstr(gs_last_error(), "mass"));
     assert_null(m);
+}
+
+/* What the aggregate reads from its members is checked when the sweep expands, before anything
+   runs, and the message names the [sweep] line (or --set) and key: `measure` (each column of a
+   ratio) among the members' series.csv columns, `x` compacity or a swept key, and a swept key
+   that no section has, by its own line rather than as a member's override. */
+static void a_sweeps_measure_x_and_keys_are_checked_before_anything_runs(void **state)
+{
+    (void)state;
+    gs_sweep sw;
+    gs_member *m = NULL;
+    size_t n = 0;
+    const char *fig05 = "presets/fig05_msw_vs_c.ini";
+    char *bogus[] = {"sweep.measure=bogus"};
+    assert_int_equal(gs_sweep_load(fig05, bogus, 1, &sw), GS_OK);
+    assert_int_equal(gs_sweep_expand(&sw, fig05, bogus, 1, &m, &n), GS_ERR_INVALID);
+    assert_null(m);
+    assert_non_null(strstr(gs_last_error(), "--set: [sweep] measure = bogus: 'bogus' is not a "
+                                            "series.csv column of member m000"));
+    assert_non_null(strstr(gs_last_error(), "t,collisions,ke_c,ke_p,ke_mean_c,ke_mean_p,"
+                                            "pressure,msw"));
+    char *ratio[] = {"sweep.measure=msw/ke_c"};
+    expand(fig05, ratio, 1, &sw, &m, &n);
+    free(m);
+    char *half[] = {"sweep.measure=msw/nope"};
+    assert_int_equal(gs_sweep_load(fig05, half, 1, &sw), GS_OK);
+    assert_int_equal(gs_sweep_expand(&sw, fig05, half, 1, &m, &n), GS_ERR_INVALID);
+    assert_non_null(strstr(gs_last_error(), "'nope' is not a series.csv column"));
+    /* a histogram aggregate reads voronoi_hist.csv: its measure is not read */
+    char *hist[] = {"sweep.measure=bogus", "sweep.system.n_p=4000"};
+    expand("presets/fig07_voronoi_hist.ini", hist, 2, &sw, &m, &n);
+    free(m);
+
+    char *x[] = {"sweep.x=bogus"};
+    assert_int_equal(gs_sweep_load(fig05, x, 1, &sw), GS_ERR_INVALID);
+    assert_non_null(strstr(gs_last_error(), "--set: [sweep] x = bogus is neither compacity nor a "
+                                            "swept key (swept: system.n_p)"));
+    char *x_ok[] = {"sweep.x=system.n_p"};
+    assert_int_equal(gs_sweep_load(fig05, x_ok, 1, &sw), GS_OK);
+
+    char path[] = "/tmp/granseg-test-sweep-XXXXXX.ini";
+    int fd = mkstemps(path, 4);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    fprintf(f,
+            "base = %s/presets/fig05_msw_vs_c.ini\n[sweep]\nsystem.nokey = 1, 2\n"
+            "measure = nope\n",
+            getcwd((char[4096]){0}, 4096));
+    fclose(f);
+    assert_int_equal(gs_sweep_load(path, NULL, 0, &sw), GS_OK);
+    assert_int_equal(gs_sweep_expand(&sw, path, NULL, 0, &m, &n), GS_ERR_INVALID);
+    char want[4200];
+    snprintf(want, sizeof want, "%s:3: [sweep] system.nokey = 1: unknown key 'nokey' in [system]",
+             path);
+    if (!strstr(gs_last_error(), want))
+        fail_msg("'%s' does not hold '%s'", gs_last_error(), want);
+    assert_null(strstr(gs_last_error(), "--set"));
+    /* the measure named on the file's line 4, once the key is one */
+    f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f,
+            "base = %s/presets/fig05_msw_vs_c.ini\n[sweep]\nsystem.n_p = 4000\n"
+            "measure = nope\n",
+            getcwd((char[4096]){0}, 4096));
+    fclose(f);
+    assert_int_equal(gs_sweep_load(path, NULL, 0, &sw), GS_OK);
+    assert_int_equal(gs_sweep_expand(&sw, path, NULL, 0, &m, &n), GS_ERR_INVALID);
+    snprintf(want, sizeof want, "%s:4: [sweep] measure = nope: 'nope' is not", path);
+    if (!strstr(gs_last_error(), want))
+        fail_msg("'%s' does not hold '%s'", gs_last_error(), want);
+    unlink(path);
 }
 
 static void read_all(const char *path, char *text, size_t size)
@@ -272,6 +346,7 @@ int main(void)
         cmocka_unit_test(restitution_scale_caps_at_one_and_drive_scale_stops_both_walls),
         cmocka_unit_test(linked_keys_and_lists),
         cmocka_unit_test(bad_sweeps_name_the_key),
+        cmocka_unit_test(a_sweeps_measure_x_and_keys_are_checked_before_anything_runs),
         cmocka_unit_test(slurm_scripts_hold_the_array_and_the_collect_step),
         cmocka_unit_test(batch_eta_scales_each_members_estimate),
     };

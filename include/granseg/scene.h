@@ -134,6 +134,12 @@ gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, siz
 /// write.
 gs_status gs_scene_write_histogram(const gs_measure_set *set, const char *path);
 
+/// The header of the series.csv that a run of `scene` writes, its column names joined by ','
+/// (the base columns, the by-species collision counts with the temperature measure, then the
+/// measures' columns), into `names`; empty when the scene writes no series.csv. GS_ERR_INVALID
+/// when it does not fit in `size` bytes.
+gs_status gs_scene_series_columns(const gs_scene *scene, char *names, size_t size);
+
 /// Set from a signal handler: the runner saves a checkpoint and stops at its next step.
 void gs_scene_request_stop(void);
 

@@ -16,6 +16,7 @@
 #ifndef GRANSEG_SWEEP_H
 #define GRANSEG_SWEEP_H
 
+#include <limits.h>
 #include <stddef.h>
 
 #include "granseg/scene.h"
@@ -31,10 +32,14 @@ typedef enum gs_aggregate_kind {
     GS_AGGREGATE_NONE,      ///< members only (e.g. snapshot figures per compacity)
 } gs_aggregate_kind;
 
+/// Where a [sweep] key was given, for messages: "file:line", or "--set" for an override.
+typedef char gs_sweep_where[PATH_MAX + 16];
+
 typedef struct gs_sweep_axis {
     char key[192]; ///< "system.n_p", "a.b+c.d" or "scale.sigma"
     size_t n;
     char values[GS_SWEEP_MAX_VALUES][48];
+    gs_sweep_where where; ///< the line that gave the values
 } gs_sweep_axis;
 
 typedef struct gs_sweep {
@@ -44,6 +49,7 @@ typedef struct gs_sweep {
     int aggregate; ///< gs_aggregate_kind
     char measure[64];
     char x[192];
+    gs_sweep_where measure_where, x_where; ///< the lines that gave measure and x
     double x_scale;
     char x_label[128], y_label[128];
     int fit_sigmoid;  ///< `fit = sigmoid`: fit_sigmoid.csv and the fitted curve in the figure
@@ -68,11 +74,14 @@ typedef struct gs_member {
 } gs_member;
 
 /// Reads the `[sweep]` section of a preset with its overrides (`sweep.system.n_p=...` among
-/// them). A preset without one gives a sweep of no axes and one run. Errors name file, line, key.
+/// them). A preset without one gives a sweep of no axes and one run. Errors name file, line, key;
+/// an aggregate's `x` must be `compacity` or one of the swept keys.
 gs_status gs_sweep_load(const char *preset, char *const *sets, size_t n_sets, gs_sweep *sweep);
 
 /// Expands into members (`*members` malloc'ed), checking each against the resolved `base`:
-/// every member must load (a bad value is reported with its key).
+/// every member must load (a bad swept value or an unknown swept key is reported with the
+/// [sweep] line that gave it), and a late or series aggregate's `measure` (or both columns of
+/// `a/b`) must be a column of every member's series.csv, all before anything runs.
 gs_status gs_sweep_expand(const gs_sweep *sweep, const char *preset, char *const *sets,
                           size_t n_sets, gs_member **members, size_t *n_members);
 

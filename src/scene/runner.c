@@ -464,6 +464,51 @@ static gs_status start_sim(runner *r)
     return s;
 }
 
+/* series.csv's columns in order: the base columns, the by-species collisions (`pairs`, with
+   the temperature measure), then the measure set's; at most `max`. */
+static size_t series_columns(int pairs, const gs_measure_set *set, gs_csv_column *out, size_t max)
+{
+    size_t k = 0;
+    for (size_t c = 0; c < BASE_COLUMNS && k < max; c++)
+        out[k++] = (gs_csv_column){base_names[c], c == 1};
+    for (size_t c = 0; pairs && c < PAIR_COLUMNS && k < max; c++)
+        out[k++] = (gs_csv_column){pair_names[c], 1};
+    for (size_t c = 0; set && c < gs_measure_set_column_count(set) && k < max; c++)
+        out[k++] = (gs_csv_column){gs_measure_set_column_name(set, c), 0};
+    return k;
+}
+
+gs_status gs_scene_series_columns(const gs_scene *scene, char *names, size_t size)
+{
+    gs_plan plan;
+    gs_plan_make(scene, &plan);
+    if (size)
+        names[0] = 0;
+    if (!plan.series)
+        return GS_OK;
+    gs_measure_set *set = NULL;
+    gs_status s = GS_OK;
+    if (plan.measures) {
+        gs_sample_def sample = scene->sample;
+        sample.measures = plan.measures;
+        s = gs_measure_set_create(&sample, &scene->msw, &set);
+    }
+    gs_csv_column cols[64];
+    size_t n = s ? 0
+                 : series_columns((plan.measures & GS_MEASURE_TEMPERATURE) != 0, set, cols,
+                                  sizeof cols / sizeof cols[0]);
+    for (size_t c = 0, used = 0; !s && c < n; c++) {
+        int w = snprintf(names + used, size - used, "%s%s", c ? "," : "", cols[c].name);
+        if (w < 0 || (size_t)w >= size - used)
+            s = gs_error(GS_ERR_INVALID,
+                         "the %zu series.csv columns' names do not fit in %zu bytes", n, size);
+        else
+            used += (size_t)w;
+    }
+    gs_measure_set_free(set);
+    return s;
+}
+
 static gs_status open_outputs(runner *r)
 {
     const gs_scene *sc = r->scene;
@@ -475,20 +520,15 @@ static gs_status open_outputs(runner *r)
     if (s)
         return s;
     r->msw_col = r->rho_col = -1;
-    size_t k = 0;
-    for (size_t c = 0; c < BASE_COLUMNS; c++)
-        r->columns[k++] = (gs_csv_column){base_names[c], c == 1};
     r->pair_columns = (r->plan.measures & GS_MEASURE_TEMPERATURE) != 0;
-    for (size_t c = 0; r->pair_columns && c < PAIR_COLUMNS; c++)
-        r->columns[k++] = (gs_csv_column){pair_names[c], 1};
-    size_t base = k;
-    for (size_t c = 0; r->measures && c < gs_measure_set_column_count(r->measures) && k < 64; c++) {
-        const char *name = gs_measure_set_column_name(r->measures, c);
-        if (strcmp(name, "msw") == 0)
-            r->msw_col = (long)(base + c);
-        else if (strcmp(name, "rho_mean") == 0)
-            r->rho_col = (long)(base + c);
-        r->columns[k++] = (gs_csv_column){name, 0};
+    size_t k = series_columns(r->pair_columns, r->measures, r->columns,
+                              sizeof r->columns / sizeof r->columns[0]);
+    size_t base = k - (r->measures ? gs_measure_set_column_count(r->measures) : 0);
+    for (size_t c = base; c < k; c++) {
+        if (strcmp(r->columns[c].name, "msw") == 0)
+            r->msw_col = (long)c;
+        else if (strcmp(r->columns[c].name, "rho_mean") == 0)
+            r->rho_col = (long)c;
     }
     r->n_columns = k;
     r->row = calloc(k, sizeof(double));

@@ -80,9 +80,12 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
         if (!s)
             s = gs_sweep_expand(&f->sweep, presets[i], sets, n_sets, &f->members, &f->n_members);
         if (s) {
+            /* a message that starts with the preset's own file:line names it already */
             char why[1500];
             snprintf(why, sizeof why, "%s", gs_last_error());
-            s = gs_error(s, "%s: %s", presets[i], why);
+            size_t len = strlen(presets[i]);
+            if (strncmp(why, presets[i], len) != 0 || why[len] != ':')
+                s = gs_error(s, "%s: %s", presets[i], why);
             break;
         }
         p->n_figures = i + 1;

@@ -57,6 +57,12 @@ static int copy_text(char *dst, size_t size, const char *src)
     return 1;
 }
 
+/* "file:line" of an entry, or its file alone where it has no line (an override: "--set"). */
+static void where_of(const gs_preset_entry *e, gs_sweep_where where)
+{
+    snprintf(where, sizeof(gs_sweep_where), "%s%s%.0d", e->file, e->line > 0 ? ":" : "", e->line);
+}
+
 static int parse_number(const char *text, double *out)
 {
     char *end;
@@ -156,9 +162,11 @@ static gs_status parse_option(const gs_preset_entry *e, gs_sweep *sw)
     } else if (strcasecmp(k, "measure") == 0) {
         if (!copy_text(sw->measure, sizeof sw->measure, v))
             return too_long(e);
+        where_of(e, sw->measure_where);
     } else if (strcasecmp(k, "x") == 0) {
         if (!copy_text(sw->x, sizeof sw->x, v))
             return too_long(e);
+        where_of(e, sw->x_where);
     } else if (strcasecmp(k, "x_scale") == 0) {
         if (!parse_number(v, &num) || num == 0)
             return gs_error(GS_ERR_INVALID, "%s:%d: [sweep] x_scale: '%s' is not a non-zero number",
@@ -259,9 +267,24 @@ gs_status gs_sweep_load(const char *path, char *const *sets, size_t n_sets, gs_s
             sw->n_axes++;
         }
         copy_text(sw->axes[a].key, sizeof sw->axes[a].key, e->key);
+        where_of(e, sw->axes[a].where);
         s = parse_values(e, &sw->axes[a]);
     }
     gs_preset_free(p);
+    /* the abscissa is read from every member by the aggregate: a name that is neither stops
+       the batch here, before anything runs */
+    int x_ok = sw->aggregate == GS_AGGREGATE_NONE || strcasecmp(sw->x, "compacity") == 0;
+    for (size_t a = 0; !x_ok && a < sw->n_axes; a++)
+        x_ok = strcasecmp(sw->axes[a].key, sw->x) == 0;
+    if (!s && !x_ok) {
+        char keys[512] = "";
+        for (size_t a = 0; a < sw->n_axes; a++)
+            snprintf(keys + strlen(keys), sizeof keys - strlen(keys), "%s%s", a ? ", " : "",
+                     sw->axes[a].key);
+        s = gs_error(GS_ERR_INVALID,
+                     "%s: [sweep] x = %s is neither compacity nor a swept key (swept: %s)",
+                     sw->x_where, sw->x, sw->n_axes ? keys : "none");
+    }
     return s;
 }
 
@@ -280,7 +303,8 @@ static gs_status axis_sets(const gs_sweep_axis *ax, const char *value, const gs_
     if (strncasecmp(keys, "scale.", 6) == 0) {
         double f;
         if (!parse_number(value, &f))
-            return gs_error(GS_ERR_INVALID, "[sweep] %s: '%s' is not a number", ax->key, value);
+            return gs_error(GS_ERR_INVALID, "%s: [sweep] %s: '%s' is not a number", ax->where,
+                            ax->key, value);
         const gs_species_def *c = &base->sim.species[GS_SPECIES_C];
         const gs_species_def *p = &base->sim.species[GS_SPECIES_P];
         const char *what = keys + 6;
@@ -311,13 +335,13 @@ static gs_status axis_sets(const gs_sweep_axis *ax, const char *value, const gs_
             list[n++] = (scaled){"tray.end_wall_amplitude", a1};
         } else {
             return gs_error(GS_ERR_INVALID,
-                            "[sweep] %s: unknown scale (scale.sigma, scale.gamma, "
+                            "%s: [sweep] %s: unknown scale (scale.sigma, scale.gamma, "
                             "scale.restitution, scale.drive)",
-                            ax->key);
+                            ax->where, ax->key);
         }
         if (f < 0)
-            return gs_error(GS_ERR_INVALID, "[sweep] %s: the factor %s is negative", ax->key,
-                            value);
+            return gs_error(GS_ERR_INVALID, "%s: [sweep] %s: the factor %s is negative", ax->where,
+                            ax->key, value);
         for (size_t i = 0; i < n; i++) {
             if (m->n_sets == GS_SWEEP_MAX_SETS)
                 return gs_error(GS_ERR_INVALID, "[sweep]: too many keys per member");
@@ -333,7 +357,87 @@ static gs_status axis_sets(const gs_sweep_axis *ax, const char *value, const gs_
             return gs_error(GS_ERR_INVALID, "[sweep]: too many keys per member");
         int w = snprintf(m->sets[m->n_sets++], sizeof m->sets[0], "%s=%s", k, value);
         if (w < 0 || (size_t)w >= sizeof m->sets[0])
-            return gs_error(GS_ERR_INVALID, "[sweep] %s: assignment too long", k);
+            return gs_error(GS_ERR_INVALID, "%s: [sweep] %s: assignment too long", ax->where, k);
+    }
+    return GS_OK;
+}
+
+/* A member that does not load, reported where its cause was given: the first swept key whose
+   value alone (with the command line's overrides) does not load names its [sweep] line, key
+   and value; a member whose keys each load but not together is named as a member. */
+static gs_status member_error(const gs_sweep *sw, const char *preset, char *const *sets,
+                              size_t n_sets, const gs_scene *base, const gs_member *mi,
+                              gs_status status)
+{
+    char why[1024];
+    snprintf(why, sizeof why, "%s", gs_last_error());
+    static gs_scene alone;
+    static gs_member one;
+    char **all = calloc(n_sets + GS_SWEEP_MAX_SETS, sizeof *all);
+    if (!all)
+        return gs_error(GS_ERR_NOMEM, "[sweep]: cannot allocate");
+    gs_status s = GS_OK;
+    for (size_t a = 0; !s && a < sw->n_axes; a++) {
+        const char *value = sw->axes[a].values[mi->value[a]];
+        memset(&one, 0, sizeof one);
+        if (axis_sets(&sw->axes[a], value, base, &one))
+            continue;
+        size_t k = 0;
+        for (size_t j = 0; j < n_sets; j++)
+            all[k++] = sets[j];
+        for (size_t j = 0; j < one.n_sets; j++)
+            all[k++] = one.sets[j];
+        s = gs_scene_load_base(preset, all, k, &alone);
+        if (!s)
+            continue;
+        /* the value came through the overrides: its message names "--set", not the line */
+        char own[1024];
+        const char *text = gs_last_error();
+        snprintf(own, sizeof own, "%s", strncmp(text, "--set: ", 7) == 0 ? text + 7 : text);
+        s = gs_error(s, "%s: [sweep] %s = %s: %s", sw->axes[a].where, sw->axes[a].key, value, own);
+    }
+    free(all);
+    return s ? s : gs_error(status, "[sweep] member %s: %s", mi->dir, why);
+}
+
+/* A late or series aggregate reads `measure` (both columns of a/b) from every member's
+   series.csv: a name that the member does not write stops the batch before anything runs. */
+static gs_status check_measure(const gs_sweep *sw, const gs_scene *member, const gs_member *mi)
+{
+    if (sw->aggregate != GS_AGGREGATE_LATE && sw->aggregate != GS_AGGREGATE_SERIES)
+        return GS_OK;
+    /* a preset without swept keys or runs is one run in a paper, which aggregates nothing:
+       the default measure is checked where there is a sweep, a measure the preset names
+       always */
+    if (sw->n_axes == 0 && sw->runs == 1 && strcmp(sw->measure_where, "(default)") == 0)
+        return GS_OK;
+    char columns[2048], want[2][64];
+    gs_status s = gs_scene_series_columns(member, columns, sizeof columns);
+    if (s)
+        return s;
+    const char *slash = strchr(sw->measure, '/');
+    size_t n = slash ? 2 : 1;
+    snprintf(want[0], sizeof want[0], "%.*s",
+             slash ? (int)(slash - sw->measure) : (int)strlen(sw->measure), sw->measure);
+    snprintf(want[1], sizeof want[1], "%s", slash ? slash + 1 : "");
+    for (size_t w = 0; w < n; w++) {
+        int found = 0;
+        for (const char *c = columns; *c && !found;) {
+            size_t len = strcspn(c, ",");
+            found = len == strlen(want[w]) && strncmp(c, want[w], len) == 0;
+            c += len + (c[len] == ',');
+        }
+        if (found)
+            continue;
+        if (!columns[0])
+            return gs_error(GS_ERR_INVALID,
+                            "%s: [sweep] measure = %s: member %s writes no series.csv (its "
+                            "[output] products)",
+                            sw->measure_where, sw->measure, mi->dir);
+        return gs_error(GS_ERR_INVALID,
+                        "%s: [sweep] measure = %s: '%s' is not a series.csv column of member %s "
+                        "(its columns: %s; [sample] measures adds columns)",
+                        sw->measure_where, sw->measure, want[w], mi->dir, columns);
     }
     return GS_OK;
 }
@@ -391,11 +495,10 @@ gs_status gs_sweep_expand(const gs_sweep *sw, const char *preset, char *const *s
             all[k++] = sets[j];
         for (size_t j = 0; j < mi->n_sets; j++)
             all[k++] = mi->sets[j];
-        if (!s && (s = gs_scene_load(preset, all, k, &check))) {
-            char why[1024];
-            snprintf(why, sizeof why, "%s", gs_last_error());
-            s = gs_error(s, "[sweep] member %s: %s", mi->dir, why);
-        }
+        if (!s && (s = gs_scene_load(preset, all, k, &check)))
+            s = member_error(sw, preset, sets, n_sets, &base, mi, s);
+        if (!s)
+            s = check_measure(sw, &check, mi);
         if (!s) {
             gs_plan plan;
             gs_plan_make(&check, &plan);
