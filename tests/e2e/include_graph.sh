@@ -45,6 +45,7 @@ fs_util io
 histogram analysis
 image base
 image_scale io
+manifest io
 measures analysis
 msw analysis
 output io
