@@ -119,7 +119,7 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
 /// observer saves its checkpoint (all at the same simulated time). With `keep_final` each
 /// finished observer also keeps its state at its end in final.bin, from which a longer run of
 /// the same observer continues, and is marked complete by a `.done` file written after its
-/// last product.
+/// last product: the manifest of its files (granseg/manifest.h).
 gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
                               int keep_final);
 

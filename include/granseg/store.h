@@ -11,6 +11,15 @@
 /// longer one gives the series rows up to the request's duration, a shorter one is continued
 /// from its final state (final.bin) to the longer duration. What a store cannot serve is run:
 /// every observer still missing shares one pass of the simulation.
+///
+/// The store verifies what it serves: an observer's `.done` is the manifest of its files (each
+/// one's size and SHA-256 digest, granseg/manifest.h), written as the observer completes, and
+/// every stored file is checked against it before it is served, continued or copied out. An
+/// observer whose files differ (cut, edited, removed) or whose `.done` is not a whole manifest
+/// is not done: a run of its simulation (gs_store_serve, gs_store_run) removes its `.done` and
+/// the files that differ and runs it again; drawing from it (gs_store_copy_out) is refused,
+/// naming the file. A `.done` without a manifest (an older granseg's) is trusted as it is and
+/// its manifest recorded on first use.
 #ifndef GRANSEG_STORE_H
 #define GRANSEG_STORE_H
 
@@ -56,7 +65,9 @@ typedef enum gs_store_state {
 /// Looks up one observer (a scene of the claimed definition): done, interrupted, or servable
 /// from a stored observer that differs only in duration (see the file comment), which it then
 /// prepares (a truncated copy, done; or a copy with final.bin as its checkpoint, to resume).
-/// An observer directory whose params.ini does not match the scene is refused (GS_ERR_INVALID).
+/// A done observer whose files differ from its manifest is made not done, to run again, as is a
+/// sibling it would serve from. An observer directory whose params.ini does not match the scene
+/// (and is the one its manifest records) is refused (GS_ERR_INVALID).
 gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state *state);
 
 /// Runs every observer of one simulation that is not done: those with a checkpoint at the
@@ -67,12 +78,17 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
 gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n, int quiet,
                        long cores);
 
-/// Whether every observer of `scenes` is done in the store.
+/// Whether every observer of `scenes` is done in the store, its files matching its manifest.
 int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n);
 
-/// Copies an observer's products (every regular file but the checkpoints, params.ini, log and
-/// markers) into `dest` (created), and writes `scene`'s own params.ini there: `dest` then
-/// holds what `granseg run` of `scene` writes into its --out.
+/// Whether the store has marked the observer of `scene` done (its `.done`), its files not
+/// checked: gs_store_copy_out checks them.
+int gs_store_finished(const char *root, const gs_scene *scene);
+
+/// Copies an observer's products (every file its manifest records but the final state and
+/// params.ini) into `dest` (created), each checked as it is copied, and writes `scene`'s own
+/// params.ini there: `dest` then holds what `granseg run` of `scene` writes into its --out. A
+/// stored file that differs from the manifest is refused (GS_ERR_INVALID naming it).
 gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char *dest);
 
 #endif

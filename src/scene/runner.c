@@ -25,6 +25,7 @@
 #include "granseg/clock.h"
 #include "granseg/csv.h"
 #include "granseg/fs_util.h"
+#include "granseg/manifest.h"
 #include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/plot.h"
@@ -730,12 +731,10 @@ static gs_status observer_finish(runner *r, gs_status run_status, int keep_final
             remove(r->path);
     }
     /* the run store's marker, last: an observer that finishes while the others go on is
-       complete even if the shared run is interrupted later */
-    if (ok && !close_s && keep_final) {
-        close_s = path_in(r, ".done");
-        if (!close_s)
-            close_s = gs_write_file_atomic(r->path, "finished\n", 9);
-    }
+       complete even if the shared run is interrupted later; it is the manifest of what the
+       directory holds, against which the store checks every file before it uses one */
+    if (ok && !close_s && keep_final)
+        close_s = gs_manifest_write(r->opt->out_dir, ".done");
     gs_measure_set_free(r->measures);
     gs_msw_workspace_free(r->ov_msw);
     gs_voronoi_free(r->ov_vor);

@@ -23,6 +23,7 @@
 
 #include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
+#include "granseg/manifest.h"
 #include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/plot.h"
@@ -424,7 +425,8 @@ static int store_file(const char *name)
 }
 
 /* Copies every product (recursively: frames/, figure_panels/) of `from` into `to`; with
-   `state`, the checkpoints too. */
+   `state`, the checkpoints too: what an observer with the older marker holds, which no
+   manifest describes. */
 static gs_status copy_tree(const char *from, const char *to, int state)
 {
     gs_status s = gs_fs_mkdir_p(to);
@@ -458,19 +460,105 @@ static gs_status copy_tree(const char *from, const char *to, int state)
     return s;
 }
 
-static gs_status mark_done(const char *dir)
+/* An observer's products copied into `to`, each checked against its manifest as it is copied
+   (a file changed since the run is refused, naming it); with `state`, final.bin too. An
+   observer whose marker holds no manifest (an older granseg's, in a store this process cannot
+   write) is copied as it is. */
+static gs_status copy_products(const char *from, const gs_manifest *m, const char *to, int state)
 {
-    char p[PATH_MAX];
-    gs_status s = gs_path_join(p, sizeof p, dir, ".done");
-    return s ? s : gs_write_file_atomic(p, "finished\n", 9);
+    if (m->kind != GS_MANIFEST_FOUND)
+        return copy_tree(from, to, state);
+    gs_status s = gs_fs_mkdir_p(to);
+    for (size_t i = 0; !s && i < m->n; i++) {
+        const gs_manifest_entry *e = &m->entries[i];
+        if (store_file(e->name) && !(state && strcmp(e->name, "final.bin") == 0))
+            continue;
+        char b[PATH_MAX];
+        s = gs_path_join(b, sizeof b, to, e->name);
+        const char *slash = strrchr(e->name, '/');
+        if (!s && slash) {
+            char sub[PATH_MAX];
+            s = gs_path_format(sub, sizeof sub, "%s/%.*s", to, (int)(slash - e->name), e->name);
+            if (!s)
+                s = gs_fs_mkdir_p(sub);
+        }
+        if (!s)
+            s = gs_manifest_copy(from, m, e, b);
+    }
+    return s;
 }
 
-/* The rows of series.csv before time `t`, with the header: what a run of duration t wrote,
-   when nothing of its schedule falls on t. */
-static gs_status truncate_series(const char *from, const char *to, double t)
+static gs_status mark_done(const char *dir)
 {
-    char *text;
-    gs_status s = read_text(from, &text);
+    return gs_manifest_write(dir, ".done");
+}
+
+/* Removes dir/name; one already gone is removed. */
+static gs_status remove_in(const char *dir, const char *name)
+{
+    char p[PATH_MAX];
+    gs_status s = gs_path_join(p, sizeof p, dir, name);
+    if (!s && remove(p) != 0 && errno != ENOENT)
+        s = gs_error(GS_ERR_IO, "cannot remove %s: %s", p, strerror(errno));
+    return s;
+}
+
+/* Whether an observer that has its marker is done: every file its manifest records is there
+   with its size and digest. One that differs, or whose marker is not a whole manifest, is with
+   `repair` made not done (the marker and each file that differs removed), so that the store
+   runs it again, and without `repair` it is the error, naming the file. A marker without a
+   manifest (an older granseg's) is trusted: `*bare` says so, and its manifest is recorded once
+   the observer's keys are checked. */
+static gs_status check_observer(const char *dir, int repair, int *done, int *bare)
+{
+    *done = *bare = 0;
+    gs_manifest m;
+    gs_status s = gs_manifest_read(dir, ".done", &m);
+    unsigned char *bad = NULL;
+    if (!s && m.kind == GS_MANIFEST_BARE)
+        *done = *bare = 1;
+    if (!s && m.kind == GS_MANIFEST_FOUND) {
+        bad = calloc(m.n ? m.n : 1, 1);
+        s = bad ? gs_manifest_check(dir, &m, repair ? bad : NULL)
+                : gs_error(GS_ERR_NOMEM, "%s: cannot allocate", dir);
+        *done = s == GS_OK;
+    }
+    if ((s == GS_ERR_INVALID || s == GS_ERR_PARSE) && repair) {
+        /* said where the worker's log shows it: the observer runs again */
+        fprintf(stderr, "granseg: %s; it runs again\n", gs_last_error());
+        s = GS_OK;
+        for (size_t i = 0; bad && !s && i < m.n; i++)
+            if (bad[i])
+                s = remove_in(dir, m.entries[i].name);
+        if (!s)
+            s = remove_in(dir, ".done");
+    }
+    free(bad);
+    gs_manifest_free(&m);
+    return s;
+}
+
+/* The manifest of a trusted observer with the older marker; a store this process cannot write
+   keeps that marker, and the observer's files are used as they are. */
+static void record_bare(const char *dir)
+{
+    (void)gs_manifest_write(dir, ".done");
+}
+
+/* The rows of the stored series.csv of `dir` before time `t`, with the header, into `to`: what a
+   run of duration t wrote, when nothing of its schedule falls on t. */
+static gs_status truncate_series(const char *dir, const gs_manifest *m, const char *to, double t)
+{
+    char *text = NULL, from[PATH_MAX];
+    size_t size;
+    gs_status s = gs_path_join(from, sizeof from, dir, "series.csv");
+    if (!s && m->kind == GS_MANIFEST_FOUND) {
+        const gs_manifest_entry *e = gs_manifest_find(m, "series.csv");
+        s = e ? gs_manifest_load(dir, m, e, &text, &size)
+              : gs_error(GS_ERR_INVALID, "%s: not in its manifest %s", from, m->path);
+    } else if (!s) {
+        s = read_text(from, &text);
+    }
     if (s)
         return s;
     char *line = strchr(text, '\n');
@@ -500,9 +588,10 @@ static void drop_duration(char *text)
 }
 
 /* A done observer of the same simulation that differs from `want` (without duration) only in
-   its duration, the longest one below `d` (longer = 0) or the shortest above (longer = 1). */
+   its duration, the longest one below `d` (longer = 0) or the shortest above (longer = 1),
+   whose files match its manifest (one that does not is, with `repair`, made not done). */
 static gs_status find_sibling(const char *run_dir, const char *want, double d, int longer,
-                              char *found, size_t size, double *found_d)
+                              int repair, char *found, size_t size, double *found_d)
 {
     found[0] = 0;
     DIR *dir = opendir(run_dir);
@@ -543,6 +632,17 @@ static gs_status find_sibling(const char *run_dir, const char *want, double d, i
             if (!exists(q))
                 continue;
         }
+        /* what is served from it must be what its run wrote */
+        int done, bare;
+        gs_status c = check_observer(p, repair, &done, &bare);
+        if (c && c != GS_ERR_INVALID && c != GS_ERR_PARSE) {
+            s = c;
+            break;
+        }
+        if (c || !done)
+            continue;
+        if (bare)
+            record_bare(p);
         if ((s = gs_path_format(found, size, "%s", p)))
             break;
         *found_d = dd;
@@ -551,7 +651,9 @@ static gs_status find_sibling(const char *run_dir, const char *want, double d, i
     return s;
 }
 
-gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state *state)
+/* gs_store_serve; with `repair` an observer whose files differ from its manifest is made not
+   done (to be run again), without it that is the error, naming the file. */
+static gs_status serve(const char *root, const gs_scene *scene, int repair, gs_store_state *state)
 {
     char *def = NULL, *obs = NULL;
     gs_status s = gs_store_definition(scene, &def);
@@ -563,6 +665,13 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
     if (!s)
         s = gs_store_run_dir(root, def, run_dir, sizeof run_dir);
     *state = GS_STORE_FRESH;
+    /* the files first: a params.ini changed since the run is the observer's damage, to be
+       repaired, while one that its manifest records is another scene's keys */
+    int done = 0, bare = 0;
+    if (!s)
+        s = gs_path_join(p, sizeof p, dir, ".done");
+    if (!s && exists(p))
+        s = check_observer(dir, repair, &done, &bare);
     if (!s)
         s = gs_path_join(p, sizeof p, dir, "params.ini");
     if (!s && exists(p)) {
@@ -573,10 +682,10 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
                                  "two scenes", dir);
             free(stored);
         }
-        if (!s)
-            s = gs_path_join(p, sizeof p, dir, ".done");
-        if (!s && exists(p)) {
+        if (!s && done) {
             *state = GS_STORE_DONE;
+            if (bare)
+                record_bare(dir);
         } else if (!s) {
             s = gs_path_join(p, sizeof p, dir, "checkpoint.bin");
             if (!s && exists(p))
@@ -588,24 +697,26 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
         gs_plan_make(scene, &plan);
         double d = scene->run.duration;
         drop_duration(obs);
-        char from[PATH_MAX] = "";
-        double from_d = 0;
+        char longer[PATH_MAX] = "", shorter[PATH_MAX] = "";
+        double longer_d = 0, shorter_d = 0;
         /* a longer one: its series rows up to d, when the products are rows and nothing of the
            schedule falls on d (the histogram sums over the whole run, images end with it) */
         int rows_only =
             !(scene->output.products & ~(unsigned)(GS_PRODUCT_SERIES | GS_PRODUCT_PLOT)) &&
             !(plan.measures & GS_MEASURE_VORONOI) && !plan.trajectory;
         if (rows_only && plan.series && !schedule_at(scene, d))
-            s = find_sibling(run_dir, obs, d, 1, from, sizeof from, &from_d);
-        if (!s && rows_only && plan.series && from[0]) {
-            char a[PATH_MAX], b[PATH_MAX];
-            s = gs_path_join(a, sizeof a, from, "series.csv");
-            if (!s)
-                s = gs_path_join(b, sizeof b, dir, "series.csv");
+            s = find_sibling(run_dir, obs, d, 1, repair, longer, sizeof longer, &longer_d);
+        if (!s && longer[0]) {
+            gs_manifest m;
+            char b[PATH_MAX];
+            s = gs_manifest_read(longer, ".done", &m);
             if (!s)
                 s = gs_fs_mkdir_p(dir);
             if (!s)
-                s = truncate_series(a, b, d);
+                s = gs_path_join(b, sizeof b, dir, "series.csv");
+            if (!s)
+                s = truncate_series(longer, &m, b, d);
+            gs_manifest_free(&m);
             if (!s)
                 s = gs_path_join(b, sizeof b, dir, "params.ini");
             if (!s)
@@ -620,10 +731,14 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
                 *state = GS_STORE_DONE;
         } else if (!s && !(scene->output.products & GS_PRODUCTS_IMAGE)) {
             /* a shorter one: continued from its final state, when nothing fell on its end */
-            s = find_sibling(run_dir, obs, d, 0, from, sizeof from, &from_d);
-            if (!s && from[0] && !schedule_at(scene, from_d)) {
+            s = find_sibling(run_dir, obs, d, 0, repair, shorter, sizeof shorter, &shorter_d);
+            if (!s && shorter[0] && !schedule_at(scene, shorter_d)) {
+                gs_manifest m;
                 char a[PATH_MAX], b[PATH_MAX];
-                s = copy_tree(from, dir, 1);
+                s = gs_manifest_read(shorter, ".done", &m);
+                if (!s)
+                    s = copy_products(shorter, &m, dir, 1);
+                gs_manifest_free(&m);
                 if (!s)
                     s = gs_path_join(a, sizeof a, dir, "final.bin");
                 if (!s)
@@ -644,17 +759,44 @@ gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state
     return s;
 }
 
+gs_status gs_store_serve(const char *root, const gs_scene *scene, gs_store_state *state)
+{
+    return serve(root, scene, 1, state);
+}
+
+/* The observer directory of a scene, into `dir`; 0 when its path does not fit (running it
+   reports the path). */
+static int observer_dir_of(const char *root, const gs_scene *scene, char *dir, size_t size)
+{
+    char *def = NULL, *obs = NULL;
+    int ok = gs_store_definition(scene, &def) == GS_OK &&
+             gs_store_observer_text(scene, &obs) == GS_OK &&
+             gs_store_observer_dir(root, def, obs, dir, size) == GS_OK;
+    free(def);
+    free(obs);
+    return ok;
+}
+
+int gs_store_finished(const char *root, const gs_scene *scene)
+{
+    char dir[PATH_MAX], p[PATH_MAX];
+    return observer_dir_of(root, scene, dir, sizeof dir) &&
+           gs_path_join(p, sizeof p, dir, ".done") == GS_OK && exists(p);
+}
+
 int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n)
 {
     for (size_t i = 0; i < n; i++) {
-        char *def = NULL, *obs = NULL, dir[PATH_MAX], p[PATH_MAX];
-        int ok = gs_store_definition(scenes[i], &def) == GS_OK &&
-                 gs_store_observer_text(scenes[i], &obs) == GS_OK;
-        /* a path too long is not complete: running it reports the path */
-        ok = ok && gs_store_observer_dir(root, def, obs, dir, sizeof dir) == GS_OK &&
-             gs_path_join(p, sizeof p, dir, ".done") == GS_OK && exists(p);
-        free(def);
-        free(obs);
+        char dir[PATH_MAX];
+        if (!gs_store_finished(root, scenes[i]) ||
+            !observer_dir_of(root, scenes[i], dir, sizeof dir))
+            return 0;
+        gs_manifest m;
+        int ok = gs_manifest_read(dir, ".done", &m) == GS_OK;
+        /* the older marker is trusted; a manifest is checked against the files */
+        if (ok && m.kind == GS_MANIFEST_FOUND)
+            ok = gs_manifest_check(dir, &m, NULL) == GS_OK;
+        gs_manifest_free(&m);
         if (!ok)
             return 0;
     }
@@ -742,9 +884,8 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
                 gidx[k++] = j;
                 ran[j] = 1;
             }
+            /* each observer's marker, its manifest, is written by the run as it finishes */
             s = gs_scene_run_shared(group, gopts, k, 1);
-            for (size_t j = 0; !s && j < k; j++)
-                s = mark_done(dirs[gidx[j]]);
         }
     }
     for (size_t i = 0; texts && i < m; i++)
@@ -772,15 +913,21 @@ gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char 
     /* the recorded keys are checked again: a file edited since the run is not drawn from */
     if (!s)
         s = gs_store_claim(root, def);
+    /* what is drawn must be what the run wrote: a stored file changed since is refused here,
+       naming it, and repaired by the run that the next batch makes of the observer */
     gs_store_state state = GS_STORE_FRESH;
     if (!s)
-        s = gs_store_serve(root, scene, &state);
+        s = serve(root, scene, 0, &state);
     if (!s)
         s = gs_store_observer_dir(root, def, obs, dir, sizeof dir);
     if (!s && state != GS_STORE_DONE)
         s = gs_error(GS_ERR_INVALID, "store: %s has not finished (%s)", scene->name, dir);
+    gs_manifest m = {0};
     if (!s)
-        s = copy_tree(dir, dest, 0);
+        s = gs_manifest_read(dir, ".done", &m);
+    if (!s)
+        s = copy_products(dir, &m, dest, 0);
+    gs_manifest_free(&m);
     if (!s)
         s = gs_path_join(p, sizeof p, dest, "params.ini");
     if (!s)

@@ -331,8 +331,9 @@ gs_status gs_study_draw_batch(const gs_study *p, size_t fi, const gs_aggregate_t
             continue;
         if (gs_study_member_present(p, fi, mi, opt->out_dir))
             continue;
-        const gs_scene *one[1] = {it->scene};
-        if (!gs_store_complete(opt->store, one, 1))
+        /* a finished observer whose files differ from its manifest is drawn to be refused,
+           naming the file, rather than left out of the figure unsaid */
+        if (!gs_store_finished(opt->store, it->scene))
             continue;
         char dest[PATH_MAX];
         s = gs_path_join(dest, sizeof dest, opt->out_dir, f->members[mi].dir);

@@ -6,8 +6,9 @@
 # members.csv, the fits, the figures' plot data) are the bytes of `granseg batch` of each
 # preset alone (each in a store of its own). Then the run store: a second paper runs nothing; a shorter request is served
 # from the stored rows, a longer one continues from the stored final states, both the bytes of
-# separate batches; an edited params.ini (the run's or an observer's) is refused with its file
-# and key; an interrupted paper resumes and ends with the same bytes.
+# separate batches; an edited run params.ini is refused with its file and key, an observer's
+# edited after its run is repaired (it runs again) and one its manifest records is refused;
+# an interrupted paper resumes and ends with the same bytes.
 set -eu
 G=${GRANSEG:-build/granseg}
 G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
@@ -124,11 +125,22 @@ rc=0
 grep -q "$run/params.ini: the stored run has another definition (\[restitution\] cp = 0.25, the request has 0.20000000000000001)" err ||
   { cat err; fail "refusal message"; }
 cp saved.ini "$run/params.ini"
+# an observer's params.ini edited after its run differs from its manifest: the observer runs
+# again; one that its manifest records (another scene's keys whose digest starts alike) is
+# refused, naming the file and the key
 obs=$(ls -d "$run"/o-* | head -n 1)
 sed -i 's/^seed = 1$/seed = 7/' "$obs/params.ini"
+"$G" paper --presets presets --store runs --out edited --quiet 2> err || { cat err; fail "an edited observer params.ini was not repaired"; }
+grep -q '^seed = 1$' "$obs/params.ini" || fail "the edited observer params.ini is still there"
+same_csv sep edited
+sed -i 's/^seed = 1$/seed = 7/' "$obs/params.ini"
+sz=$(wc -c < "$obs/params.ini" | tr -d ' ')
+h=$(sha256sum "$obs/params.ini" | cut -d' ' -f1)
+awk -v l="params.ini $sz $h" '$1 == "params.ini" { print l; next } $1 != "end" { print }' "$obs/.done" > body
+{ cat body; printf 'end %s %s\n' "$(($(wc -l < body) - 1))" "$(sha256sum < body | cut -d' ' -f1)"; } > "$obs/.done"
 rc=0
-"$G" paper --presets presets --store runs --out edited --quiet 2> err || rc=$?
-[ "$rc" -ne 0 ] || fail "an edited observer params.ini was accepted"
+"$G" paper --presets presets --store runs --out edited2 --quiet 2> err || rc=$?
+[ "$rc" -ne 0 ] || fail "an observer params.ini of other keys was accepted"
 grep -q "$obs/params.ini: the stored products belong to other keys (\[run\] seed = 7, the request has 1)" err ||
   { cat err; fail "observer refusal message"; }
 
