@@ -9,7 +9,12 @@
    pass over saved state: the only state a run keeps is its checkpoint at one time, and the
    state at every sample time (a trajectory at the series' rate) would cost more disk than the
    simulation costs CPU. `granseg paper` plans the union of every figure's needs up front, so
-   that it never has to. */
+   that it never has to.
+
+   An observer's manifest is its `.done` itself: one atomic file is both the mark that the
+   observer is complete and the record of what it wrote, so that no crash can leave one
+   without the other. A damaged observer is run again rather than patched: its simulation's
+   definition and seed give the same bytes, and nothing else restores them. */
 #include <dirent.h>
 #include <errno.h>
 #include <limits.h>
