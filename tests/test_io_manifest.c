@@ -124,7 +124,7 @@ static void a_damaged_marker_is_no_manifest(void **state)
     assert_int_equal(gs_manifest_read(dir, ".done", &m), GS_ERR_PARSE);
     assert_non_null(strstr(gs_last_error(), "/.done: not a whole manifest"));
     assert_int_equal(m.kind, GS_MANIFEST_NONE);
-    /* a recorded size edited: the end line's digest no longer matches */
+    /* a recorded size edited: the end line's digest does not match the lines */
     char edited[8192];
     snprintf(edited, sizeof edited, "%s", whole);
     char *size = strstr(edited, "series.csv 16 ");
