@@ -498,7 +498,7 @@ static gs_status mark_done(const char *dir)
     return gs_manifest_write(dir, ".done");
 }
 
-/* Removes dir/name; one already gone is removed. */
+/* Removes dir/name; a file already gone counts as removed. */
 static gs_status remove_in(const char *dir, const char *name)
 {
     char p[PATH_MAX];
