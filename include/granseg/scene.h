@@ -119,7 +119,7 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
 /// observer saves its checkpoint (all at the same simulated time). With `keep_final` each
 /// finished observer also keeps its state at its end in final.bin, from which a longer run of
 /// the same observer continues, and is marked complete by a `.done` file written after its
-/// last product.
+/// last product: the manifest of its files (granseg/manifest.h).
 gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
                               int keep_final);
 
@@ -133,6 +133,12 @@ gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, siz
 /// `rho,density`) to `path`, whole or not at all; what `granseg run` and `granseg analyze`
 /// write.
 gs_status gs_scene_write_histogram(const gs_measure_set *set, const char *path);
+
+/// The header of the series.csv that a run of `scene` writes, its column names joined by ','
+/// (the base columns, the by-species collision counts with the temperature measure, then the
+/// measures' columns), into `names`; empty when the scene writes no series.csv. GS_ERR_INVALID
+/// when it does not fit in `size` bytes.
+gs_status gs_scene_series_columns(const gs_scene *scene, char *names, size_t size);
 
 /// Set from a signal handler: the runner saves a checkpoint and stops at its next step.
 void gs_scene_request_stop(void);
