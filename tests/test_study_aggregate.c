@@ -112,11 +112,7 @@ static void late_values_give_mean_and_half_difference(void **state)
     fake_member(&m[1], 3.0e-3, 1.0e-3, 1.5, 1);
     fake_member(&m[2], 5.0e-3, 1.0e-3, 3.0, 1);
     fake_member(&m[3], 9.0e-3, 1.0e-3, 3.0, 0); /* unfinished: left out */
-    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini",
-                               .sets = sets,
-                               .n_sets = N_SETS,
-                               .out_dir = dir,
-                               .quiet = 1};
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini", .out_dir = dir, .quiet = 1};
     if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];
@@ -191,11 +187,7 @@ static void a_ratio_measure_divides_the_late_values(void **state)
         snprintf(cmd, sizeof cmd, "sed -i 's/^\\([^,]*,[^,]*\\),1,/\\1,0.5,/' '%s'", path);
         assert_int_equal(system(cmd), 0);
     }
-    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini",
-                               .sets = rs,
-                               .n_sets = N_SETS + 2,
-                               .out_dir = dir,
-                               .quiet = 1};
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini", .out_dir = dir, .quiet = 1};
     if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     gs_csv_table t = {0};
@@ -241,11 +233,7 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
         double late = 1.5e-3 + 3.0e-3 / (1 + exp(-(c - c_of_450) / width));
         fake_member(&m[i], late, 1.0e-3, 1.0, 1);
     }
-    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini",
-                               .sets = fsets,
-                               .n_sets = 7,
-                               .out_dir = dir,
-                               .quiet = 1};
+    gs_aggregate_target opt = {.preset = "presets/fig05_msw_vs_c.ini", .out_dir = dir, .quiet = 1};
     if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];
@@ -304,8 +292,7 @@ static void series_curves_keep_only_evaluated_rows(void **state)
     assert_int_equal(n, 2); /* n_p 300, 400, one run each */
     fake_member(&m[0], 2.0e-3, 1.0e-3, 2.0, 1);
     fake_member(&m[1], 3.0e-3, 1.0e-3, 1.5, 1);
-    gs_aggregate_target opt = {
-        .preset = preset, .sets = sets, .n_sets = N_SETS, .out_dir = dir, .quiet = 1};
+    gs_aggregate_target opt = {.preset = preset, .out_dir = dir, .quiet = 1};
     if (gs_aggregate_write(&opt, &sw, m, n))
         fail_msg("%s", gs_last_error());
     char path[256];

@@ -301,7 +301,7 @@ static void slurm_scripts_hold_the_array_and_the_collect_step(void **state)
 
 /* The batch's ETA: each unfinished member's plan cost times the finished members' measured
    ratio, less what a running one has had, shared among the workers. */
-static void batch_eta_scales_each_members_estimate(void **state)
+static void pool_eta_scales_each_simulations_estimate(void **state)
 {
     (void)state;
     double m[4];
@@ -348,7 +348,7 @@ int main(void)
         cmocka_unit_test(bad_sweeps_name_the_key),
         cmocka_unit_test(a_sweeps_measure_x_and_keys_are_checked_before_anything_runs),
         cmocka_unit_test(slurm_scripts_hold_the_array_and_the_collect_step),
-        cmocka_unit_test(batch_eta_scales_each_members_estimate),
+        cmocka_unit_test(pool_eta_scales_each_simulations_estimate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -10,11 +10,9 @@
 
 /// Where a sweep's members are and how the figure is drawn.
 typedef struct gs_aggregate_target {
-    const char *preset; ///< the preset path
-    char *const *sets;  ///< the command line's --set overrides (sweep ones included)
-    size_t n_sets;
-    const char *out_dir; ///< the batch directory; members in out_dir/mNNN; its name titles
-                         ///< nothing (the preset's name does)
+    const char *preset;  ///< the preset path
+    const char *out_dir; ///< the batch directory; members in out_dir/mNNN (the figures' title
+                         ///< is the preset's name)
     const char *store;   ///< the run store the members' simulations live in
     int quiet;
 } gs_aggregate_target;

@@ -1,4 +1,4 @@
-/// PNG files through libpng's regular API, and PNG sequences written on a worker thread.
+/// PNG files through libpng's regular API, and PNG sequences written on worker threads.
 #ifndef GRANSEG_PNG_WRITER_H
 #define GRANSEG_PNG_WRITER_H
 

@@ -24,7 +24,8 @@ typedef struct gs_slurm_job {
     int quiet;
 } gs_slurm_job;
 
-/// Writes dir/array_script (one array task per distinct simulation: `argv --sim K --quiet`)
+/// Writes dir/array_script (one array task per distinct simulation, one CPU each
+/// (`--cpus-per-task=1`): `argv --sim K --quiet`)
 /// and dir/after_script (`argv after_option --quiet`), each whole and executable or absent;
 /// with `submit`, submits both, the second dependent on the first (afterany), and writes the
 /// job ids to dir/slurm_jobs.txt as "array ID" and "<after_name> ID" lines.

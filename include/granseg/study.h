@@ -64,32 +64,31 @@ typedef struct gs_study {
 /// Loads every preset (with the overrides `sets`, which apply to each as to `granseg batch`)
 /// and merges their members. Errors name the preset and member.
 gs_status gs_study_load(const char *const *presets, size_t n_presets, char *const *sets,
-                        size_t n_sets, gs_study *paper);
+                        size_t n_sets, gs_study *study);
 
-void gs_study_free(gs_study *paper);
+void gs_study_free(gs_study *study);
 
 /// Prints per figure its members, with the figures they share a simulation with, and the two
 /// totals: `distinct simulations = S (of M members)` and
 /// `estimated cost = X s shared, Y s separately` (%.1e).
-void gs_study_print(const gs_study *paper, FILE *out);
+void gs_study_print(const gs_study *study, FILE *out);
 
 /// The distinct simulations ordered by cost, longest first (`order` has n_sims entries).
-void gs_study_order(const gs_study *paper, size_t *order);
+void gs_study_order(const gs_study *study, size_t *order);
 
 /// Runs distinct simulation `k` (every observer it lacks) in the store at `store`, in this
 /// process (a pool's task, or a Slurm array task). SIGINT/SIGTERM (gs_pool_request_stop)
 /// make it checkpoint and return GS_ERR_INTERRUPTED. `cores`: the threads of a member with
 /// `method.threads = 0` (0: one per core this process may run on).
-gs_status gs_study_run_sim(const gs_study *paper, size_t k, const char *store, int quiet,
+gs_status gs_study_run_sim(const gs_study *study, size_t k, const char *store, int quiet,
                            long cores);
 
 /// Whether distinct simulation `k` is complete in the store.
-int gs_study_sim_done(const gs_study *paper, size_t k, const char *store);
+int gs_study_sim_done(const gs_study *study, size_t k, const char *store);
 
 /// Draws every figure from the store into out_dir/figNN/: each member's products, then the
 /// figure's aggregate as `granseg batch` makes it. Every member must be complete in the store.
-gs_status gs_study_draw(const gs_study *paper, const char *store, const char *out_dir,
-                        char *const *sets, size_t n_sets, int quiet);
+gs_status gs_study_draw(const gs_study *study, const char *store, const char *out_dir, int quiet);
 
 /// Draws figure `fi` as `granseg batch` of its preset writes it into opt->out_dir: each
 /// member that the store (opt->store) has completed into mNNN/ with `.done` (a preset without
@@ -98,15 +97,15 @@ gs_status gs_study_draw(const gs_study *paper, const char *store, const char *ou
 /// batch) is kept as it is; one that neither has is left out, and the aggregate says how many
 /// are missing. With `sim` >= 0, only the members of that distinct simulation are drawn and
 /// nothing is aggregated.
-gs_status gs_study_draw_batch(const gs_study *paper, size_t fi, const gs_aggregate_target *opt,
+gs_status gs_study_draw_batch(const gs_study *study, size_t fi, const gs_aggregate_target *opt,
                               long sim);
 
 /// Whether member `mi` of figure `fi` is finished in the batch directory `dir` (its `.done`).
-int gs_study_member_present(const gs_study *paper, size_t fi, size_t mi, const char *dir);
+int gs_study_member_present(const gs_study *study, size_t fi, size_t mi, const char *dir);
 
 /// The members that distinct simulation `k` serves, for messages: "m001, m003" (`short_names`,
 /// one figure's members) or "fig03/m001, fig05/m001".
-void gs_study_sim_members(const gs_study *paper, size_t k, int short_names, char *text,
+void gs_study_sim_members(const gs_study *study, size_t k, int short_names, char *text,
                           size_t size);
 
 #endif

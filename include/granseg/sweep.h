@@ -12,7 +12,8 @@
 /// series.csv column aggregated), `x` (compacity, or a swept key), `x_scale`, `x_label`,
 /// `y_label`, `fit` (none, or a list of sigmoid and sqrt: a late aggregate also fits
 /// low + (high - low) / (1 + exp(-(x - x_mid) / width)), or Reis and Mullin's b below x_t and
-/// b + d sqrt(x - x_t) above, to each curve's means).
+/// b + d sqrt(x - x_t) above, to each curve's means), `log_axes`; gs_sweep_options is the
+/// complete list with defaults and ranges.
 #ifndef GRANSEG_SWEEP_H
 #define GRANSEG_SWEEP_H
 
@@ -78,10 +79,12 @@ typedef struct gs_member {
 /// an aggregate's `x` must be `compacity` or one of the swept keys.
 gs_status gs_sweep_load(const char *preset, char *const *sets, size_t n_sets, gs_sweep *sweep);
 
-/// Expands into members (`*members` malloc'ed), checking each against the resolved `base`:
-/// every member must load (a bad swept value or an unknown swept key is reported with the
-/// [sweep] line that gave it), and a late or series aggregate's `measure` (or both columns of
-/// `a/b`) must be a column of every member's series.csv, all before anything runs.
+/// Expands into members (`*members` malloc'ed, freed with free()), each with its compacity and
+/// its plan's cost. `sets` are the command line's overrides, `sweep.*` ones included (they
+/// changed the sweep in gs_sweep_load; the others apply to every member). Every member must load (a
+/// bad swept value or an unknown swept key is reported with the [sweep] line that gave it), and a
+/// late or series aggregate's `measure` (or both columns of `a/b`) must be a column of every
+/// member's series.csv, all before anything runs.
 gs_status gs_sweep_expand(const gs_sweep *sweep, const char *preset, char *const *sets,
                           size_t n_sets, gs_member **members, size_t *n_members);
 

@@ -38,13 +38,13 @@ int gs_cli_plan(int argc, char **argv)
     gs_cli_args args;
     int code = gs_cli_parse(&gs_cli_plan_command, argc, argv, &args);
     if (!code && args.n_positional > 1) {
-        static gs_study paper;
-        if (gs_study_load(args.positional, args.n_positional, args.sets, args.n_sets, &paper)) {
+        static gs_study study;
+        if (gs_study_load(args.positional, args.n_positional, args.sets, args.n_sets, &study)) {
             fprintf(stderr, "granseg plan: %s\n", gs_last_error());
             code = GS_EXIT_USAGE;
         } else {
-            gs_study_print(&paper, stdout);
-            gs_study_free(&paper);
+            gs_study_print(&study, stdout);
+            gs_study_free(&study);
         }
         gs_cli_args_free(&args);
         return code;

@@ -33,14 +33,15 @@ static const section_doc sections[] = {
     {"render", "Images: size, layers, colours, overlays, scale bar, and the frame times."},
     {"video", "The movie's codec, quality, encoder preset and frame rate."},
     {"output", "Which products a run writes, PNG compression, and the multi-panel figure."},
-    {"sweep", "A batch's parameter sweep (`granseg batch`). A key with a dot is swept: "
-              "`system.n_p = 4000:9600:800` (start:stop:step, stop included) or a list "
-              "`system.n_p = 4000, 4800`; keys joined by '+' take the same value "
-              "(`c.sigma_x+c.sigma_y = 1e-8, 1e-7`); `scale.sigma` and `scale.gamma` multiply "
-              "all four sigmas or both gammas of the resolved preset, `scale.restitution` "
-              "its five restitution coefficients (each at most 1) and `scale.drive` the tray's "
-              "and the end walls' amplitudes (0: undriven). The keys below are the sweep's "
-              "options."},
+    {"sweep",
+     "A preset's parameter sweep (`granseg batch`, `granseg paper`). A key with a dot is swept: "
+     "`system.n_p = 4000:9600:800` (start:stop:step, stop included) or a list "
+     "`system.n_p = 4000, 4800`; keys joined by '+' take the same value "
+     "(`c.sigma_x+c.sigma_y = 1e-8, 1e-7`); `scale.sigma` and `scale.gamma` multiply "
+     "all four sigmas or both gammas of the resolved preset, `scale.restitution` "
+     "its five restitution coefficients (each at most 1) and `scale.drive` the tray's "
+     "and the end walls' amplitudes (0: undriven). The keys below are the sweep's "
+     "options."},
 };
 enum { N_SECTIONS = sizeof sections / sizeof sections[0] };
 

@@ -233,10 +233,8 @@ static gs_status prepare(context *c)
 
 static gs_aggregate_target batch_target(const context *c)
 {
-    /* the batch directory as given: the aggregate's figures take their title from its name */
+    /* the batch directory as given: messages name it so, and the members are drawn into it */
     return (gs_aggregate_target){.preset = c->presets[0],
-                                 .sets = c->req->sets,
-                                 .n_sets = c->req->n_sets,
                                  .out_dir = c->out_given,
                                  .store = c->store,
                                  .quiet = c->req->quiet};
@@ -308,8 +306,7 @@ static gs_status write_slurm(const context *c)
 static gs_status draw(const context *c)
 {
     if (!c->batch)
-        return gs_study_draw(&c->study, c->store, c->out, c->req->sets, c->req->n_sets,
-                             c->req->quiet);
+        return gs_study_draw(&c->study, c->store, c->out, c->req->quiet);
     gs_aggregate_target t = batch_target(c);
     return gs_study_draw_batch(&c->study, 0, &t, -1);
 }

@@ -219,6 +219,7 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
        times would be far off early in a sweep */
     double wall_sum = 0, cost_sum = 0, last_print = 0;
     size_t next = 0, running = 0;
+    int stopped = 0;
     while (!s) {
         /* fill free workers with unfinished simulations, longest first */
         while (!pool_stop && running < (size_t)jobs && next < n) {
@@ -247,10 +248,13 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
         }
         if (running == 0)
             break;
-        if (pool_stop)
+        /* once: a worker keeps the stop request its first SIGTERM set */
+        if (pool_stop && !stopped) {
             for (int j = 0; j < jobs; j++)
                 if (pids[j])
                     kill(pids[j], SIGTERM);
+            stopped = 1;
+        }
         int status;
         pid_t got = waitpid(-1, &status, WNOHANG);
         if (got < 0 && errno != EINTR && errno != ECHILD) {

@@ -95,19 +95,40 @@ static gs_status submit(const char *cmd, char *id, size_t size)
     return GS_OK;
 }
 
+/* "sbatch --parsable OPTIONS SCRIPT" for sh, the script's path quoted as the scripts quote
+   their words. */
+static gs_status sbatch_line(char *cmd, size_t size, const char *options, const char *script)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&text, &len);
+    if (!out)
+        return gs_error(GS_ERR_NOMEM, "slurm: cannot allocate a command line");
+    fprintf(out, "sbatch --parsable %s", options);
+    put_word(out, script);
+    int bad = fclose(out) != 0;
+    gs_status s = bad ? gs_error(GS_ERR_NOMEM, "slurm: cannot allocate a command line")
+                      : gs_path_format(cmd, size, "%s", text);
+    free(text);
+    return s;
+}
+
 /* The array, then the job that runs after all of it, whatever its tasks' exit codes (afterany:
    the aggregate or drawing reports what is missing); their ids go to DIR/slurm_jobs.txt. */
 static gs_status submit_pair(const char *dir, const char *array, const char *after,
                              const char *after_name, char *array_id, char *after_id, size_t size)
 {
     char cmd[3 * PATH_MAX];
-    snprintf(cmd, sizeof cmd, "sbatch --parsable '%s'", array);
-    gs_status s = submit(cmd, array_id, size);
+    gs_status s = sbatch_line(cmd, sizeof cmd, "", array);
+    if (!s)
+        s = submit(cmd, array_id, size);
     if (!s) {
-        snprintf(cmd, sizeof cmd, "sbatch --parsable --dependency=afterany:%s '%s'", array_id,
-                 after);
-        s = submit(cmd, after_id, size);
+        char dependency[192];
+        snprintf(dependency, sizeof dependency, "--dependency=afterany:%s ", array_id);
+        s = sbatch_line(cmd, sizeof cmd, dependency, after);
     }
+    if (!s)
+        s = submit(cmd, after_id, size);
     if (s)
         return s;
     char ids[PATH_MAX];

@@ -40,9 +40,8 @@ static int exists(const char *path)
     return stat(path, &st) == 0;
 }
 
-/* Drops comment lines and the `threads` key of [method]: neither changes a result. */
-/* Keys whose default gives the bytes that the program wrote before the key existed: at their
-   default they are left out of the texts, so that a store written without them keeps its keys. */
+/* Keys left out of the texts at their default: the default draws what a text without the key
+   stands for, so that the texts of stored runs without the key keep their digests. */
 static const struct {
     const char *section, *line;
 } silent_defaults[] = {
@@ -61,6 +60,8 @@ static int silent_default(const char *section, const char *line, size_t len)
     return 0;
 }
 
+/* Drops comment lines, the `threads` key of [method] and keys at a silent default: none changes
+   a result. */
 static void normalize(char *text)
 {
     char *w = text, *line = text;

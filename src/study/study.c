@@ -51,7 +51,7 @@ static gs_status member_scene(const gs_study_figure *f, const gs_member *m, char
 {
     char **all = calloc(n_sets + GS_SWEEP_MAX_SETS + 1, sizeof *all);
     if (!all)
-        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+        return gs_error(GS_ERR_NOMEM, "study: cannot allocate");
     size_t k = 0;
     for (size_t i = 0; i < n_sets; i++)
         if (strncmp(sets[i], "sweep.", 6) != 0)
@@ -69,7 +69,7 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
     memset(p, 0, sizeof *p);
     p->figures = calloc(n_presets ? n_presets : 1, sizeof *p->figures);
     if (!p->figures)
-        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate %zu figures", n_presets);
+        return gs_error(GS_ERR_NOMEM, "study: cannot allocate %zu figures", n_presets);
     gs_status s = GS_OK;
     size_t total = 0;
     for (size_t i = 0; !s && i < n_presets; i++) {
@@ -93,17 +93,20 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
         base = base ? base + 1 : presets[i];
         snprintf(f->name, sizeof f->name, "%.*s", (int)strcspn(base, "."), base);
         figure_dir(f->name, f->dir, sizeof f->dir);
+        /* two figures in one directory would overwrite each other's members */
+        for (size_t j = 0; !s && j < i; j++)
+            if (strcmp(p->figures[j].dir, f->dir) == 0)
+                s = gs_error(GS_ERR_INVALID, "%s and %s both draw into %s/: name one otherwise",
+                             p->figures[j].preset, f->preset, f->dir);
         f->is_run = f->sweep.n_axes == 0 && f->sweep.runs == 1;
         f->first_item = total;
         total += f->n_members;
     }
-    if (!s && p->n_figures < n_presets)
-        s = gs_error(GS_ERR_INVALID, "paper: no presets");
     if (!s) {
         p->items = calloc(total ? total : 1, sizeof *p->items);
         p->sims = calloc(total ? total : 1, sizeof *p->sims);
         if (!p->items || !p->sims)
-            s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate %zu members", total);
+            s = gs_error(GS_ERR_NOMEM, "study: cannot allocate %zu members", total);
     }
     for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
         gs_study_figure *f = &p->figures[fi];
@@ -113,7 +116,7 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
             it->member = mi;
             it->scene = malloc(sizeof *it->scene);
             if (!it->scene) {
-                s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate a scene");
+                s = gs_error(GS_ERR_NOMEM, "study: cannot allocate a scene");
                 break;
             }
             p->n_items++;
@@ -143,7 +146,7 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
         if (k == p->n_sims) {
             p->sims[k].items = calloc(p->n_items, sizeof(size_t));
             if (!p->sims[k].items) {
-                s = gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+                s = gs_error(GS_ERR_NOMEM, "study: cannot allocate");
                 break;
             }
             p->n_sims++;
@@ -178,7 +181,7 @@ gs_status gs_study_load(const char *const *presets, size_t n_presets, char *cons
 
 void gs_study_print(const gs_study *p, FILE *out)
 {
-    fprintf(out, "[paper]\n");
+    fprintf(out, "[study]\n");
     for (size_t fi = 0; fi < p->n_figures; fi++) {
         const gs_study_figure *f = &p->figures[fi];
         size_t shared = 0;
@@ -243,7 +246,7 @@ static gs_status sim_scenes(const gs_study *p, size_t k, const gs_scene ***out)
     const gs_study_sim *sim = &p->sims[k];
     const gs_scene **scenes = calloc(sim->n_items ? sim->n_items : 1, sizeof *scenes);
     if (!scenes)
-        return gs_error(GS_ERR_NOMEM, "paper: cannot allocate");
+        return gs_error(GS_ERR_NOMEM, "study: cannot allocate");
     for (size_t j = 0; j < sim->n_items; j++)
         scenes[j] = p->items[sim->items[j]].scene;
     *out = scenes;
@@ -253,7 +256,7 @@ static gs_status sim_scenes(const gs_study *p, size_t k, const gs_scene ***out)
 gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int quiet, long cores)
 {
     if (k >= p->n_sims)
-        return gs_error(GS_ERR_INVALID, "paper: --sim %zu: there are %zu distinct simulations", k,
+        return gs_error(GS_ERR_INVALID, "study: --sim %zu: there are %zu distinct simulations", k,
                         p->n_sims);
     const gs_scene **scenes;
     gs_status s = sim_scenes(p, k, &scenes);
@@ -350,8 +353,7 @@ gs_status gs_study_draw_batch(const gs_study *p, size_t fi, const gs_aggregate_t
     return s;
 }
 
-gs_status gs_study_draw(const gs_study *p, const char *store, const char *out_dir,
-                        char *const *sets, size_t n_sets, int quiet)
+gs_status gs_study_draw(const gs_study *p, const char *store, const char *out_dir, int quiet)
 {
     gs_status s = GS_OK;
     for (size_t fi = 0; !s && fi < p->n_figures; fi++) {
@@ -368,11 +370,7 @@ gs_status gs_study_draw(const gs_study *p, const char *store, const char *out_di
                               : draw_member(it, store, dest);
         }
         if (!s && !f->is_run && f->sweep.aggregate != GS_AGGREGATE_NONE) {
-            gs_aggregate_target opt = {.preset = f->preset,
-                                       .sets = sets,
-                                       .n_sets = n_sets,
-                                       .out_dir = dir,
-                                       .quiet = quiet};
+            gs_aggregate_target opt = {.preset = f->preset, .out_dir = dir, .quiet = quiet};
             s = gs_aggregate_write(&opt, &f->sweep, f->members, f->n_members);
         }
         if (s) {
