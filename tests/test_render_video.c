@@ -10,12 +10,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmocka.h>
 
 #include "granseg/video.h"
+#include "granseg/video_reader.h"
 #include "test_render_util.h"
 
 #define W 320
@@ -400,8 +402,117 @@ static void a_kill_after_a_checkpoint_keeps_its_frames(void **state)
         gs_image_free(&frames[k]);
 }
 
-int main(void)
+/* A checkpoint ends the encoder's segment; the next one opens with the next frame. A close right
+   after a checkpoint (as a stop request's abort does) and a close without any frame end at once
+   for every codec (svt-av1 waits forever when a context that never had a frame is flushed), and
+   the file decodes to the frames before the checkpoint. SIGALRM ends a hang. */
+static void a_close_after_a_checkpoint_ends_for_every_codec(void **state)
 {
+    (void)state;
+    gs_image frames[6];
+    render_frames(frames, 6);
+    const int codecs[] = {GS_CODEC_H264, GS_CODEC_VP9, GS_CODEC_AV1, GS_CODEC_FFV1};
+    for (size_t c = 0; c < sizeof codecs / sizeof codecs[0]; c++) {
+        gs_video_def v = gs_video_def_default();
+        v.codec = codecs[c];
+        char path[300];
+        snprintf(path, sizeof path, "%s/closed.%s", dir, gs_video_extension(v.codec));
+        alarm(60);
+        gs_video *vid = NULL;
+        uint64_t bytes = 0;
+        assert_int_equal(gs_video_open(path, &v, W, H, &vid), GS_OK);
+        for (int k = 0; k < 6; k++)
+            assert_int_equal(gs_video_push(vid, &frames[k]), GS_OK);
+        assert_int_equal(gs_video_checkpoint(vid, &bytes), GS_OK);
+        assert_int_equal(gs_video_checkpoint(vid, &bytes), GS_OK); /* no frame between */
+        assert_int_equal(gs_video_abort(vid), GS_OK);
+        decoded d = decode(path, v.fps, frames, 6);
+        assert_int_equal(d.frames, 6);
+        assert_true(d.pts_ok);
+        /* no frame at all */
+        assert_int_equal(gs_video_open(path, &v, W, H, &vid), GS_OK);
+        assert_int_equal(gs_video_close(vid), GS_OK);
+        alarm(0);
+        assert_int_equal(access(path, F_OK), 0);
+        unlink(path);
+    }
+    for (int k = 0; k < 6; k++)
+        gs_image_free(&frames[k]);
+}
+
+/* A stop request's checkpoint (gs_video_stop) drops what is queued and drains the encoder for
+   a bounded time, VP9 not at all (libvpx would encode its 25 frames of look-ahead in one call):
+   of 48 frames pushed the file keeps at least one, each at its time, VP9 at most 23; cut at the
+   reported length it decodes to the same frames, and the writer then finalises. */
+static void a_stop_drops_the_look_ahead(void **state)
+{
+    (void)state;
+    gs_image frames[NFRAMES];
+    render_frames(frames, NFRAMES);
+    const int codecs[] = {GS_CODEC_H264, GS_CODEC_VP9, GS_CODEC_AV1, GS_CODEC_FFV1};
+    for (size_t c = 0; c < sizeof codecs / sizeof codecs[0]; c++) {
+        gs_video_def v = gs_video_def_default();
+        v.codec = codecs[c];
+        char path[300], part[320];
+        snprintf(path, sizeof path, "%s/stopped.%s", dir, gs_video_extension(v.codec));
+        snprintf(part, sizeof part, "%s.part", path);
+        alarm(60);
+        gs_video *vid = NULL;
+        uint64_t bytes = 0;
+        assert_int_equal(gs_video_open(path, &v, W, H, &vid), GS_OK);
+        for (int k = 0; k < 48; k++)
+            assert_int_equal(gs_video_push(vid, &frames[k % NFRAMES]), GS_OK);
+        assert_int_equal(gs_video_stop(vid, &bytes), GS_OK);
+        assert_true(bytes > 0);
+        /* the writer takes no more frames, and says nothing of them */
+        assert_int_equal(gs_video_push(vid, &frames[0]), GS_OK);
+        struct stat st;
+        assert_int_equal(stat(part, &st), 0);
+        assert_int_equal((uint64_t)st.st_size, bytes);
+        decoded cut = decode(part, v.fps, NULL, 0);
+        assert_int_equal(gs_video_abort(vid), GS_OK);
+        alarm(0);
+        decoded d = decode(path, v.fps, NULL, 0);
+        print_message("%s: %d of 48 frames kept after the stop\n", gs_video_extension(v.codec),
+                      d.frames);
+        assert_int_equal(d.frames, cut.frames);
+        assert_true(d.frames >= 1);
+        assert_true(d.frames <= (v.codec == GS_CODEC_VP9 ? 48 - 25 : 48));
+        assert_true(d.pts_ok);
+        unlink(path);
+    }
+    for (int k = 0; k < NFRAMES; k++)
+        gs_image_free(&frames[k]);
+}
+
+/* `test_render_video --count-frames FILE` prints the frames FILE decodes to and their size, for
+   the end-to-end scripts, which have no decoder of their own (no ffprobe on the machines). */
+static int count_frames(const char *path)
+{
+    av_log_set_level(AV_LOG_ERROR);
+    gs_video_reader *r = NULL;
+    gs_image img = {0};
+    int got = 1, n = 0;
+    gs_status s = gs_video_reader_open(path, &r);
+    while (!s && got) {
+        s = gs_video_reader_next(r, &img, &got);
+        n += !s && got;
+    }
+    gs_video_reader_close(r);
+    if (s) {
+        fprintf(stderr, "%s\n", gs_last_error());
+        gs_image_free(&img);
+        return 1;
+    }
+    printf("%d %dx%d\n", n, img.width, img.height);
+    gs_image_free(&img);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 3 && strcmp(argv[1], "--count-frames") == 0)
+        return count_frames(argv[2]);
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(h264_at_default_crf_decodes_to_the_source),
@@ -411,6 +522,8 @@ int main(void)
         cmocka_unit_test(odd_size_is_refused_by_the_encoder),
         cmocka_unit_test(sigterm_mid_video_leaves_a_playable_file),
         cmocka_unit_test(a_kill_after_a_checkpoint_keeps_its_frames),
+        cmocka_unit_test(a_close_after_a_checkpoint_ends_for_every_codec),
+        cmocka_unit_test(a_stop_drops_the_look_ahead),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -144,8 +144,10 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
 gs_status gs_visuals_resume(gs_visuals *vis, double t);
 
 /// At a checkpoint: the movie so far is made durable (gs_video_checkpoint); `*movie_bytes` is
-/// its length then (0 without a movie), which the checkpoint records.
-gs_status gs_visuals_checkpoint(gs_visuals *vis, uint64_t *movie_bytes);
+/// its length then (0 without a movie), which the checkpoint records. `stopping`: the checkpoint
+/// of a stop request, whose work is bounded (gs_video_stop: the frames not yet encoded are
+/// dropped); the movie takes no more frames.
+gs_status gs_visuals_checkpoint(gs_visuals *vis, int stopping, uint64_t *movie_bytes);
 
 /// Before a resume opens its movie: a `movie.<ext>.part` that a killed run left is cut to the
 /// `movie_bytes` its checkpoint recorded (the frames before the checkpoint) and kept as

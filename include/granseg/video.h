@@ -46,10 +46,13 @@ gs_status gs_video_encoder_write(gs_video_encoder *enc, const gs_image *img);
 /// Flushes the encoder, writes the trailer (so the file plays) and frees (NULL is accepted).
 gs_status gs_video_encoder_close(gs_video_encoder *enc);
 
-/// Drains the encoder, ends the current MP4 fragment (Matroska/WebM cluster) and flushes it to
-/// the file, then goes on with a fresh encoder: the file's first `*bytes` bytes hold every
-/// frame written so far and stay as they are, so that a kill after this loses nothing before it.
-gs_status gs_video_encoder_checkpoint(gs_video_encoder *enc, uint64_t *bytes);
+/// Drains the encoder for at most `max_seconds` of wall time (INFINITY: all of it; the frames it
+/// still holds after that are dropped, and VP9's look-ahead at once when the time is bounded:
+/// libvpx encodes all of it in one call), ends the current MP4 fragment (Matroska/WebM cluster)
+/// and flushes it to the file; the next frame goes on with a fresh encoder, opened with it. The
+/// file's first `*bytes` bytes hold every frame written so far and stay as they are, so that a
+/// kill after this loses nothing before it.
+gs_status gs_video_encoder_checkpoint(gs_video_encoder *enc, double max_seconds, uint64_t *bytes);
 
 typedef struct gs_video gs_video;
 
@@ -73,6 +76,15 @@ gs_status gs_video_close(gs_video *v);
 /// Waits for the queue to drain, then gs_video_encoder_checkpoint and fsync: `*bytes` of the
 /// `.part` file are durable and hold every frame pushed so far.
 gs_status gs_video_checkpoint(gs_video *v, uint64_t *bytes);
+
+/// The longest a stop request's gs_video_stop drains the encoder [s].
+#define GS_VIDEO_STOP_DRAIN_SECONDS 0.5
+
+/// A checkpoint for a stop request, of bounded work: drops the frames still queued, drains the
+/// encoder for at most GS_VIDEO_STOP_DRAIN_SECONDS (gs_video_encoder_checkpoint; what it holds
+/// beyond is dropped), ends the fragment and fsyncs; `*bytes` as gs_video_checkpoint. The
+/// writer takes no more frames; gs_video_abort then finalises the file.
+gs_status gs_video_stop(gs_video *v, uint64_t *bytes);
 
 /// The signal and error path: drops what is still queued, finalises the file with the frames
 /// already encoded, and frees (NULL is accepted). Call it from normal code once the signal

@@ -1,5 +1,6 @@
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,6 +19,7 @@ struct gs_video {
     pthread_mutex_t error_mutex;
     gs_status error;
     char message[512];
+    int joined; /* the encoder thread has ended: the encoder is the caller's */
 };
 
 static void record(gs_video *v, gs_status s)
@@ -102,12 +104,22 @@ gs_status gs_video_push_swap(gs_video *v, gs_image *img)
     return s;
 }
 
+/* Ends the encoder thread once: after the frames still queued (`drop` 0) or the one it is
+   encoding (`drop` 1). */
+static void end_thread(gs_video *v, int drop)
+{
+    if (v->joined)
+        return;
+    gs_frame_queue_close(&v->queue, drop);
+    pthread_join(v->thread, NULL);
+    v->joined = 1;
+}
+
 static gs_status finish(gs_video *v, int drop, int keep)
 {
     if (!v)
         return GS_OK;
-    gs_frame_queue_close(&v->queue, drop);
-    pthread_join(v->thread, NULL);
+    end_thread(v, drop);
     gs_status s = thread_error(v);
     /* Even after an encoding error the trailer is written: what was encoded still plays. */
     gs_status c = gs_video_encoder_close(v->enc);
@@ -123,27 +135,39 @@ static gs_status finish(gs_video *v, int drop, int keep)
     return s;
 }
 
+static gs_status sync_part(const gs_video *v)
+{
+    gs_status s = GS_OK;
+    int fd = open(v->part, O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || fsync(fd) != 0)
+        s = gs_error(GS_ERR_IO, "cannot write %s: %s", v->part, strerror(errno));
+    if (fd >= 0)
+        close(fd);
+    return s;
+}
+
 gs_status gs_video_checkpoint(gs_video *v, uint64_t *bytes)
 {
     *bytes = 0;
     /* the worker is idle once the queue is empty: the encoder is ours until the next push */
-    if (!gs_frame_queue_wait_empty(&v->queue) && !thread_error(v))
+    if (!v->joined && !gs_frame_queue_wait_empty(&v->queue) && !thread_error(v))
         return gs_error(GS_ERR_IO, "%s: the encoder stopped", v->part);
     gs_status s = thread_error(v);
     if (!s)
-        s = gs_video_encoder_checkpoint(v->enc, bytes);
-    if (s) {
-        char why[512];
-        snprintf(why, sizeof why, "%s", gs_last_error());
-        return gs_error(s, "%s: %s", v->part, why);
-    }
-    int fd = open(v->part, O_RDONLY | O_CLOEXEC);
-    if (fd < 0 || fsync(fd) != 0) {
-        s = gs_error(GS_ERR_IO, "cannot write %s: %s", v->part, strerror(errno));
-    }
-    if (fd >= 0)
-        close(fd);
-    return s;
+        s = gs_video_encoder_checkpoint(v->enc, INFINITY, bytes);
+    return s ? s : sync_part(v);
+}
+
+gs_status gs_video_stop(gs_video *v, uint64_t *bytes)
+{
+    *bytes = 0;
+    /* the frames still queued would each take the encoder's time per frame (half a second for
+       VP9 at 960 x 480 on two busy cores): they are dropped */
+    end_thread(v, 1);
+    gs_status s = thread_error(v);
+    if (!s)
+        s = gs_video_encoder_checkpoint(v->enc, GS_VIDEO_STOP_DRAIN_SECONDS, bytes);
+    return s ? s : sync_part(v);
 }
 
 gs_status gs_video_close(gs_video *v)

@@ -370,12 +370,13 @@ void gs_visuals_abort(gs_visuals *vis)
     vis->frames = NULL;
 }
 
-gs_status gs_visuals_checkpoint(gs_visuals *vis, uint64_t *movie_bytes)
+gs_status gs_visuals_checkpoint(gs_visuals *vis, int stopping, uint64_t *movie_bytes)
 {
     *movie_bytes = 0;
     if (!vis->movie || vis->closed)
         return GS_OK;
-    return gs_video_checkpoint(vis->movie, movie_bytes);
+    return stopping ? gs_video_stop(vis->movie, movie_bytes)
+                    : gs_video_checkpoint(vis->movie, movie_bytes);
 }
 
 gs_status gs_visuals_keep_killed_movie(const gs_video_def *v, const char *out_dir,

@@ -208,7 +208,8 @@ static gs_status definition_text(const gs_scene *scene, mem_section *m)
     return s;
 }
 
-static gs_status save_checkpoint(runner *r, const char *name)
+/* `stopping`: the checkpoint of a stop request, which bounds the work left to the movie. */
+static gs_status save_checkpoint(runner *r, const char *name, int stopping)
 {
     gs_status s = GS_OK;
     if (r->series)
@@ -216,7 +217,7 @@ static gs_status save_checkpoint(runner *r, const char *name)
     if (!s && r->traj)
         s = gs_traj_writer_sync(r->traj);
     if (!s && r->visuals)
-        s = gs_visuals_checkpoint(r->visuals, &r->marks.movie_bytes);
+        s = gs_visuals_checkpoint(r->visuals, stopping, &r->marks.movie_bytes);
     if (s)
         return s;
     /* the cursor, not the simulation's time: an observer of a shared run may have had its last
@@ -652,7 +653,7 @@ static gs_status observer_finish(runner *r, gs_status run_status, int keep_final
     int ok = run_status == GS_OK;
     gs_status close_s = GS_OK;
     if (ok && keep_final)
-        close_s = save_checkpoint(r, "final.bin");
+        close_s = save_checkpoint(r, "final.bin", 0);
     if (r->series) {
         gs_status c = gs_csv_close(r->series);
         close_s = close_s ? close_s : c;
@@ -769,7 +770,7 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
         if (stop_requested) {
             for (size_t i = 0; !s && i < n; i++)
                 if (obs[i].active)
-                    s = save_checkpoint(&obs[i], "checkpoint.bin");
+                    s = save_checkpoint(&obs[i], "checkpoint.bin", 1);
             if (!s)
                 s = gs_error(GS_ERR_INTERRUPTED,
                              "interrupted at t = %.6g s; continue with: granseg run --resume %s", t,
@@ -810,7 +811,7 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
         /* every observer's checkpoint at the same simulated time, so that they resume together */
         for (size_t i = 0; !s && checkpoint && i < n; i++)
             if (obs[i].active)
-                s = save_checkpoint(&obs[i], "checkpoint.bin");
+                s = save_checkpoint(&obs[i], "checkpoint.bin", 0);
         if (gs_wall_seconds() - last_progress > 1.0) {
             last_progress = gs_wall_seconds();
             progress(&obs[0], t, t_end, w0, e0, 0);
