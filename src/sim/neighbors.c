@@ -1,5 +1,6 @@
 /* Per-particle Verlet lists over reference positions, kept in a cell grid (see engine.h). */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -334,16 +335,63 @@ static int get(FILE *f, void *p, size_t size)
     return size == 0 || fread(p, size, 1, f) == 1;
 }
 
+static int put_zeros(FILE *f, size_t size)
+{
+    static const unsigned char zeros[4096];
+    for (size_t left = size; left > 0;) {
+        size_t piece = left < sizeof zeros ? left : sizeof zeros;
+        if (fwrite(zeros, piece, 1, f) != 1)
+            return 0;
+        left -= piece;
+    }
+    return 1;
+}
+
+/* The file's layout of a cell member is the struct's: three doubles, the index, 4 bytes of
+   padding. */
+_Static_assert(sizeof(gs_cell_member) == 32 && offsetof(gs_cell_member, index) == 24,
+               "gs_cell_member is 32 bytes");
+
+/* Each row's entries, then zeros to the row's capacity: what is left beyond a row's count
+   (entries of earlier lists, never initialised memory) would make equal states differ in
+   bytes. */
+static int put_rows(FILE *out, const gs_neighbors *nb, size_t n)
+{
+    int ok = 1;
+    for (size_t i = 0; ok && i < n; i++)
+        ok = put(out, nb->list + i * nb->cap, sizeof(uint32_t) * nb->count[i]) &&
+             put_zeros(out, sizeof(uint32_t) * (nb->cap - nb->count[i]));
+    return ok;
+}
+
+/* Each cell's members field by field with zero padding, then zeros to the cell's capacity. */
+static int put_cells(FILE *out, const gs_neighbors *nb, size_t cells)
+{
+    int ok = 1;
+    for (size_t c = 0; ok && c < cells; c++) {
+        const gs_cell_member *row = nb->cell_members + c * nb->cell_cap;
+        for (uint32_t k = 0; ok && k < nb->cell_count[c]; k++) {
+            unsigned char b[sizeof(gs_cell_member)] = {0};
+            memcpy(b + offsetof(gs_cell_member, x), &row[k].x, sizeof row[k].x);
+            memcpy(b + offsetof(gs_cell_member, y), &row[k].y, sizeof row[k].y);
+            memcpy(b + offsetof(gs_cell_member, radius), &row[k].radius, sizeof row[k].radius);
+            memcpy(b + offsetof(gs_cell_member, index), &row[k].index, sizeof row[k].index);
+            ok = put(out, b, sizeof b);
+        }
+        ok = ok && put_zeros(out, sizeof(gs_cell_member) * (nb->cell_cap - nb->cell_count[c]));
+    }
+    return ok;
+}
+
 /* The lists are saved whole, order included: predictions break exact ties by list order, so
    a rebuilt list could send a resumed run down another path. */
 int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
 {
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
     return put(out, &nb->cap, sizeof nb->cap) && put(out, nb->count, sizeof(uint32_t) * n) &&
-           put(out, nb->list, sizeof(uint32_t) * n * nb->cap) &&
-           put(out, nb->ref, sizeof *nb->ref * n) && put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
-           put(out, nb->cell_count, sizeof(uint32_t) * cells) &&
-           put(out, nb->cell_members, sizeof *nb->cell_members * cells * nb->cell_cap) &&
+           put_rows(out, nb, n) && put(out, nb->ref, sizeof *nb->ref * n) &&
+           put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
+           put(out, nb->cell_count, sizeof(uint32_t) * cells) && put_cells(out, nb, cells) &&
            put(out, nb->slot, sizeof(uint32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
 }
 

@@ -1,5 +1,6 @@
 /* Creating, saving and restoring simulations. */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -183,6 +184,41 @@ static size_t state_arrays(gs_sim *sim, array_ref out[14])
     return sizeof refs / sizeof refs[0];
 }
 
+/* The file's layouts of an event and a calendar slot are the structs': their fields, then
+   padding, which is written as zeros (the structs' own padding holds whatever the stack or the
+   heap left there, and equal states must be equal bytes). */
+_Static_assert(sizeof(gs_event) == 24 && offsetof(gs_event, kind) == 16, "gs_event is 24 bytes");
+_Static_assert(sizeof(gs_calendar_slot) == 16 && offsetof(gs_calendar_slot, particle) == 8,
+               "gs_calendar_slot is 16 bytes");
+
+static int put_events(FILE *f, const gs_event *ev, size_t n)
+{
+    int ok = 1;
+    for (size_t i = 0; ok && i < n; i++) {
+        unsigned char b[sizeof(gs_event)] = {0};
+        memcpy(b + offsetof(gs_event, time), &ev[i].time, sizeof ev[i].time);
+        memcpy(b + offsetof(gs_event, partner), &ev[i].partner, sizeof ev[i].partner);
+        memcpy(b + offsetof(gs_event, partner_counter), &ev[i].partner_counter,
+               sizeof ev[i].partner_counter);
+        memcpy(b + offsetof(gs_event, kind), &ev[i].kind, sizeof ev[i].kind);
+        ok = put(f, b, sizeof b);
+    }
+    return ok;
+}
+
+static int put_slots(FILE *f, const gs_calendar_slot *slot, size_t n)
+{
+    int ok = 1;
+    for (size_t i = 0; ok && i < n; i++) {
+        unsigned char b[sizeof(gs_calendar_slot)] = {0};
+        memcpy(b + offsetof(gs_calendar_slot, time), &slot[i].time, sizeof slot[i].time);
+        memcpy(b + offsetof(gs_calendar_slot, particle), &slot[i].particle,
+               sizeof slot[i].particle);
+        ok = put(f, b, sizeof b);
+    }
+    return ok;
+}
+
 gs_status gs_sim_save(const gs_sim *sim, FILE *out)
 {
     uint64_t head[2] = {CHECKPOINT_MAGIC, sim->n};
@@ -201,7 +237,8 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     array_ref arrays[14];
     size_t count = state_arrays((gs_sim *)sim, arrays);
     for (size_t k = 0; ok && k < count; k++)
-        ok = put(out, arrays[k].data, arrays[k].size * sim->n);
+        ok = arrays[k].data == sim->events ? put_events(out, sim->events, sim->n)
+                                           : put(out, arrays[k].data, arrays[k].size * sim->n);
     ok = ok && gs_neighbors_save(&sim->nb, sim->n, out);
     if (ok) {
         /* the calendar as the set of particles in it: their events order it uniquely */
@@ -209,7 +246,7 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
         ok = entries != NULL;
         if (ok) {
             size_t count = gs_calendar_entries(&sim->cal, entries);
-            ok = put(out, entries, sizeof *entries * count);
+            ok = put_slots(out, entries, count);
         }
         free(entries);
     }
