@@ -26,6 +26,15 @@ gs_status gs_atomic_commit(gs_atomic_file *file);
 /// as it was.
 void gs_atomic_abort(gs_atomic_file *file);
 
+/// The temporary's name for `path`, `path.tmp.<pid>`, for a library that writes the file
+/// itself (PLplot); gs_atomic_adopt then commits it.
+gs_status gs_atomic_temp_name(const char *path, char *out, size_t size);
+
+/// Commits a temporary that another writer filled and closed, as gs_atomic_commit does: fsyncs
+/// it, renames it over `path` and fsyncs the directory; on failure the temporary is removed.
+/// Whether its contents are whole is the caller's to check first.
+gs_status gs_atomic_adopt(const char *tmp, const char *path);
+
 /// Writes `size` bytes to `path` atomically.
 gs_status gs_write_file_atomic(const char *path, const void *data, size_t size);
 

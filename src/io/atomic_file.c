@@ -19,6 +19,14 @@ static void release(gs_atomic_file *f)
     free(f);
 }
 
+gs_status gs_atomic_temp_name(const char *path, char *out, size_t size)
+{
+    int n = snprintf(out, size, "%s.tmp.%ld", path, (long)getpid());
+    if (n < 0 || (size_t)n >= size)
+        return gs_error(GS_ERR_INVALID, "path too long: %s", path);
+    return GS_OK;
+}
+
 gs_status gs_atomic_open(const char *path, gs_atomic_file **out)
 {
     *out = NULL;
@@ -95,6 +103,32 @@ gs_status gs_atomic_commit(gs_atomic_file *f)
     }
     release(f);
     return s;
+}
+
+gs_status gs_atomic_adopt(const char *tmp, const char *path)
+{
+    const char *step = "open";
+    int fd = open(tmp, O_RDONLY | O_CLOEXEC);
+    int ok = fd >= 0;
+    if (ok && !(ok = fsync(fd) == 0))
+        step = "fsync";
+    int err = errno;
+    if (fd >= 0 && close(fd) != 0 && ok) {
+        ok = 0;
+        step = "close";
+        err = errno;
+    }
+    if (ok && !(ok = rename(tmp, path) == 0)) {
+        step = "rename";
+        err = errno;
+    }
+    if (!ok) {
+        unlink(tmp);
+        return gs_error(GS_ERR_IO, "cannot %s %s: %s", step, tmp, strerror(err ? err : EIO));
+    }
+    if (sync_parent(path) != 0)
+        return gs_error(GS_ERR_IO, "cannot fsync the directory of %s: %s", path, strerror(errno));
+    return GS_OK;
 }
 
 void gs_atomic_abort(gs_atomic_file *f)

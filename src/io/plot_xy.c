@@ -2,13 +2,19 @@
    plinit to plend in one call, never interleaved; granseg draws plots from one thread only. */
 #include "granseg/plot.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <plplot.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "granseg/atomic_file.h"
 #include "granseg/path.h"
@@ -453,28 +459,153 @@ static void draw(const page *pg)
     plend();
 }
 
+static uint32_t big_endian_u32(const unsigned char *p)
+{
+    return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
+}
+
+/* A whole PNG: the signature, then chunks whose lengths and CRCs hold, up to an IEND chunk that
+   ends the file. */
+static int png_whole(const unsigned char *b, size_t n)
+{
+    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (n < sizeof signature || memcmp(b, signature, sizeof signature) != 0)
+        return 0;
+    for (size_t at = sizeof signature; n - at >= 12;) {
+        uint32_t len = big_endian_u32(b + at);
+        if (len > n - at - 12)
+            return 0;
+        uLong crc = crc32(crc32(0L, Z_NULL, 0), b + at + 4, (uInt)len + 4);
+        if (crc != big_endian_u32(b + at + 8 + len))
+            return 0;
+        int last = memcmp(b + at + 4, "IEND", 4) == 0;
+        at += 12 + (size_t)len;
+        if (last)
+            return at == n;
+    }
+    return 0;
+}
+
+/* A whole PDF: the header, and a trailer's startxref and %%EOF at the end. */
+static int pdf_whole(const unsigned char *b, size_t n)
+{
+    while (n > 0 && (b[n - 1] == '\n' || b[n - 1] == '\r' || b[n - 1] == ' '))
+        n--;
+    if (n < 16 || memcmp(b, "%PDF-", 5) != 0 || memcmp(b + n - 5, "%%EOF", 5) != 0)
+        return 0;
+    size_t tail = n < 1024 ? n : 1024;
+    return memmem(b + n - tail, tail, "startxref", 9) != NULL;
+}
+
+/* cairo writes the time of writing into every PDF's information dictionary (cairo 1.16 takes
+   no SOURCE_DATE_EPOCH, and PLplot's pdfcairo driver no metadata): the entry becomes blanks of
+   its length, so that the offsets in the cross-reference table hold and equal plots are equal
+   bytes. Returns the offset of the blanked bytes and their count in `*len`, or -1. */
+static long blank_creation_date(unsigned char *b, size_t n, size_t *len)
+{
+    static const char key[] = "/CreationDate (";
+    const unsigned char *found = NULL;
+    for (const unsigned char *p = b; (p = memmem(p, n - (size_t)(p - b), key, sizeof key - 1)); p++)
+        found = p;
+    if (!found)
+        return -1;
+    const unsigned char *close = memchr(found, ')', n - (size_t)(found - b));
+    if (!close)
+        return -1;
+    *len = (size_t)(close - found) + 1;
+    memset((unsigned char *)found, ' ', *len);
+    return (long)(found - b);
+}
+
+/* Why a file came out cut short: the system's answer to writing more of it ("No space left on
+   device" on a full disk, "File too large" at the file-size limit, which is not probed past),
+   or NULL when more could be written. */
+static const char *short_write_reason(int fd, off_t size)
+{
+    struct rlimit lim;
+    if (getrlimit(RLIMIT_FSIZE, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY &&
+        (rlim_t)size + 65536 > lim.rlim_cur)
+        return strerror(EFBIG);
+    static const char zeros[4096];
+    for (off_t at = size; at < size + 65536;) {
+        ssize_t w = pwrite(fd, zeros, sizeof zeros, at);
+        if (w < 0)
+            return strerror(errno);
+        at += w;
+    }
+    return NULL;
+}
+
+/* The temporary PLplot wrote, read back: a whole PNG or PDF (with its creation date blanked),
+   or an error naming `path` and why it is not whole. */
+static gs_status check_plot_file(const char *device, const char *tmp, const char *path)
+{
+    int pdf = strcmp(device, "pdfcairo") == 0;
+    int fd = open(tmp, O_RDWR | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0 || fstat(fd, &st) != 0) {
+        gs_status s = gs_error(GS_ERR_IO, "cannot read back %s: %s", tmp, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        return s;
+    }
+    size_t n = (size_t)st.st_size;
+    unsigned char *b = malloc(n ? n : 1);
+    size_t got = 0;
+    while (b && got < n) {
+        ssize_t r = pread(fd, b + got, n - got, (off_t)got);
+        if (r <= 0)
+            break;
+        got += (size_t)r;
+    }
+    gs_status s = GS_OK;
+    if (!b)
+        s = gs_error(GS_ERR_NOMEM, "cannot read back %s: %zu bytes", tmp, n);
+    else if (got != n)
+        s = gs_error(GS_ERR_IO, "cannot read back %s: %s", tmp, strerror(errno ? errno : EIO));
+    else if (!(pdf ? pdf_whole(b, n) : png_whole(b, n))) {
+        const char *why = short_write_reason(fd, st.st_size);
+        s = gs_error(GS_ERR_IO, "cannot write %s: %s (PLplot's %s driver left %zu bytes, %s)", path,
+                     why ? why : "the plot is cut short", device, n,
+                     pdf ? "no %%EOF at their end" : "no IEND chunk at their end");
+    } else if (pdf) {
+        size_t len = 0;
+        long at = blank_creation_date(b, n, &len);
+        if (at >= 0 && pwrite(fd, b + at, len, (off_t)at) != (ssize_t)len)
+            s = gs_error(GS_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+    }
+    free(b);
+    if (close(fd) != 0 && !s)
+        s = gs_error(GS_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+    return s;
+}
+
 static gs_status render_to(const page *pg, int width, int height, const char *device,
                            const char *path)
 {
     /* PLplot writes the file itself: into a temporary named as gs_atomic_open names them,
-       renamed when whole */
+       checked whole and renamed */
     char tmp[PATH_MAX], geometry[64];
-    gs_status s = gs_path_format(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+    gs_status s = gs_atomic_temp_name(path, tmp, sizeof tmp);
     if (s)
         return s;
+    /* created here first: PLplot ends the program when it cannot open its file */
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0)
+        return gs_error(GS_ERR_IO, "cannot create %s: %s", tmp, strerror(errno));
+    close(fd);
     plsdev(device);
     plsfnam(tmp);
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */
     snprintf(geometry, sizeof geometry, "%dx%d", width, height);
     plsetopt("geometry", geometry);
     draw(pg);
-    FILE *f = fopen(tmp, "rb");
-    if (!f)
-        return gs_error(GS_ERR_IO, "plot: PLplot (%s) wrote no %s", device, tmp);
-    fclose(f);
-    if (rename(tmp, path) != 0)
-        return gs_error(GS_ERR_IO, "plot: cannot rename %s to %s", tmp, path);
-    return GS_OK;
+    s = check_plot_file(device, tmp, path);
+    if (s) {
+        unlink(tmp);
+        return s;
+    }
+    return gs_atomic_adopt(tmp, path);
 }
 
 static void csv_value(FILE *out, double v, char end)

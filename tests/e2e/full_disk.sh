@@ -1,10 +1,14 @@
 #!/bin/sh
-# A full disk (a 200 kB tmpfs where this machine allows mounting one, else a 200 kB file-size
-# limit): the run fails naming the file and the system's reason; series.csv and traj.xyz end on
-# a complete row and a complete frame; no movie, figure or plot is left looking finished; a PNG
-# frame that does not fit says why instead of libpng's "Write Error".
+# A full disk (a small tmpfs where this machine allows mounting one, else a file-size limit):
+# the run fails naming the file and the system's reason; series.csv and traj.xyz end on a
+# complete row and a complete frame; no movie, figure or plot is left looking finished; a PNG
+# frame that does not fit says why instead of libpng's "Write Error". Over several disk sizes,
+# a run's plots and a batch's figure (PLplot, which reports no write error of its own) are each
+# whole (a PNG ending in its IEND chunk, a PDF in %%EOF) or absent, and the exit is 0 only when
+# all are whole; a movie that does not fit (FFV1, VP9) is removed and its message names it.
 set -eu
 G=$(realpath "${GRANSEG:-build/granseg}")
+root=$(pwd)
 tmp=$(mktemp -d)
 disk="$tmp/disk"
 mkdir "$disk"
@@ -12,11 +16,13 @@ mounted=0
 cleanup() { [ "$mounted" -eq 0 ] || umount "$disk" 2>/dev/null || true; rm -rf "$tmp"; }
 trap cleanup EXIT
 fail() { echo "full_disk: $*"; exit 1; }
-fresh_disk() { # an empty 200 kB disk at $disk (or the file-size limit on a plain directory)
+kb=200
+fresh_disk() { # an empty disk of ${1:-200} kB at $disk (or the file-size limit on a plain directory)
+  kb=${1:-200}
   if [ "$mounted" -eq 1 ]; then umount "$disk"; mounted=0; fi
   rm -rf "$disk"
   mkdir "$disk"
-  if mount -t tmpfs -o size=200k tmpfs "$disk" 2>/dev/null; then
+  if mount -t tmpfs -o size="${kb}k" tmpfs "$disk" 2>/dev/null; then
     mounted=1
     reason="No space left on device"
   else
@@ -24,7 +30,15 @@ fresh_disk() { # an empty 200 kB disk at $disk (or the file-size limit on a plai
   fi
 }
 limited() { # runs "$@" under the file-size limit when no tmpfs could be mounted
-  if [ "$mounted" -eq 1 ]; then "$@"; else (trap '' XFSZ; ulimit -f 200; "$@"); fi
+  if [ "$mounted" -eq 1 ]; then "$@"; else (trap '' XFSZ; ulimit -f "$kb"; "$@"); fi
+}
+whole_png() { [ "$(tail -c 12 "$1" | od -An -tx1 | tr -d ' \n')" = 0000000049454e44ae426082 ]; }
+whole_pdf() { tail -c 8 "$1" | grep -q '%%EOF'; }
+# every plot file in $1 whole; no temporary left
+plots_whole() {
+  for f in "$1"/plot_*.png "$1"/figure_*.png; do [ ! -f "$f" ] || whole_png "$f" || fail "$f is cut short"; done
+  for f in "$1"/plot_*.pdf "$1"/figure_*.pdf; do [ ! -f "$f" ] || whole_pdf "$f" || fail "$f is cut short"; done
+  ! ls "$1" | grep -q '\.tmp\.' || fail "a temporary is left in $1: $(ls "$1")"
 }
 fresh_disk
 rc=0
@@ -61,5 +75,65 @@ for f in "$disk"/png/frames/*.png; do
   [ -f "$f" ] || continue
   [ "$(dd if="$f" bs=1 skip=1 count=3 2>/dev/null)" = PNG ] || fail "$f is not a PNG"
   [ "$(tail -c 8 "$f" | od -An -tx1 | tr -d ' \n')" = 49454e44ae426082 ] || fail "$f is cut short"
+done
+# Plots over several disk sizes: exit 0 with every plot whole, or exit 1 naming the file and the
+# reason with every plot whole or absent.
+for size in 12 16 20 28 40 52 60 80; do
+  fresh_disk "$size"
+  rc=0
+  limited "$G" run tests/data/small.ini --out "$disk/p" --quiet --set run.duration=0.2 --set run.trajectory_interval=0 \
+    --set run.checkpoint_interval=0 --set output.products=series,plot --set sample.measures=msw \
+    2>"$tmp/plot.log" || rc=$?
+  plots_whole "$disk/p"
+  if [ "$rc" -eq 0 ]; then
+    for f in png pdf csv; do [ -f "$disk/p/plot_msw.$f" ] || fail "$size kB: exit 0 without plot_msw.$f"; done
+  else
+    [ "$rc" -eq 1 ] || fail "plots, $size kB: exit $rc: $(cat "$tmp/plot.log")"
+    grep -Eq "$disk/p/[^ :]+: $reason" "$tmp/plot.log" || fail "plots, $size kB: $(cat "$tmp/plot.log")"
+  fi
+done
+[ "$rc" -eq 0 ] || fail "plots: even $size kB are too few: $(cat "$tmp/plot.log")"
+# A batch drawing its figure into a small disk (its members already in a store elsewhere).
+cat >"$tmp/s.ini" <<INI
+base = $root/tests/data/small.ini
+[run]
+duration = 0.2
+sample_interval = 0.05
+checkpoint_interval = 0
+trajectory_interval = 0
+[sample]
+measures = msw
+msw_interval = 0.05
+[sweep]
+system.n_p = 300:400:100
+runs = 1
+INI
+"$G" batch "$tmp/s.ini" --out "$tmp/b" --store "$tmp/store" -j 1 --quiet
+for size in 40 52 60 72 80 100 140; do
+  fresh_disk "$size"
+  rc=0
+  limited "$G" batch "$tmp/s.ini" --out "$disk/b" --store "$tmp/store" -j 1 --quiet \
+    2>"$tmp/batch.log" || rc=$?
+  plots_whole "$disk/b"
+  if [ "$rc" -eq 0 ]; then
+    for f in png pdf; do [ -f "$disk/b/figure_msw.$f" ] || fail "$size kB: exit 0 without figure_msw.$f"; done
+  else
+    grep -Eq "$disk/b/[^ :]+: $reason" "$tmp/batch.log" || fail "batch, $size kB: $(cat "$tmp/batch.log")"
+  fi
+done
+[ "$rc" -eq 0 ] || fail "batch: even $size kB are too few: $(cat "$tmp/batch.log")"
+# Movies that do not fit: each message names the file, and no movie is left.
+for codec in ffv1 vp9; do
+  for size in 150 400; do
+    fresh_disk "$size"
+    rc=0
+    limited "$G" run tests/data/small.ini --out "$disk/m" --quiet --set run.duration=0.6 --set run.trajectory_interval=0 \
+      --set output.products=series,movie --set video.codec=$codec --set render.width=200 \
+      --set render.frame_interval=0.01 2>"$tmp/movie.log" || rc=$?
+    [ "$rc" -eq 1 ] || fail "$codec, $size kB: exit $rc: $(cat "$tmp/movie.log")"
+    grep -Eq "granseg run: .*$disk/m/[^ :]+: $reason" "$tmp/movie.log" ||
+      fail "$codec, $size kB: the message names no file: $(cat "$tmp/movie.log")"
+    ! ls "$disk/m" | grep -q '^movie' || fail "$codec, $size kB: a movie is left: $(ls "$disk/m")"
+  done
 done
 echo "ok ($reason)"
