@@ -72,8 +72,14 @@ gs_status gs_scene_load(const char *path, char *const *overrides, size_t n_overr
 gs_status gs_scene_load_base(const char *path, char *const *overrides, size_t n_overrides,
                              gs_scene *scene);
 
-/// Writes every resolved value as INI (params.ini), readable again by gs_scene_load.
+/// Writes every resolved value as INI (params.ini), readable again by gs_scene_load; its first
+/// line, a comment, names the preset.
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path);
+
+/// The preset's name that params.ini's first line records, into `name` (a resumed run's plots
+/// carry the preset's name, not "params"). Returns 0, `name` untouched, when the file has no such
+/// line.
+int gs_scene_params_name(const char *path, char *name, size_t size);
 
 /// Writes the resolved definition (params.ini without its comment line); a checkpoint holds
 /// these very bytes, so that a resume can tell whether params.ini still describes its run.

@@ -147,6 +147,9 @@ int gs_cli_run(int argc, char **argv)
     static gs_scene scene;
     if (!code)
         code = gs_cli_load_preset("run", preset, &args, seed, &scene);
+    /* the resumed run is the preset's, not "params": its plots carry the same title */
+    if (!code && resume_dir)
+        gs_scene_params_name(preset, scene.name, sizeof scene.name);
     int quiet = args.quiet;
     gs_cli_args_free(&args);
     if (code)

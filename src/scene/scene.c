@@ -274,6 +274,10 @@ gs_status gs_scene_write_definition(const gs_scene *scene, FILE *out)
     return gs_preset_write_resolved(out, groups, ng - 1);
 }
 
+/* params.ini's first line: PARAMS_HEAD, the preset's name, PARAMS_TAIL. */
+#define PARAMS_HEAD "; every resolved value of preset '"
+#define PARAMS_TAIL "' (granseg run --resume reads it)"
+
 gs_status gs_scene_write_params(const gs_scene *scene, const char *path)
 {
     gs_atomic_file *f;
@@ -281,14 +285,30 @@ gs_status gs_scene_write_params(const gs_scene *scene, const char *path)
     if (s)
         return s;
     FILE *out = gs_atomic_stream(f);
-    fprintf(out, "; every resolved value of preset '%s' (granseg run --resume reads it)\n",
-            scene->name);
+    fprintf(out, PARAMS_HEAD "%s" PARAMS_TAIL "\n", scene->name);
     s = gs_scene_write_definition(scene, out);
     if (s) {
         gs_atomic_abort(f);
         return s;
     }
     return gs_atomic_commit(f);
+}
+
+int gs_scene_params_name(const char *path, char *name, size_t size)
+{
+    FILE *in = fopen(path, "r");
+    if (!in)
+        return 0;
+    char line[sizeof PARAMS_HEAD + sizeof((gs_scene *)0)->name + sizeof PARAMS_TAIL + 2];
+    int got = fgets(line, sizeof line, in) != NULL;
+    fclose(in);
+    size_t len = got ? strcspn(line, "\n") : 0;
+    size_t head = sizeof PARAMS_HEAD - 1, tail = sizeof PARAMS_TAIL - 1;
+    if (len <= head + tail || strncmp(line, PARAMS_HEAD, head) != 0 ||
+        strncmp(line + len - tail, PARAMS_TAIL, tail) != 0 || len - head - tail >= size)
+        return 0;
+    snprintf(name, size, "%.*s", (int)(len - head - tail), line + head);
+    return 1;
 }
 
 /* One "[section] key" -> value table of a resolved definition's text. */
