@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <cmocka.h>
 
@@ -127,6 +128,40 @@ static void saved_counts_restore_exactly_and_other_bins_are_refused(void **state
     gs_histogram_free(c);
 }
 
+/* Saved counts that no run can reach are refused, the histogram untouched: a bin that is not
+   a whole count, or bins that do not add up to the total. */
+static void impossible_saved_counts_are_refused(void **state)
+{
+    (void)state;
+    gs_histogram *a, *b;
+    assert_int_equal(gs_histogram_create(10, 0.0, 1.0, &a), GS_OK);
+    assert_int_equal(gs_histogram_create(10, 0.0, 1.0, &b), GS_OK);
+    const double v[] = {0.05, 0.31, 0.33, 0.99};
+    assert_int_equal(gs_histogram_add(a, 4, v), GS_OK);
+    const struct {
+        long at; /* the head (n, total, outside), the range, then the bins */
+        double value;
+        const char *what;
+    } edits[] = {{40, -1.0, "bin 0 holds -1"},
+                 {40, 0.5, "bin 0 holds 0.5"},
+                 {40 + 9 * 8, NAN, "bin 9 holds nan"},
+                 {40 + 5 * 8, 3.0, "the bins hold 7 values, the total says 4"}};
+    for (size_t k = 0; k < sizeof edits / sizeof edits[0]; k++) {
+        FILE *f = tmpfile();
+        assert_non_null(f);
+        assert_int_equal(gs_histogram_save(a, f), GS_OK);
+        assert_int_equal(fseek(f, edits[k].at, SEEK_SET), 0);
+        assert_int_equal(fwrite(&edits[k].value, sizeof(double), 1, f), 1);
+        rewind(f);
+        assert_int_equal(gs_histogram_load(b, f), GS_ERR_PARSE);
+        assert_non_null(strstr(gs_last_error(), edits[k].what));
+        assert_int_equal(gs_histogram_total(b), 0);
+        fclose(f);
+    }
+    gs_histogram_free(a);
+    gs_histogram_free(b);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
@@ -135,6 +170,7 @@ int main(void)
         cmocka_unit_test(two_peaks_and_a_shoulder_without_width),
         cmocka_unit_test(histogram_is_normalised_and_written),
         cmocka_unit_test(saved_counts_restore_exactly_and_other_bins_are_refused),
+        cmocka_unit_test(impossible_saved_counts_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

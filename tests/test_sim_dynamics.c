@@ -377,6 +377,130 @@ static void a_cut_checkpoint_is_an_error_not_an_abort(void **state)
     gs_sim_free(b);
 }
 
+/* A state no run can reach, saved whole (so that every byte of the checkpoint is well formed),
+   is refused on load with a message saying what is impossible. */
+typedef struct impossible_case {
+    const char *what; /* in the message */
+    void (*edit)(gs_sim *sim);
+} impossible_case;
+
+static void outside_the_tray(gs_sim *sim)
+{
+    sim->p[0].x = -0.01;
+}
+
+static void overlapping(gs_sim *sim)
+{
+    sim->p[1].x = sim->p[0].x;
+    sim->p[1].y = sim->p[0].y;
+    sim->p[1].vx = sim->p[0].vx;
+    sim->p[1].vy = sim->p[0].vy;
+    sim->p[1].t = sim->p[0].t;
+}
+
+static void velocity_not_finite(gs_sim *sim)
+{
+    sim->p[2].vx = NAN;
+}
+
+static void drive_not_finite(gs_sim *sim)
+{
+    sim->drive_path[3] = INFINITY;
+}
+
+static void time_past_the_epoch(gs_sim *sim)
+{
+    sim->now = 2 * sim->epoch_length;
+}
+
+static void particle_ahead_of_the_simulation(gs_sim *sim)
+{
+    sim->p[4].t = sim->now + 1;
+}
+
+static void collision_after_now(gs_sim *sim)
+{
+    sim->t_collide[5] = sim->now + 1e-3;
+}
+
+static void event_in_the_past(gs_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++)
+        if (sim->events[i].kind != GS_EVENT_NONE) {
+            sim->events[i].time = sim->now - 1;
+            return;
+        }
+}
+
+static void unknown_event(gs_sim *sim)
+{
+    sim->events[6].kind = 42;
+}
+
+static void species_swapped(gs_sim *sim)
+{
+    for (size_t i = 0; i < sim->n; i++)
+        if (sim->species[i] == GS_SPECIES_C) {
+            sim->species[i] = GS_SPECIES_P;
+            return;
+        }
+}
+
+static void counts_that_do_not_sum(gs_sim *sim)
+{
+    sim->stats.pair_by_species[0]++;
+}
+
+static void more_collisions_than_events(gs_sim *sim)
+{
+    sim->stats.events = 0;
+}
+
+static void negative_epoch(gs_sim *sim)
+{
+    sim->epoch_length = -1;
+}
+
+static void impossible_checkpoints_are_refused(void **state)
+{
+    (void)state;
+    static const impossible_case cases[] = {
+        {"outside the tray", outside_the_tray},
+        {"overlap", overlapping},
+        {"velocity (nan", velocity_not_finite},
+        {"drive velocity or path is not finite", drive_not_finite},
+        {"the time in the epoch", time_past_the_epoch},
+        {"times (position", particle_ahead_of_the_simulation},
+        {"times (position", collision_after_now},
+        {"event (kind", event_in_the_past},
+        {"event (kind 42", unknown_event},
+        {"the definition has 100 and 550", species_swapped},
+        {"do not sum to the totals", counts_that_do_not_sum},
+        {"collisions in 0 events", more_collisions_than_events},
+        {"the epoch length is -1", negative_epoch},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        gs_sim *a, *b;
+        gs_sim_def d = twin_sims(&a, &b);
+        assert_int_equal(gs_sim_advance(a, 0.05), GS_OK);
+        cases[k].edit(a);
+        FILE *f = tmpfile();
+        assert_non_null(f);
+        assert_int_equal(gs_sim_save(a, f), GS_OK);
+        rewind(f);
+        gs_sim *out = NULL;
+        gs_status s = gs_sim_load(&d, f, &out);
+        print_message("%s: %s\n", cases[k].what, gs_last_error());
+        assert_int_equal(s, GS_ERR_PARSE);
+        assert_null(out);
+        assert_non_null(strstr(gs_last_error(), "the simulation state is impossible"));
+        assert_non_null(strstr(gs_last_error(), cases[k].what));
+        fclose(f);
+        gs_sim_free(a);
+        gs_sim_free(b);
+    }
+}
+
 typedef struct stopper {
     volatile sig_atomic_t *flag;
     int delay_us;
@@ -798,6 +922,7 @@ int main(void)
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(a_cut_checkpoint_is_an_error_not_an_abort),
+        cmocka_unit_test(impossible_checkpoints_are_refused),
         cmocka_unit_test(a_stop_between_events_changes_nothing),
         cmocka_unit_test(elastic_disks_conserve_energy_over_a_million_collisions),
         cmocka_unit_test(homogeneous_cooling_follows_haffs_law),

@@ -9,7 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 struct gs_histogram {
     gsl_histogram *h;
     size_t total, outside;
@@ -139,6 +138,21 @@ gs_status gs_histogram_load(gs_histogram *h, FILE *in)
     if (fread(bin, sizeof *bin, h->h->n, in) != h->h->n) {
         free(bin);
         return gs_error(GS_ERR_PARSE, "histogram: the saved counts are truncated");
+    }
+    /* the bins count the values inside the range, one by one */
+    double sum = 0;
+    for (size_t k = 0; k < h->h->n; k++) {
+        if (!(bin[k] >= 0 && bin[k] <= 0x1p53 && bin[k] == floor(bin[k]))) {
+            gs_status s = gs_error(GS_ERR_PARSE, "histogram: bin %zu holds %g values", k, bin[k]);
+            free(bin);
+            return s;
+        }
+        sum += bin[k];
+    }
+    if (sum != (double)head[1]) {
+        free(bin);
+        return gs_error(GS_ERR_PARSE, "histogram: the bins hold %.17g values, the total says %llu",
+                        sum, (unsigned long long)head[1]);
     }
     memcpy(h->h->bin, bin, h->h->n * sizeof *bin);
     free(bin);

@@ -260,6 +260,9 @@ gs_status gs_measure_set_load(gs_measure_set *set, FILE *in)
     if (fread(head, sizeof head, 1, in) != 1 || head[0] != MEASURE_STATE_MAGIC ||
         fread(next_due, sizeof next_due, 1, in) != 1)
         return gs_error(GS_ERR_PARSE, "measures: no saved measure state (truncated or damaged)");
+    for (int k = 0; k < M_TIMED; k++)
+        if (isnan(next_due[k]) || next_due[k] < 0)
+            return gs_error(GS_ERR_PARSE, "measures: a measure's next time is %g s", next_due[k]);
     if (head[1] != set->measures || head[2] != (set->hist != NULL))
         return gs_error(GS_ERR_PARSE,
                         "measures: saved for measures 0x%llx, this run has 0x%x (the preset's "

@@ -367,17 +367,29 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
             s = close_section(in, s, what, "measures");
         }
     }
-    /* the marks hold the observer's last stop, at or before the simulation's time */
-    if (!s && !(isfinite(r->marks.time) &&
+    /* the marks hold the observer's last stop, at or before the simulation's time, and the
+       last sample at or before that stop */
+    if (!s && !(isfinite(r->marks.time) && r->marks.time >= 0 &&
                 r->marks.time <= gs_sim_time(sim) + 1e-9 * fmax(1, fabs(r->marks.time))))
-        s = gs_error(GS_ERR_PARSE, "%s: the marks' time disagrees with the simulation's", what);
+        s = gs_error(GS_ERR_PARSE,
+                     "%s: the marks' time, %.17g s, is not at or before the simulation's, "
+                     "%.17g s",
+                     what, r->marks.time, gs_sim_time(sim));
+    if (!s && !(isfinite(r->marks.last_sample_time) && r->marks.last_sample_time >= 0 &&
+                r->marks.last_sample_time <= r->marks.time + 1e-9 * fmax(1, r->marks.time) &&
+                isfinite(r->marks.last_sample_virial)))
+        s = gs_error(GS_ERR_PARSE,
+                     "%s: the last sample's time, %.17g s, is not at or before the marks' %.17g "
+                     "s, or its virial (%.17g) is not finite",
+                     what, r->marks.last_sample_time, r->marks.time, r->marks.last_sample_virial);
     if (!s)
         r->t = r->marks.time;
     if (!s && keep)
         r->sim = sim;
     else
         gs_sim_free(sim);
-    if (s && s != GS_ERR_INVALID && s != GS_ERR_NOMEM) {
+    /* every message names the file */
+    if (s) {
         char why[1024];
         snprintf(why, sizeof why, "%s", gs_last_error());
         if (!strstr(why, what))

@@ -1,6 +1,8 @@
 /* Creating, saving and restoring simulations. */
 #include <math.h>
+#include <stdarg.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -256,6 +258,22 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     return ok ? GS_OK : gs_error(GS_ERR_IO, "cannot write the simulation state");
 }
 
+/* Tolerances of the loaded state's checks: rounding in the engine's own arithmetic, far below
+   what a damaged or edited value shows. */
+#define TIME_SLACK 1e-9
+#define OVERLAP_TOLERANCE 1e-6
+
+static gs_status impossible(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static gs_status impossible(const char *fmt, ...)
+{
+    char why[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, sizeof why, fmt, ap);
+    va_end(ap);
+    return gs_error(GS_ERR_PARSE, "the simulation state is impossible: %s", why);
+}
+
 /* Each slot must hold a distinct particle number below n. */
 static int ids_are_a_permutation(const gs_sim *sim)
 {
@@ -271,17 +289,18 @@ static int ids_are_a_permutation(const gs_sim *sim)
 }
 
 /* What a damaged file could hold that the engine cannot take: a radius or mass <= 0 or not
-   finite, an unknown species, a position or velocity that is not finite. */
-static int particles_are_sane(const gs_sim *sim)
+   finite, an unknown species, a position or velocity that is not finite. Returns the slot of
+   the first such particle, or n. */
+static size_t first_insane_particle(const gs_sim *sim)
 {
     for (size_t i = 0; i < sim->n; i++) {
         const gs_particle *p = &sim->p[i];
         if (!(p->radius > 0) || !isfinite(p->radius) || !(sim->mass[i] > 0) ||
             !isfinite(sim->mass[i]) || sim->species[i] >= GS_SPECIES_COUNT || !isfinite(p->x) ||
             !isfinite(p->y) || !isfinite(p->vx) || !isfinite(p->vy))
-            return 0;
+            return i;
     }
-    return 1;
+    return sim->n;
 }
 
 static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
@@ -298,6 +317,68 @@ static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
             return 0;
     }
     return 1;
+}
+
+/* What a checkpoint whose checksum holds may still say that no run can reach: times out of order
+   or not finite, counts that disagree with the definition or with each other, an event of no
+   kind, and, through gs_sim_check, a particle outside the tray or two overlapping. */
+static gs_status check_loaded(gs_sim *sim)
+{
+    double slack = TIME_SLACK * fmax(1.0, sim->epoch_length);
+    if (!(isfinite(sim->epoch_length) && sim->epoch_length > 0))
+        return impossible("the epoch length is %.17g s", sim->epoch_length);
+    if (!(isfinite(sim->now) && sim->now >= 0 && sim->now <= sim->epoch_length + slack))
+        return impossible("the time in the epoch, %.17g s, is outside [0, %.17g] s", sim->now,
+                          sim->epoch_length);
+    if (sim->epoch_index < 0 || !isfinite(sim->phase0) || !isfinite(sim->stats.virial))
+        return impossible("epoch %lld, tray phase %.17g, virial %.17g", (long long)sim->epoch_index,
+                          sim->phase0, sim->stats.virial);
+    const gs_sim_stats *st = &sim->stats;
+    if (st->pair_collisions + st->wall_collisions > st->events)
+        return impossible("%llu collisions in %llu events",
+                          (unsigned long long)(st->pair_collisions + st->wall_collisions),
+                          (unsigned long long)st->events);
+    uint64_t pairs = 0, walls = 0;
+    for (int k = 0; k < GS_PAIR_COUNT; k++)
+        pairs += st->pair_by_species[k];
+    for (int k = 0; k < GS_SPECIES_COUNT; k++)
+        walls += st->wall_by_species[k];
+    if (sim->species_counts_complete &&
+        (pairs != st->pair_collisions || walls != st->wall_collisions))
+        return impossible("the collisions by species (%llu pair, %llu wall) do not sum to the "
+                          "totals (%llu, %llu)",
+                          (unsigned long long)pairs, (unsigned long long)walls,
+                          (unsigned long long)st->pair_collisions,
+                          (unsigned long long)st->wall_collisions);
+    size_t count[GS_SPECIES_COUNT] = {0};
+    for (size_t i = 0; i < sim->n; i++) {
+        count[sim->species[i]]++;
+        double t = sim->p[i].t, tu = sim->t_update[i], tc = sim->t_collide[i];
+        if (!(isfinite(t) && t <= sim->now + slack && isfinite(tu) && tu <= sim->now + slack &&
+              !isnan(tc) && tc <= sim->now + slack))
+            return impossible("particle %u's times (position %.17g, update %.17g, collision "
+                              "%.17g s) are not all at or before the simulation's %.17g s",
+                              sim->id[i], t, tu, tc, sim->now);
+        if (!isfinite(sim->drive_last[i]) || !isfinite(sim->drive_path[i]))
+            return impossible("particle %u's drive velocity or path is not finite", sim->id[i]);
+        const gs_event *ev = &sim->events[i];
+        if (ev->kind > GS_EVENT_RELIST || isnan(ev->time) ||
+            (ev->kind == GS_EVENT_PAIR && (ev->partner >= sim->n || ev->partner == i)) ||
+            (ev->kind != GS_EVENT_NONE && ev->time < sim->now - slack))
+            return impossible("particle %u's event (kind %u at %.17g s) is not one the engine "
+                              "can hold at %.17g s",
+                              sim->id[i], (unsigned)ev->kind, ev->time, sim->now);
+    }
+    if (count[GS_SPECIES_C] != (size_t)sim->def.n_c || count[GS_SPECIES_P] != (size_t)sim->def.n_p)
+        return impossible("%zu c's and %zu p's, the definition has %ld and %ld",
+                          count[GS_SPECIES_C], count[GS_SPECIES_P], sim->def.n_c, sim->def.n_p);
+    gs_status s = gs_sim_check(sim, OVERLAP_TOLERANCE);
+    if (s) {
+        char why[768];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        return impossible("%s", why);
+    }
+    return GS_OK;
 }
 
 gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
@@ -337,7 +418,17 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     size_t count = state_arrays(sim, arrays);
     for (size_t k = 0; ok && k < count; k++)
         ok = get(in, arrays[k].data, arrays[k].size * sim->n);
-    ok = ok && ids_are_a_permutation(sim) && particles_are_sane(sim);
+    if (ok && !ids_are_a_permutation(sim))
+        s = impossible("the particles' numbers are not each of 0 to %zu once", sim->n - 1);
+    size_t bad = ok && !s ? first_insane_particle(sim) : sim->n;
+    if (bad < sim->n) {
+        const gs_particle *p = &sim->p[bad];
+        s = impossible("particle %u has radius %.17g m, mass %.17g kg, species %u, position "
+                       "(%.17g, %.17g) m and velocity (%.17g, %.17g) m/s",
+                       sim->id[bad], p->radius, sim->mass[bad], (unsigned)sim->species[bad], p->x,
+                       p->y, p->vx, p->vy);
+    }
+    ok = ok && !s;
     if (ok) {
         s = gs_engine_prepare(sim);
         ok = !s;
@@ -366,6 +457,11 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (!ok || s) {
         gs_sim_free(sim);
         return s ? s : gs_error(GS_ERR_PARSE, "the checkpoint is truncated or corrupt");
+    }
+    s = check_loaded(sim);
+    if (s) {
+        gs_sim_free(sim);
+        return s;
     }
     *out = sim;
     return GS_OK;
