@@ -1,5 +1,6 @@
 /* Per-particle Verlet lists over reference positions, kept in a cell grid (see engine.h). */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -334,36 +335,51 @@ static int get(FILE *f, void *p, size_t size)
     return size == 0 || fread(p, size, 1, f) == 1;
 }
 
-/* The rows' and cells' unused room as zeros, and each cell member field by field into zeroed
-   bytes (its padding is undefined): a checkpoint holds the state and nothing else, so that
-   the same state gives the same bytes. */
-static int put_lists(const gs_neighbors *nb, size_t n, size_t cells, FILE *out)
+static int put_zeros(FILE *f, size_t size)
 {
-    size_t row = (size_t)nb->cap, cell_row = (size_t)nb->cell_cap;
-    uint32_t *list = calloc(row ? row : 1, sizeof *list);
-    gs_cell_member *members = calloc(cell_row ? cell_row : 1, sizeof *members);
-    int ok = list && members;
-    for (size_t i = 0; ok && i < n; i++) {
-        memcpy(list, nb->list + i * row, sizeof *list * nb->count[i]);
-        memset(list + nb->count[i], 0, sizeof *list * (row - nb->count[i]));
-        ok = put(out, list, sizeof *list * row);
+    static const unsigned char zeros[4096];
+    for (size_t left = size; left > 0;) {
+        size_t piece = left < sizeof zeros ? left : sizeof zeros;
+        if (fwrite(zeros, piece, 1, f) != 1)
+            return 0;
+        left -= piece;
     }
-    ok = ok && put(out, nb->ref, sizeof *nb->ref * n) &&
-         put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
-         put(out, nb->cell_count, sizeof(uint32_t) * cells);
+    return 1;
+}
+
+/* The file's layout of a cell member is the struct's: three doubles, the index, 4 bytes of
+   padding. */
+_Static_assert(sizeof(gs_cell_member) == 32 && offsetof(gs_cell_member, index) == 24,
+               "gs_cell_member is 32 bytes");
+
+/* Each row's entries, then zeros to the row's capacity: what is left beyond a row's count
+   (entries of earlier lists, never initialised memory) would make equal states differ in
+   bytes. */
+static int put_rows(FILE *out, const gs_neighbors *nb, size_t n)
+{
+    int ok = 1;
+    for (size_t i = 0; ok && i < n; i++)
+        ok = put(out, nb->list + i * nb->cap, sizeof(uint32_t) * nb->count[i]) &&
+             put_zeros(out, sizeof(uint32_t) * (nb->cap - nb->count[i]));
+    return ok;
+}
+
+/* Each cell's members field by field with zero padding, then zeros to the cell's capacity. */
+static int put_cells(FILE *out, const gs_neighbors *nb, size_t cells)
+{
+    int ok = 1;
     for (size_t c = 0; ok && c < cells; c++) {
-        memset(members, 0, sizeof *members * cell_row);
-        for (size_t k = 0; k < nb->cell_count[c]; k++) {
-            const gs_cell_member *m = &nb->cell_members[c * cell_row + k];
-            members[k].x = m->x;
-            members[k].y = m->y;
-            members[k].radius = m->radius;
-            members[k].index = m->index;
+        const gs_cell_member *row = nb->cell_members + c * nb->cell_cap;
+        for (uint32_t k = 0; ok && k < nb->cell_count[c]; k++) {
+            unsigned char b[sizeof(gs_cell_member)] = {0};
+            memcpy(b + offsetof(gs_cell_member, x), &row[k].x, sizeof row[k].x);
+            memcpy(b + offsetof(gs_cell_member, y), &row[k].y, sizeof row[k].y);
+            memcpy(b + offsetof(gs_cell_member, radius), &row[k].radius, sizeof row[k].radius);
+            memcpy(b + offsetof(gs_cell_member, index), &row[k].index, sizeof row[k].index);
+            ok = put(out, b, sizeof b);
         }
-        ok = put(out, members, sizeof *members * cell_row);
+        ok = ok && put_zeros(out, sizeof(gs_cell_member) * (nb->cell_cap - nb->cell_count[c]));
     }
-    free(list);
-    free(members);
     return ok;
 }
 
@@ -373,8 +389,10 @@ int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
 {
     size_t cells = (size_t)nb->ncx * (size_t)nb->ncy;
     return put(out, &nb->cap, sizeof nb->cap) && put(out, nb->count, sizeof(uint32_t) * n) &&
-           put_lists(nb, n, cells, out) && put(out, nb->slot, sizeof(uint32_t) * n) &&
-           put(out, nb->cell, sizeof(int32_t) * n);
+           put_rows(out, nb, n) && put(out, nb->ref, sizeof *nb->ref * n) &&
+           put(out, &nb->cell_cap, sizeof nb->cell_cap) &&
+           put(out, nb->cell_count, sizeof(uint32_t) * cells) && put_cells(out, nb, cells) &&
+           put(out, nb->slot, sizeof(uint32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
 }
 
 static int resize(void **p, size_t bytes)

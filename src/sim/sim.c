@@ -1,5 +1,8 @@
 /* Creating, saving and restoring simulations. */
 #include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -185,6 +188,41 @@ static size_t state_arrays(gs_sim *sim, array_ref out[14])
     return sizeof refs / sizeof refs[0];
 }
 
+/* The file's layouts of an event and a calendar slot are the structs': their fields, then
+   padding, which is written as zeros (the structs' own padding holds whatever the stack or the
+   heap left there, and equal states must be equal bytes). */
+_Static_assert(sizeof(gs_event) == 24 && offsetof(gs_event, kind) == 16, "gs_event is 24 bytes");
+_Static_assert(sizeof(gs_calendar_slot) == 16 && offsetof(gs_calendar_slot, particle) == 8,
+               "gs_calendar_slot is 16 bytes");
+
+static int put_events(FILE *f, const gs_event *ev, size_t n)
+{
+    int ok = 1;
+    for (size_t i = 0; ok && i < n; i++) {
+        unsigned char b[sizeof(gs_event)] = {0};
+        memcpy(b + offsetof(gs_event, time), &ev[i].time, sizeof ev[i].time);
+        memcpy(b + offsetof(gs_event, partner), &ev[i].partner, sizeof ev[i].partner);
+        memcpy(b + offsetof(gs_event, partner_counter), &ev[i].partner_counter,
+               sizeof ev[i].partner_counter);
+        memcpy(b + offsetof(gs_event, kind), &ev[i].kind, sizeof ev[i].kind);
+        ok = put(f, b, sizeof b);
+    }
+    return ok;
+}
+
+static int put_slots(FILE *f, const gs_calendar_slot *slot, size_t n)
+{
+    int ok = 1;
+    for (size_t i = 0; ok && i < n; i++) {
+        unsigned char b[sizeof(gs_calendar_slot)] = {0};
+        memcpy(b + offsetof(gs_calendar_slot, time), &slot[i].time, sizeof slot[i].time);
+        memcpy(b + offsetof(gs_calendar_slot, particle), &slot[i].particle,
+               sizeof slot[i].particle);
+        ok = put(f, b, sizeof b);
+    }
+    return ok;
+}
+
 gs_status gs_sim_save(const gs_sim *sim, FILE *out)
 {
     uint64_t head[2] = {CHECKPOINT_MAGIC, sim->n};
@@ -203,30 +241,39 @@ gs_status gs_sim_save(const gs_sim *sim, FILE *out)
     array_ref arrays[14];
     size_t count = state_arrays((gs_sim *)sim, arrays);
     for (size_t k = 0; ok && k < count; k++)
-        ok = put(out, arrays[k].data, arrays[k].size * sim->n);
+        ok = arrays[k].data == sim->events ? put_events(out, sim->events, sim->n)
+                                           : put(out, arrays[k].data, arrays[k].size * sim->n);
     ok = ok && gs_neighbors_save(&sim->nb, sim->n, out);
     if (ok) {
         /* the calendar as the set of particles in it: their events order it uniquely */
         gs_calendar_slot *entries = malloc(sizeof *entries * (sim->n ? sim->n : 1));
-        gs_calendar_slot *clean = calloc(sim->n ? sim->n : 1, sizeof *clean);
-        ok = entries != NULL && clean != NULL;
+        ok = entries != NULL;
         if (ok) {
             size_t count = gs_calendar_entries(&sim->cal, entries);
-            /* field by field into zeroed slots: a slot's padding is undefined, and the same
-               state must give the same bytes */
-            for (size_t i = 0; i < count; i++) {
-                clean[i].time = entries[i].time;
-                clean[i].particle = entries[i].particle;
-            }
-            ok = put(out, clean, sizeof *clean * count);
+            ok = put_slots(out, entries, count);
         }
         free(entries);
-        free(clean);
     }
     ok = ok && gsl_rng_fwrite(out, sim->rng) == 0;
     for (int b = 0; ok && b < GS_SWEEP_BLOCKS; b++)
         ok = gsl_rng_fwrite(out, sim->block_ctx[b].rng) == 0;
     return ok ? GS_OK : gs_error(GS_ERR_IO, "cannot write the simulation state");
+}
+
+/* Tolerances of the loaded state's checks: rounding in the engine's own arithmetic, far below
+   what a damaged or edited value shows. */
+#define TIME_SLACK 1e-9
+#define OVERLAP_TOLERANCE 1e-6
+
+static gs_status impossible(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static gs_status impossible(const char *fmt, ...)
+{
+    char why[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, sizeof why, fmt, ap);
+    va_end(ap);
+    return gs_error(GS_ERR_PARSE, "the simulation state is impossible: %s", why);
 }
 
 /* Each slot must hold a distinct particle number below n. */
@@ -244,17 +291,18 @@ static int ids_are_a_permutation(const gs_sim *sim)
 }
 
 /* What a damaged file could hold that the engine cannot take: a radius or mass <= 0 or not
-   finite, an unknown species, a position or velocity that is not finite. */
-static int particles_are_sane(const gs_sim *sim)
+   finite, an unknown species, a position or velocity that is not finite. Returns the slot of
+   the first such particle, or n. */
+static size_t first_insane_particle(const gs_sim *sim)
 {
     for (size_t i = 0; i < sim->n; i++) {
         const gs_particle *p = &sim->p[i];
         if (!(p->radius > 0) || !isfinite(p->radius) || !(sim->mass[i] > 0) ||
             !isfinite(sim->mass[i]) || sim->species[i] >= GS_SPECIES_COUNT || !isfinite(p->x) ||
             !isfinite(p->y) || !isfinite(p->vx) || !isfinite(p->vy))
-            return 0;
+            return i;
     }
-    return 1;
+    return sim->n;
 }
 
 static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
@@ -271,6 +319,68 @@ static int load_sweep_streams(gs_sim *sim, FILE *in, int mt_streams)
             return 0;
     }
     return 1;
+}
+
+/* What a checkpoint whose checksum holds may still say that no run can reach: times out of order
+   or not finite, counts that disagree with the definition or with each other, an event of no
+   kind, and, through gs_sim_check, a particle outside the tray or two overlapping. */
+static gs_status check_loaded(gs_sim *sim)
+{
+    double slack = TIME_SLACK * fmax(1.0, sim->epoch_length);
+    if (!(isfinite(sim->epoch_length) && sim->epoch_length > 0))
+        return impossible("the epoch length is %.17g s", sim->epoch_length);
+    if (!(isfinite(sim->now) && sim->now >= 0 && sim->now <= sim->epoch_length + slack))
+        return impossible("the time in the epoch, %.17g s, is outside [0, %.17g] s", sim->now,
+                          sim->epoch_length);
+    if (sim->epoch_index < 0 || !isfinite(sim->phase0) || !isfinite(sim->stats.virial))
+        return impossible("epoch %lld, tray phase %.17g, virial %.17g", (long long)sim->epoch_index,
+                          sim->phase0, sim->stats.virial);
+    const gs_sim_stats *st = &sim->stats;
+    if (st->pair_collisions + st->wall_collisions > st->events)
+        return impossible("%llu collisions in %llu events",
+                          (unsigned long long)(st->pair_collisions + st->wall_collisions),
+                          (unsigned long long)st->events);
+    uint64_t pairs = 0, walls = 0;
+    for (int k = 0; k < GS_PAIR_COUNT; k++)
+        pairs += st->pair_by_species[k];
+    for (int k = 0; k < GS_SPECIES_COUNT; k++)
+        walls += st->wall_by_species[k];
+    if (sim->species_counts_complete &&
+        (pairs != st->pair_collisions || walls != st->wall_collisions))
+        return impossible("the collisions by species (%llu pair, %llu wall) do not sum to the "
+                          "totals (%llu, %llu)",
+                          (unsigned long long)pairs, (unsigned long long)walls,
+                          (unsigned long long)st->pair_collisions,
+                          (unsigned long long)st->wall_collisions);
+    size_t count[GS_SPECIES_COUNT] = {0};
+    for (size_t i = 0; i < sim->n; i++) {
+        count[sim->species[i]]++;
+        double t = sim->p[i].t, tu = sim->t_update[i], tc = sim->t_collide[i];
+        if (!(isfinite(t) && t <= sim->now + slack && isfinite(tu) && tu <= sim->now + slack &&
+              !isnan(tc) && tc <= sim->now + slack))
+            return impossible("particle %u's times (position %.17g, update %.17g, collision "
+                              "%.17g s) are not all at or before the simulation's %.17g s",
+                              sim->id[i], t, tu, tc, sim->now);
+        if (!isfinite(sim->drive_last[i]) || !isfinite(sim->drive_path[i]))
+            return impossible("particle %u's drive velocity or path is not finite", sim->id[i]);
+        const gs_event *ev = &sim->events[i];
+        if (ev->kind > GS_EVENT_RELIST || isnan(ev->time) ||
+            (ev->kind == GS_EVENT_PAIR && (ev->partner >= sim->n || ev->partner == i)) ||
+            (ev->kind != GS_EVENT_NONE && ev->time < sim->now - slack))
+            return impossible("particle %u's event (kind %u at %.17g s) is not one the engine "
+                              "can hold at %.17g s",
+                              sim->id[i], (unsigned)ev->kind, ev->time, sim->now);
+    }
+    if (count[GS_SPECIES_C] != (size_t)sim->def.n_c || count[GS_SPECIES_P] != (size_t)sim->def.n_p)
+        return impossible("%zu c's and %zu p's, the definition has %ld and %ld",
+                          count[GS_SPECIES_C], count[GS_SPECIES_P], sim->def.n_c, sim->def.n_p);
+    gs_status s = gs_sim_check(sim, OVERLAP_TOLERANCE);
+    if (s) {
+        char why[768];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        return impossible("%s", why);
+    }
+    return GS_OK;
 }
 
 gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
@@ -310,7 +420,17 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     size_t count = state_arrays(sim, arrays);
     for (size_t k = 0; ok && k < count; k++)
         ok = get(in, arrays[k].data, arrays[k].size * sim->n);
-    ok = ok && ids_are_a_permutation(sim) && particles_are_sane(sim);
+    if (ok && !ids_are_a_permutation(sim))
+        s = impossible("the particles' numbers are not each of 0 to %zu once", sim->n - 1);
+    size_t bad = ok && !s ? first_insane_particle(sim) : sim->n;
+    if (bad < sim->n) {
+        const gs_particle *p = &sim->p[bad];
+        s = impossible("particle %u has radius %.17g m, mass %.17g kg, species %u, position "
+                       "(%.17g, %.17g) m and velocity (%.17g, %.17g) m/s",
+                       sim->id[bad], p->radius, sim->mass[bad], (unsigned)sim->species[bad], p->x,
+                       p->y, p->vx, p->vy);
+    }
+    ok = ok && !s;
     if (ok) {
         s = gs_engine_prepare(sim);
         ok = !s;
@@ -339,6 +459,11 @@ gs_status gs_sim_load(const gs_sim_def *def, FILE *in, gs_sim **out)
     if (!ok || s) {
         gs_sim_free(sim);
         return s ? s : gs_error(GS_ERR_PARSE, "the checkpoint is truncated or corrupt");
+    }
+    s = check_loaded(sim);
+    if (s) {
+        gs_sim_free(sim);
+        return s;
     }
     *out = sim;
     return GS_OK;
