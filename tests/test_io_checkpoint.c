@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -46,7 +47,7 @@ static void sections_come_back_as_written(void **state)
     snprintf(path, sizeof path, "%s/a.bin", dir);
     write_three(path);
     gs_checkpoint ck;
-    assert_int_equal(gs_checkpoint_read(path, &ck), GS_OK);
+    assert_int_equal(gs_checkpoint_read(path, 0, &ck), GS_OK);
     assert_int_equal(ck.n_sections, 3);
     const gs_checkpoint_section *d = gs_checkpoint_find(&ck, "definition");
     assert_non_null(d);
@@ -116,8 +117,29 @@ static void each_refusal_says_why(void **state)
     assert_int_equal(gs_checkpoint_write(path, bad, 1), GS_ERR_INVALID);
     char missing[256];
     snprintf(missing, sizeof missing, "%s/none.bin", dir);
-    assert_int_equal(gs_checkpoint_read(missing, &ck), GS_ERR_IO);
+    assert_int_equal(gs_checkpoint_read(missing, 0, &ck), GS_ERR_IO);
     assert_non_null(strstr(gs_last_error(), "No such file or directory"));
+}
+
+/* Only a regular file of bounded size is read: a FIFO is refused at once (a blocking open
+   would wait for a writer for ever), a device unread, a file over the limit unallocated. */
+static void only_bounded_regular_files_are_read(void **state)
+{
+    (void)state;
+    char path[256], fifo[256];
+    snprintf(path, sizeof path, "%s/c.bin", dir);
+    write_three(path);
+    gs_checkpoint ck;
+    assert_int_equal(gs_checkpoint_read(path, 16, &ck), GS_ERR_INVALID);
+    assert_non_null(strstr(gs_last_error(), "more than the 16"));
+    assert_non_null(strstr(gs_last_error(), path));
+    snprintf(fifo, sizeof fifo, "%s/fifo.bin", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    assert_int_equal(gs_checkpoint_read(fifo, 0, &ck), GS_ERR_INVALID);
+    assert_non_null(strstr(gs_last_error(), "a FIFO, not a regular file"));
+    unlink(fifo);
+    assert_int_equal(gs_checkpoint_read("/dev/zero", 0, &ck), GS_ERR_INVALID);
+    assert_non_null(strstr(gs_last_error(), "/dev/zero: a character device"));
 }
 
 int main(void)
@@ -128,6 +150,7 @@ int main(void)
         cmocka_unit_test(sections_come_back_as_written),
         cmocka_unit_test(every_bit_flip_is_refused),
         cmocka_unit_test(each_refusal_says_why),
+        cmocka_unit_test(only_bounded_regular_files_are_read),
     };
     int failed = cmocka_run_group_tests(tests, NULL, NULL);
     char cmd[300];

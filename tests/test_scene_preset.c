@@ -104,7 +104,7 @@ static const bad_case bad_cases[] = {
     {"empty unknown section", "[system]\nlx = 0.1\n[smaple]\n; nothing here\n", NULL, NULL, NULL,
      AT_APPLY, GS_ERR_INVALID, "@/bad.ini:3: unknown section [smaple]"},
     {"base that is a directory", "base = sub\n[system]\nlx = 0.1\n", "sub/keep", "", NULL, AT_LOAD,
-     GS_ERR_IO, "cannot open preset @/sub: Is a directory"},
+     GS_ERR_IO, "@/bad.ini:1: base 'sub': cannot open @/sub: Is a directory"},
     {"unknown key", "[system]\nlx = 0.1\nlz = 1\n", NULL, NULL, NULL, AT_APPLY, GS_ERR_INVALID,
      "@/bad.ini:3: unknown key 'lz' in [system]"},
     {"bad number", "[system]\nlx = 0.1m\n", NULL, NULL, NULL, AT_APPLY, GS_ERR_PARSE,

@@ -50,8 +50,10 @@ gs_status gs_checkpoint_write(const char *path, const gs_checkpoint_section *sec
 /// with the reason, for anything that is not a whole checkpoint of this version.
 gs_status gs_checkpoint_parse(const char *what, const void *data, size_t size, gs_checkpoint *out);
 
-/// Reads and verifies `path` (gs_checkpoint_parse); GS_ERR_IO when it cannot be read.
-gs_status gs_checkpoint_read(const char *path, gs_checkpoint *out);
+/// Reads and verifies `path` (gs_checkpoint_parse) when it is a regular file of at most
+/// `max_bytes` bytes (0: any size; see gs_fs_open_input): GS_ERR_IO when it cannot be read,
+/// GS_ERR_INVALID, unread, for a FIFO, a device or a file over the limit.
+gs_status gs_checkpoint_read(const char *path, uint64_t max_bytes, gs_checkpoint *out);
 
 /// The section named `name`, or NULL.
 const gs_checkpoint_section *gs_checkpoint_find(const gs_checkpoint *ck, const char *name);

@@ -123,6 +123,10 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
 gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
                               int keep_final);
 
+/// The most bytes a checkpoint of `scene`'s run may hold, from its particle count and far above
+/// what any checkpoint of it holds: a larger file is refused before it is read.
+uint64_t gs_scene_checkpoint_max_bytes(const gs_scene *scene);
+
 /// The simulated time of the state in a checkpoint file that gs_scene_run wrote for `scene`.
 gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time);
 /// Verifies a checkpoint's bytes as `run --resume` does (checksum, sections, the definition

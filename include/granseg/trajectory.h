@@ -11,7 +11,8 @@
 
 typedef struct gs_traj_reader gs_traj_reader;
 
-/// Opens `path` for reading frame by frame.
+/// Opens `path` for reading frame by frame: a regular file of any length (GS_ERR_INVALID, unread,
+/// for a FIFO or a device; gs_fs_open_input).
 gs_status gs_traj_reader_open(const char *path, gs_traj_reader **out);
 
 /// Reads the next frame into `frame` (radius and mass come from the per-species values given,

@@ -43,8 +43,8 @@ const gs_cli_command gs_cli_render_command = {
     .quiet_help = "no closing message on stderr; errors are still printed",
     .min_positional = 1,
     .max_positional = 1,
-    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE GS_CLI_EXIT_INTERRUPTED
-    " (the movie so far is finalised)",
+    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE
+    " (a malformed trajectory included)" GS_CLI_EXIT_INTERRUPTED " (the movie so far is finalised)",
 };
 
 static gs_status render_all(const char *traj, const gs_scene *g, const char *out_dir, int quiet)
@@ -140,7 +140,10 @@ int gs_cli_render(int argc, char **argv)
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg render: %s\n", gs_last_error());
-        return s == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED : GS_EXIT_FAILED;
+        /* as analyze: a trajectory or a setting that is refused is bad input */
+        if (s == GS_ERR_INTERRUPTED)
+            return GS_EXIT_INTERRUPTED;
+        return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
     return GS_EXIT_OK;
 }

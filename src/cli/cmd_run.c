@@ -159,6 +159,23 @@ int gs_cli_run(int argc, char **argv)
         }
         out_dir = default_dir;
     }
+    if (resume_dir) {
+        /* a checkpoint.bin that is no regular file of the run's size is refused as an input,
+           before the directory is locked; one that is missing or damaged is the runner's to
+           report */
+        char checkpoint[PATH_MAX];
+        FILE *f = NULL;
+        gs_status c = gs_path_join(checkpoint, sizeof checkpoint, resume_dir, "checkpoint.bin");
+        if (!c)
+            c = gs_fs_open_input(checkpoint, "checkpoint", gs_scene_checkpoint_max_bytes(&scene),
+                                 &f, NULL);
+        if (f)
+            fclose(f);
+        if (c && c != GS_ERR_IO) {
+            fprintf(stderr, "granseg run: --resume: %s\n", gs_last_error());
+            return GS_EXIT_USAGE;
+        }
+    }
     gs_run_options opt = {
         .out_dir = out_dir, .resume = resume_dir != NULL, .quiet = quiet, .force = force};
     gs_status s = gs_scene_run(&scene, &opt);

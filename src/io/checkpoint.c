@@ -5,10 +5,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <zlib.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/fs_util.h"
 
 static const unsigned char magic[8] = {'G', 'S', 'C', 'K', 'P', 'T', '\r', '\n'};
 /* The first eight bytes of the format before this one (the runner's marks, native order): such
@@ -172,23 +172,15 @@ gs_status gs_checkpoint_parse(const char *what, const void *data, size_t size, g
     return GS_OK;
 }
 
-gs_status gs_checkpoint_read(const char *path, gs_checkpoint *out)
+gs_status gs_checkpoint_read(const char *path, uint64_t max_bytes, gs_checkpoint *out)
 {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return gs_error(GS_ERR_IO, "cannot open %s: %s", path, strerror(errno));
-    struct stat st;
-    if (fstat(fileno(f), &st) != 0) {
-        int err = errno;
-        fclose(f);
-        return gs_error(GS_ERR_IO, "cannot read %s: %s", path, strerror(err));
-    }
-    if (!S_ISREG(st.st_mode)) {
-        fclose(f);
-        return gs_error(GS_ERR_IO, "%s is not a regular file", path);
-    }
-    size_t size = (size_t)st.st_size;
+    FILE *f;
+    uint64_t file_size;
+    gs_status s = gs_fs_open_input(path, NULL, max_bytes, &f, &file_size);
+    if (s)
+        return s;
+    size_t size = (size_t)file_size;
     unsigned char *bytes = malloc(size ? size : 1);
     if (!bytes) {
         fclose(f);
@@ -201,7 +193,7 @@ gs_status gs_checkpoint_read(const char *path, gs_checkpoint *out)
         free(bytes);
         return gs_error(GS_ERR_IO, "cannot read %s: %s", path, err ? strerror(err) : "cut short");
     }
-    gs_status s = gs_checkpoint_parse(path, bytes, size, out);
+    s = gs_checkpoint_parse(path, bytes, size, out);
     if (s) {
         free(bytes);
         return s;

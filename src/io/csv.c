@@ -8,6 +8,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "granseg/fs_util.h"
+
 /* Room for one cell: %.17g needs at most 24 characters, %.0f of DBL_MAX 309. */
 #define CELL_MAX 320
 
@@ -330,9 +332,10 @@ static gs_status read_row(const char *path, long lineno, char *line, gs_csv_tabl
 gs_status gs_csv_read(const char *path, gs_csv_table *t)
 {
     memset(t, 0, sizeof *t);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return gs_error(GS_ERR_IO, "cannot open %s: %s", path, strerror(errno));
+    FILE *f;
+    gs_status opened = gs_fs_open_input(path, NULL, 0, &f, NULL);
+    if (opened)
+        return opened;
     char *line = NULL;
     size_t cap = 0, capacity = 0;
     long lineno = 0;

@@ -45,6 +45,68 @@ gs_status gs_fs_mkdir_p(const char *path)
     return s;
 }
 
+/* The kind of a file that is not a regular one, for messages. */
+static const char *file_kind(mode_t mode)
+{
+    if (S_ISFIFO(mode))
+        return "a FIFO";
+    if (S_ISCHR(mode))
+        return "a character device";
+    if (S_ISBLK(mode))
+        return "a block device";
+    if (S_ISSOCK(mode))
+        return "a socket";
+    return "not a plain file";
+}
+
+gs_status gs_fs_open_input(const char *path, const char *what, uint64_t max_bytes, FILE **out,
+                           uint64_t *size)
+{
+    *out = NULL;
+    const char *sp = what ? " " : "";
+    what = what ? what : "";
+    /* O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0)
+        return gs_error(GS_ERR_IO, "cannot open %s%s%s: %s", what, sp, path, strerror(errno));
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        gs_status s =
+            gs_error(GS_ERR_IO, "cannot open %s%s%s: %s", what, sp, path, strerror(errno));
+        close(fd);
+        return s;
+    }
+    if (S_ISDIR(st.st_mode)) {
+        /* what reading it would report: a directory cannot be read as a file */
+        close(fd);
+        return gs_error(GS_ERR_IO, "cannot open %s%s%s: %s", what, sp, path, strerror(EISDIR));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        close(fd);
+        return gs_error(GS_ERR_INVALID, "cannot open %s%s%s: %s, not a regular file", what, sp,
+                        path, file_kind(st.st_mode));
+    }
+    if (max_bytes && (uint64_t)st.st_size > max_bytes) {
+        close(fd);
+        return gs_error(GS_ERR_INVALID,
+                        "cannot open %s%s%s: %llu bytes, more than the %llu a%s%s may hold", what,
+                        sp, path, (unsigned long long)st.st_size, (unsigned long long)max_bytes, sp,
+                        what[0] ? what : " file");
+    }
+    int flags = fcntl(fd, F_GETFL);
+    FILE *f = NULL;
+    if (flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0 || !(f = fdopen(fd, "rb"))) {
+        gs_status s =
+            gs_error(GS_ERR_IO, "cannot open %s%s%s: %s", what, sp, path, strerror(errno));
+        close(fd);
+        return s;
+    }
+    if (size)
+        *size = (uint64_t)st.st_size;
+    *out = f;
+    return GS_OK;
+}
+
 struct gs_dir_lock {
     int fd;
 };
@@ -98,27 +160,33 @@ void gs_dir_lock_release(gs_dir_lock *lock)
 }
 
 /* NAME.tmp.<digits>: what gs_atomic_open creates. */
-static int is_atomic_temporary(const char *name)
+int gs_fs_is_temporary(const char *name, char *base, size_t size)
 {
     const char *t = strstr(name, ".tmp.");
     if (!t || t == name)
         return 0;
+    /* the last ".tmp.": NAME itself may hold one */
+    for (const char *u; (u = strstr(t + 1, ".tmp."));)
+        t = u;
     const char *d = t + 5;
     if (!*d)
         return 0;
     for (; *d; d++)
         if (!isdigit((unsigned char)*d))
             return 0;
+    if (base && size)
+        snprintf(base, size, "%.*s", (int)(t - name), name);
     return 1;
 }
 
-void gs_fs_remove_stale(const char *dir)
+void gs_fs_remove_stale(const char *dir, int (*owned)(const char *name))
 {
     DIR *d = opendir(dir);
     if (!d)
         return;
     for (struct dirent *e; (e = readdir(d));) {
-        if (!is_atomic_temporary(e->d_name))
+        char base[256];
+        if (!gs_fs_is_temporary(e->d_name, base, sizeof base) || (owned && !owned(base)))
             continue;
         char path[4400];
         if (!gs_path_join(path, sizeof path, dir, e->d_name))

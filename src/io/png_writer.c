@@ -6,6 +6,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "granseg/fs_util.h"
 #include "granseg/path.h"
 #include "granseg/png_writer.h"
 
@@ -137,17 +138,26 @@ gs_status gs_png_write(const char *path, const gs_image *img, int compression)
 
 gs_status gs_png_read(const char *path, gs_image *img)
 {
+    /* a regular file only: libpng would wait on a FIFO for ever */
+    FILE *f;
+    gs_status s = gs_fs_open_input(path, "image", 0, &f, NULL);
+    if (s)
+        return s;
     png_image pi;
     memset(&pi, 0, sizeof pi);
     pi.version = PNG_IMAGE_VERSION;
-    if (!png_image_begin_read_from_file(&pi, path))
+    int begun = png_image_begin_read_from_stdio(&pi, f);
+    if (!begun) {
+        fclose(f);
         return gs_error(GS_ERR_IO, "reading %s: %s", path, pi.message);
+    }
     pi.format = PNG_FORMAT_BGRA;
     size_t need = PNG_IMAGE_SIZE(pi);
     if (need > img->capacity) {
         uint8_t *p = realloc(img->pixels, need);
         if (!p) {
             png_image_free(&pi);
+            fclose(f);
             return gs_error(GS_ERR_NOMEM, "image for %s", path);
         }
         img->pixels = p;
@@ -155,7 +165,9 @@ gs_status gs_png_read(const char *path, gs_image *img)
     }
     img->width = (int)pi.width;
     img->height = (int)pi.height;
-    if (!png_image_finish_read(&pi, NULL, img->pixels, 0, NULL))
+    int done = png_image_finish_read(&pi, NULL, img->pixels, 0, NULL);
+    fclose(f);
+    if (!done)
         return gs_error(GS_ERR_PARSE, "decoding %s: %s", path, pi.message);
     return GS_OK;
 }

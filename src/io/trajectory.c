@@ -10,6 +10,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "granseg/fs_util.h"
+
 /* A frame count beyond this is taken for garbage rather than allocated. */
 #define MAX_PARTICLES 100000000ul
 #define MAX_COLUMNS 64
@@ -65,9 +67,9 @@ gs_status gs_traj_reader_open(const char *path, gs_traj_reader **out)
         free(r);
         return gs_error(GS_ERR_NOMEM, "cannot allocate a trajectory reader");
     }
-    r->fp = fopen(path, "r");
-    if (!r->fp) {
-        gs_status s = gs_error(GS_ERR_IO, "cannot open trajectory %s: %s", path, strerror(errno));
+    /* a regular file, of any length: a FIFO or a device is refused rather than waited on */
+    gs_status s = gs_fs_open_input(path, "trajectory", 0, &r->fp, NULL);
+    if (s) {
         gs_traj_reader_close(r);
         return s;
     }

@@ -8,8 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <sys/stat.h>
 
+#include "granseg/fs_util.h"
 #include "granseg/path.h"
 
 /* Where an entry came from, formatted once for every message that names it. Overrides have
@@ -58,8 +58,9 @@ static char *trim(char *s)
 typedef struct file_parse {
     FILE *fp;
     const char *path;
-    int line;  /* lines handed to inih so far: inih asks once per line */
-    char *raw; /* getline buffer */
+    int line;       /* lines handed to inih so far: inih asks once per line */
+    uint64_t bytes; /* read so far: a file that grows while it is read stays bounded */
+    char *raw;      /* getline buffer */
     size_t raw_size;
     char *long_value; /* the value of the current line when it was too long for inih */
     size_t long_size;
@@ -133,6 +134,12 @@ static char *read_line(char *str, int num, void *stream)
     if (len < 0)
         return NULL;
     fp->line++;
+    fp->bytes += (uint64_t)len;
+    if (fp->bytes > GS_FS_INI_MAX_BYTES) {
+        fail_at(fp, GS_ERR_INVALID, fp->line, "the file grew beyond %u bytes while being read",
+                GS_FS_INI_MAX_BYTES);
+        return NULL;
+    }
     fp->long_value = NULL;
     if (memchr(fp->raw, '\0', (size_t)len)) {
         fail_at(fp, GS_ERR_PARSE, fp->line, "NUL byte in the line (a binary file?)");
@@ -213,7 +220,9 @@ static int on_key(void *user, const char *section, const char *name, const char 
 /* inih reports only the line of a syntax error; reading that line again says what is wrong. */
 static void describe_syntax_error(const char *path, int line, char *out, size_t size)
 {
-    FILE *f = fopen(path, "r");
+    FILE *f = NULL;
+    if (gs_fs_open_input(path, NULL, GS_FS_INI_MAX_BYTES, &f, NULL))
+        f = NULL;
     char *text = NULL;
     size_t cap = 0;
     int at = 0;
@@ -239,7 +248,7 @@ typedef struct chain {
     int depth;
 } chain;
 
-static gs_status load_file(gs_preset *preset, const char *path, chain *ch);
+static gs_status load_file(gs_preset *preset, const char *path, const file_parse *from, chain *ch);
 
 static gs_status load_base(gs_preset *preset, file_parse *fp, chain *ch)
 {
@@ -270,21 +279,29 @@ static gs_status load_base(gs_preset *preset, file_parse *fp, chain *ch)
     if (ch->depth == GS_PRESET_MAX_DEPTH)
         return gs_error(GS_ERR_INVALID, "%s:%d: base chain deeper than %d files", fp->path,
                         fp->base_line, GS_PRESET_MAX_DEPTH);
-    return load_file(preset, resolved, ch);
+    return load_file(preset, resolved, fp, ch);
 }
 
-/* Appends `path`'s base chain and then its own entries, so that later entries win. */
-static gs_status load_file(gs_preset *preset, const char *path, chain *ch)
+/* Appends `path`'s base chain and then its own entries, so that later entries win. `from` is
+   the file whose `base =` names `path` (NULL for the outermost), which a refusal names. */
+static gs_status load_file(gs_preset *preset, const char *path, const file_parse *from, chain *ch)
 {
     file_parse fp = {.path = path};
-    fp.fp = fopen(path, "r");
-    struct stat st;
-    if (!fp.fp || !realpath(path, ch->real[ch->depth]) || fstat(fileno(fp.fp), &st) != 0 ||
-        S_ISDIR(st.st_mode)) {
-        int err = fp.fp && S_ISDIR(st.st_mode) ? EISDIR : errno;
-        if (fp.fp)
-            fclose(fp.fp);
-        return gs_error(GS_ERR_IO, "cannot open preset %s: %s", path, strerror(err));
+    /* a regular file of bounded size: a FIFO would wait for ever, /dev/zero never end */
+    gs_status opened =
+        gs_fs_open_input(path, from ? NULL : "preset", GS_FS_INI_MAX_BYTES, &fp.fp, NULL);
+    if (!opened && !realpath(path, ch->real[ch->depth])) {
+        opened = gs_error(GS_ERR_IO, "cannot open %s%s: %s", from ? "" : "preset ", path,
+                          strerror(errno));
+        fclose(fp.fp);
+    }
+    if (opened) {
+        if (!from)
+            return opened;
+        char why[PATH_MAX + 256];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        return gs_error(opened, "%s:%d: base '%s': %s", from->path, from->base_line, from->base,
+                        why);
     }
     ch->shown[ch->depth++] = path;
     int rc = ini_parse_stream(read_line, &fp, on_key, &fp);
@@ -343,7 +360,7 @@ gs_status gs_preset_load(const char *path, gs_preset **out)
         return gs_error(GS_ERR_NOMEM, "cannot allocate a preset");
     }
     gs_preset_name_of(path, p->name, sizeof p->name);
-    gs_status s = load_file(p, path, ch);
+    gs_status s = load_file(p, path, NULL, ch);
     free(ch);
     if (s) {
         gs_preset_free(p);

@@ -385,6 +385,16 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
     return s;
 }
 
+uint64_t gs_scene_checkpoint_max_bytes(const gs_scene *scene)
+{
+    /* a state holds some 200 bytes a particle (its arrays, its neighbour list's references,
+       its calendar slot) and the measures a histogram: 64 KiB a particle and 1 GiB besides are
+       far beyond any checkpoint of the run, yet a file of terabytes is refused unallocated */
+    uint64_t n = (uint64_t)(scene->sim.n_c > 0 ? scene->sim.n_c : 0) +
+                 (uint64_t)(scene->sim.n_p > 0 ? scene->sim.n_p : 0);
+    return (UINT64_C(1) << 30) + n * (UINT64_C(64) << 10);
+}
+
 /* Every observer's checkpoint holds the simulation's state; the first one read gives the
    shared simulation (`keep`), the others are read past. */
 static gs_status load_checkpoint(runner *r, int keep)
@@ -394,7 +404,7 @@ static gs_status load_checkpoint(runner *r, int keep)
     if (s)
         return s;
     gs_checkpoint ck;
-    s = gs_checkpoint_read(path, &ck);
+    s = gs_checkpoint_read(path, gs_scene_checkpoint_max_bytes(r->scene), &ck);
     if (s == GS_ERR_IO && access(path, F_OK) != 0)
         return gs_error(GS_ERR_IO, "%s: %s (nothing to resume)", path, strerror(ENOENT));
     if (!s)
@@ -620,7 +630,7 @@ static gs_status observer_start(runner *r, gs_sim *sim)
     if (!s)
         s = gs_dir_lock_take(r->opt->out_dir, &r->lock);
     if (!s)
-        gs_fs_remove_stale(r->opt->out_dir);
+        gs_fs_remove_stale(r->opt->out_dir, NULL);
     if (!s && !r->opt->resume)
         s = claim_directory(r);
     if (!s && !r->opt->resume)
@@ -891,7 +901,7 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
 gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time)
 {
     gs_checkpoint ck;
-    gs_status s = gs_checkpoint_read(path, &ck);
+    gs_status s = gs_checkpoint_read(path, gs_scene_checkpoint_max_bytes(scene), &ck);
     FILE *in = NULL;
     if (!s)
         s = section_stream(&ck, "sim", path, &in);

@@ -219,9 +219,10 @@ gs_status gs_store_observer_dir(const char *root, const char *definition, const 
 
 static gs_status read_text(const char *path, char **text)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return gs_error(GS_ERR_IO, "%s: %s", path, strerror(errno));
+    FILE *f;
+    gs_status opened = gs_fs_open_input(path, NULL, GS_FS_INI_MAX_BYTES, &f, NULL);
+    if (opened)
+        return opened;
     char *buf = NULL;
     size_t size = 0, cap = 0;
     for (;;) {
