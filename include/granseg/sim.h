@@ -82,8 +82,20 @@ extern const gs_param gs_sim_params[];
 extern const size_t gs_sim_param_count;
 
 /// Fills derived values (n_p from compacity, A1 = A/10) and checks the definition: positive
-/// masses and radii, restitutions in [0,1], a compacity that fits. Messages name the key.
+/// masses and radii, restitutions in [0,1], a compacity that fits, radii within
+/// GS_SIM_MAX_RADIUS_RATIO of each other, a tray whose placement lattice fits in memory, and
+/// for `init.method = lattice` with monodisperse species a lattice that holds every disk.
+/// Messages name the keys.
 gs_status gs_sim_def_resolve(gs_sim_def *def);
+
+/// The most sites (cells) the initial placement's lattice or grid of `n` disks may have:
+/// 2^27 (1 GiB of site indices) and 4 a disk besides. gs_sim_def_resolve refuses a tray that
+/// holds more largest-disk diameters squared than that; the placement checks it again.
+double gs_sim_placement_site_limit(size_t n);
+
+/// The largest ratio of two radii in one system: a definition whose largest and smallest
+/// disks differ by more is refused (gs_sim_def_resolve).
+#define GS_SIM_MAX_RADIUS_RATIO 100.0
 
 /// Compacity C = (N_c pi R_c^2 + N_p pi R_p^2) / (Lx Ly) of a resolved definition.
 double gs_sim_def_compacity(const gs_sim_def *def);
@@ -129,6 +141,13 @@ long gs_sim_cores_available(void);
 
 /// Builds the initial condition of a resolved definition and returns a simulation at t = 0.
 gs_status gs_sim_create(const gs_sim_def *def, uint64_t seed, gs_sim **out);
+
+/// As gs_sim_create, with the stop flag (gs_sim_set_stop_flag) set before the initial condition
+/// is built: the placement, the compression and the equilibration read it too, at least every
+/// few milliseconds of wall time, and return GS_ERR_INTERRUPTED (no simulation) soon after it
+/// reads non-zero. The simulation returned keeps the flag.
+gs_status gs_sim_create_stoppable(const gs_sim_def *def, uint64_t seed,
+                                  const volatile sig_atomic_t *stop, gs_sim **out);
 
 /// Builds a simulation from given positions and velocities (species, radius and mass per
 /// particle are taken from `start`); used for `init.method = file` and by tests.

@@ -441,8 +441,9 @@ static gs_status start_sim(runner *r)
 {
     const gs_scene *sc = r->scene;
     gs_sim_def def = sim_def_of(r);
+    /* the stop flag from the start: compressing and equilibrating may take long */
     if (sc->sim.init_method != GS_INIT_FILE)
-        return gs_sim_create(&def, (uint64_t)sc->run.seed, &r->sim);
+        return gs_sim_create_stoppable(&def, (uint64_t)sc->run.seed, &stop_requested, &r->sim);
     /* start from the last frame of a trajectory */
     gs_traj_reader *reader;
     gs_status s = gs_traj_reader_open(sc->sim.init_file, &reader);

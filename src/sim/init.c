@@ -46,39 +46,98 @@ static void assign_particles(gs_sim *sim, size_t nc, size_t np)
     }
 }
 
-static void shuffle(gsl_rng *rng, size_t *a, size_t n)
+/* Whether the caller asked the start to stop (gs_sim_create_stoppable). */
+static int stop_asked(const volatile sig_atomic_t *stop)
+{
+    return stop && *stop;
+}
+
+static gs_status interrupted(void)
+{
+    return gs_error(GS_ERR_INTERRUPTED,
+                    "interrupted while the initial condition was being built (before t = 0)");
+}
+
+/* Fisher-Yates; 0 when `stop` cut it short. The flag is read every 2^20 swaps, a few
+   milliseconds, so that the lattice of a large tray stops as soon as the run is asked to. */
+static int shuffle(gsl_rng *rng, size_t *a, size_t n, const volatile sig_atomic_t *stop)
 {
     for (size_t i = n; i > 1; i--) {
+        if ((i & 0xfffff) == 0 && stop_asked(stop))
+            return 0;
         size_t j = gsl_rng_uniform_int(rng, i);
         size_t t = a[i - 1];
         a[i - 1] = a[j];
         a[j] = t;
     }
+    return 1;
 }
 
+typedef enum lattice_result {
+    LATTICE_PLACED,
+    LATTICE_NO_FIT,    /* fewer sites than disks */
+    LATTICE_TOO_LARGE, /* more sites than gs_sim_placement_site_limit */
+    LATTICE_NOMEM,
+    LATTICE_STOPPED,
+} lattice_result;
+
 /* Square lattice of at least n sites in lx x ly with spacing >= spacing_min, sites shuffled;
-   fills x, y. Returns 0 when the lattice does not fit. */
-static int place_on_lattice(gsl_rng *rng, double lx, double ly, size_t n, double spacing_min,
-                            double *x, double *y)
+   fills x, y. The sites are counted in floating point first: a huge tray or a vanishing spacing
+   would overflow a size_t, and a lattice beyond the limit is refused rather than allocated. */
+static lattice_result place_on_lattice(gsl_rng *rng, double lx, double ly, size_t n,
+                                       double spacing_min, const volatile sig_atomic_t *stop,
+                                       double *x, double *y)
 {
-    size_t cols = (size_t)floor(lx / spacing_min), rows = (size_t)floor(ly / spacing_min);
-    if (cols * rows < n || n == 0)
-        return n == 0;
+    if (n == 0)
+        return LATTICE_PLACED;
+    double fc = floor(lx / spacing_min), fr = floor(ly / spacing_min);
+    if (!(fc * fr >= (double)n))
+        return LATTICE_NO_FIT;
+    if (fc * fr > gs_sim_placement_site_limit(n))
+        return LATTICE_TOO_LARGE;
+    size_t cols = (size_t)fc, rows = (size_t)fr;
+    if (cols * rows < n)
+        return LATTICE_NO_FIT;
     double ax = lx / (double)cols, ay = ly / (double)rows;
     size_t sites = cols * rows;
     size_t *order = malloc(sizeof *order * sites);
     if (!order)
-        return 0;
+        return LATTICE_NOMEM;
     for (size_t k = 0; k < sites; k++)
         order[k] = k;
-    shuffle(rng, order, sites);
+    if (!shuffle(rng, order, sites, stop)) {
+        free(order);
+        return LATTICE_STOPPED;
+    }
     for (size_t i = 0; i < n; i++) {
         size_t k = order[i];
         x[i] = ((double)(k % cols) + 0.5) * ax;
         y[i] = ((double)(k / cols) + 0.5) * ay;
     }
     free(order);
-    return 1;
+    return LATTICE_PLACED;
+}
+
+/* The refusal of a lattice that was not placed (`what` names the start). */
+static gs_status lattice_refusal(lattice_result r, const gs_sim *sim, size_t n, const char *what)
+{
+    switch (r) {
+    case LATTICE_STOPPED:
+        return interrupted();
+    case LATTICE_NOMEM:
+        return gs_error(GS_ERR_NOMEM, "%s: cannot allocate the lattice", what);
+    case LATTICE_TOO_LARGE:
+        return gs_error(GS_ERR_INVALID,
+                        "%s: the lattice of %zu disks in [system] lx x ly = %.4g x %.4g m would "
+                        "need more than the %.4g sites that fit in memory; use a smaller tray or "
+                        "larger disks",
+                        what, n, sim->def.lx, sim->def.ly, gs_sim_placement_site_limit(n));
+    default:
+        return gs_error(GS_ERR_INVALID,
+                        "%s: %zu disks do not fit on a square lattice in the tray (compacity "
+                        "%.4g); use [init] method = paper",
+                        what, n, gs_sim_def_compacity(&sim->def));
+    }
 }
 
 /* A uniform grid over the reduced box whose cells are at least `reach` wide, so that any two
@@ -202,14 +261,16 @@ static void pair_room(pair_walk *w, size_t i, size_t j)
    open) and disks back inside the box, until no overlap remains; 0 if that fails. Pairs are
    taken from a grid built at the start of each sweep: a disk that a push moves across a cell
    edge is seen from its new cell in the next sweep, and a sweep that finds no overlap moves
-   nothing, so its grid is exact and its verdict is the true one. */
+   nothing, so its grid is exact and its verdict is the true one. -1 when `stop` was read set. */
 static int push_apart(size_t n, double *x, double *y, const double *r, double w, double h,
-                      disk_grid *g)
+                      disk_grid *g, const volatile sig_atomic_t *stop)
 {
     double rmax = 0;
     for (size_t i = 0; i < n; i++)
         rmax = fmax(rmax, r[i]);
     for (int sweep = 0; sweep < 20000; sweep++) {
+        if (stop_asked(stop))
+            return -1;
         for (size_t i = 0; i < n; i++) {
             x[i] = fmin(fmax(x[i], r[i] * (1 + 1e-12)), w - r[i] * (1 + 1e-12));
             y[i] = fmin(fmax(y[i], r[i] * (1 + 1e-12)), h - r[i] * (1 + 1e-12));
@@ -272,6 +333,8 @@ static gs_status run_collisions(gs_sim *sub, double goal)
         step = fmin(fmax(step, sub->epoch_length / 64), 10 * sub->epoch_length);
         t += step;
         gs_status s = gs_sim_advance(sub, t);
+        if (s == GS_ERR_INTERRUPTED)
+            return interrupted();
         if (s)
             return s;
     }
@@ -335,9 +398,13 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
     if (!saved)
         s = gs_error(GS_ERR_NOMEM, "cannot allocate the reduced system");
     for (int round = 0; !s; round++) {
+        if (stop_asked(full->stop)) {
+            s = interrupted();
+            break;
+        }
         if (round > 5000) {
             s = gs_error(GS_ERR_INVALID,
-                         "[init] method = paper: compacity %.4f is too high to compress the "
+                         "[init] method = paper: compacity %.4g is too high to compress the "
                          "reduced system; use [init] method = lattice",
                          gs_sim_def_compacity(&full->def));
             break;
@@ -346,6 +413,8 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
             state.radius[i] = r[i] * lambda;
         gs_sim *sub = NULL;
         s = gs_sim_create_from(&d, seed + (uint64_t)round, &state.snap, &sub);
+        if (!s)
+            gs_sim_set_stop_flag(sub, full->stop);
         double goal =
             lambda >= 1 ? (double)full->def.init_equilibrate * (double)n / 2 : 2.0 * n * patience;
         if (!s)
@@ -378,10 +447,16 @@ static gs_status compress_and_equilibrate(const gs_sim *full, size_t n, double *
             memcpy(saved + n, state.y, sizeof(double) * n);
             for (size_t i = 0; i < n; i++)
                 state.radius[i] = r[i] * next;
-            if (!push_apart(n, state.x, state.y, state.radius, d.lx, d.ly, &grid)) {
+            int pushed =
+                push_apart(n, state.x, state.y, state.radius, d.lx, d.ly, &grid, full->stop);
+            if (pushed < 0) {
+                s = interrupted();
+                break;
+            }
+            if (!pushed) {
                 if (++jams > 4) {
                     s = gs_error(GS_ERR_INVALID,
-                                 "[init] method = paper: compacity %.4f is too high to compress "
+                                 "[init] method = paper: compacity %.4g is too high to compress "
                                  "the reduced system; use [init] method = lattice",
                                  gs_sim_def_compacity(&full->def));
                     break;
@@ -433,10 +508,17 @@ static gs_status paper_positions(gs_sim *sim, uint64_t seed)
     double rmax = 0;
     for (size_t i = 0; i < n; i++)
         rmax = fmax(rmax, r[i]);
-    /* A lattice of disks shrunk until it fits the reduced box; then compression. */
+    /* A lattice of disks shrunk until it fits the reduced box; then compression. The shrinking
+       ends: the sites grow until they hold the disks or pass the limit. */
     double scale = 1;
-    while (!place_on_lattice(sim->rng, w, h, n, 2.02 * rmax * scale, x, y))
+    lattice_result placed;
+    while ((placed = place_on_lattice(sim->rng, w, h, n, 2.02 * rmax * scale, sim->stop, x, y)) ==
+           LATTICE_NO_FIT)
         scale /= 1.05;
+    if (placed != LATTICE_PLACED) {
+        s = lattice_refusal(placed, sim, n, "[init] method = paper (the reduced system)");
+        goto done;
+    }
     s = compress_and_equilibrate(sim, n, x, y, r, sp, scale, seed);
     if (s)
         goto done;
@@ -471,8 +553,15 @@ static gs_status paper_positions(gs_sim *sim, uint64_t seed)
                     keep_p[ip++] = k;
             }
         }
-    shuffle(sim->rng, keep_c, ic);
-    shuffle(sim->rng, keep_p, ip);
+    if (!shuffle(sim->rng, keep_c, ic, sim->stop) || !shuffle(sim->rng, keep_p, ip, sim->stop)) {
+        free(keep_c);
+        free(keep_p);
+        free(tx);
+        free(ty);
+        free(kept);
+        s = interrupted();
+        goto done;
+    }
     /* Keep the first n_c (n_p) of each shuffled list, written out in tile order so that the
        layout is tidy: marking the kept tiled indices and reading them back in order sorts
        them in linear time (an insertion sort is quadratic in the 85,000 p's of 100,000). */
@@ -514,12 +603,16 @@ static gs_status lattice_positions(gs_sim *sim)
         return gs_error(GS_ERR_NOMEM, "cannot allocate the lattice");
     for (size_t i = 0; i < n; i++)
         order[i] = i;
-    shuffle(sim->rng, order, n);
-    double *x = malloc(sizeof(double) * (n ? n : 1)), *y = malloc(sizeof(double) * (n ? n : 1));
-    int ok =
-        x && y &&
-        place_on_lattice(sim->rng, sim->def.lx, sim->def.ly, n, 2 * sim->radius_max * 1.0001, x, y);
-    if (ok)
+    lattice_result placed = LATTICE_STOPPED;
+    double *x = NULL, *y = NULL;
+    if (shuffle(sim->rng, order, n, sim->stop)) {
+        x = malloc(sizeof(double) * (n ? n : 1));
+        y = malloc(sizeof(double) * (n ? n : 1));
+        placed = !x || !y ? LATTICE_NOMEM
+                          : place_on_lattice(sim->rng, sim->def.lx, sim->def.ly, n,
+                                             2 * sim->radius_max * 1.0001, sim->stop, x, y);
+    }
+    if (placed == LATTICE_PLACED)
         for (size_t k = 0; k < n; k++) {
             sim->p[order[k]].x = x[k];
             sim->p[order[k]].y = y[k];
@@ -527,11 +620,8 @@ static gs_status lattice_positions(gs_sim *sim)
     free(x);
     free(y);
     free(order);
-    if (!ok)
-        return gs_error(GS_ERR_INVALID,
-                        "[init] method = lattice: %zu disks do not fit on a square lattice in "
-                        "the tray (compacity %.4f); use [init] method = paper",
-                        n, gs_sim_def_compacity(&sim->def));
+    if (placed != LATTICE_PLACED)
+        return lattice_refusal(placed, sim, n, "[init] method = lattice");
     return GS_OK;
 }
 
@@ -541,8 +631,15 @@ static gs_status random_positions(gs_sim *sim)
 {
     size_t n = sim->n;
     double cell = 2 * sim->radius_max;
-    int ncx = (int)fmax(1, floor(sim->def.lx / cell)),
-        ncy = (int)fmax(1, floor(sim->def.ly / cell));
+    double fx = fmax(1, floor(sim->def.lx / cell)), fy = fmax(1, floor(sim->def.ly / cell));
+    /* counted in floating point first: the cells of a huge tray overflow an int */
+    if (fx * fy > gs_sim_placement_site_limit(n))
+        return gs_error(GS_ERR_INVALID,
+                        "[init] method = random: the placement grid of [system] lx x ly = %.4g x "
+                        "%.4g m would need more than the %.4g cells that fit in memory; use a "
+                        "smaller tray or larger disks",
+                        sim->def.lx, sim->def.ly, gs_sim_placement_site_limit(n));
+    int ncx = (int)fx, ncy = (int)fy;
     double cw = sim->def.lx / ncx, ch = sim->def.ly / ncy;
     int32_t *head = malloc(sizeof(int32_t) * (size_t)ncx * (size_t)ncy);
     int32_t *next = malloc(sizeof(int32_t) * (n ? n : 1));
@@ -551,10 +648,14 @@ static gs_status random_positions(gs_sim *sim)
         free(next);
         return gs_error(GS_ERR_NOMEM, "cannot allocate the placement grid");
     }
-    for (int c = 0; c < ncx * ncy; c++)
+    for (size_t c = 0; c < (size_t)ncx * (size_t)ncy; c++)
         head[c] = -1;
     gs_status s = GS_OK;
     for (size_t i = 0; i < n && !s; i++) {
+        if (stop_asked(sim->stop)) {
+            s = interrupted();
+            break;
+        }
         double ri = sim->p[i].radius;
         int placed = 0;
         for (int attempt = 0; attempt < 100000 && !placed; attempt++) {
@@ -584,7 +685,7 @@ static gs_status random_positions(gs_sim *sim)
         }
         if (!placed)
             s = gs_error(GS_ERR_INVALID,
-                         "[init] method = random cannot place disk %zu of %zu (compacity %.4f "
+                         "[init] method = random cannot place disk %zu of %zu (compacity %.4g "
                          "is too high for random placement); use [init] method = paper",
                          i + 1, n, gs_sim_def_compacity(&sim->def));
     }

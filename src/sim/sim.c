@@ -26,6 +26,12 @@ static gs_status new_sim(const gs_sim_def *def, uint64_t seed, size_t n, gs_sim 
 
 gs_status gs_sim_create(const gs_sim_def *def, uint64_t seed, gs_sim **out)
 {
+    return gs_sim_create_stoppable(def, seed, NULL, out);
+}
+
+gs_status gs_sim_create_stoppable(const gs_sim_def *def, uint64_t seed,
+                                  const volatile sig_atomic_t *stop, gs_sim **out)
+{
     *out = NULL;
     if (def->n_p < 0 || def->n_c < 0)
         return gs_error(GS_ERR_INVALID, "resolve the definition first (gs_sim_def_resolve)");
@@ -33,6 +39,8 @@ gs_status gs_sim_create(const gs_sim_def *def, uint64_t seed, gs_sim **out)
     gs_status s = new_sim(def, seed, (size_t)(def->n_c + def->n_p), &sim);
     if (s)
         return s;
+    /* before the placement: compressing and equilibrating a start may take long */
+    sim->stop = stop;
     s = gs_init_positions(sim, seed);
     if (!s)
         s = gs_engine_start(sim);

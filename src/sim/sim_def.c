@@ -155,6 +155,64 @@ double gs_sim_def_sweep_interval(const gs_sim_def *d)
     return 0.5 * d->update_fraction * tau;
 }
 
+double gs_sim_placement_site_limit(size_t n)
+{
+    return 134217728.0 + 4.0 * (double)n;
+}
+
+/* What the start needs of the sizes, checked before anything runs: a start that cannot be
+   placed would otherwise try for ever. The radii span what polydisperse draws reach (they are
+   cut at two standard deviations). */
+static gs_status check_placement(const gs_sim_def *d, const char *const names[2])
+{
+    double rmax = 0, rmin = INFINITY;
+    int smax = 0, smin = 0, mono = 1;
+    size_t n = (size_t)d->n_c + (size_t)d->n_p;
+    for (int s = 0; s < GS_SPECIES_COUNT; s++) {
+        const gs_species_def *sp = &d->species[s];
+        if ((s == GS_SPECIES_C ? d->n_c : d->n_p) <= 0)
+            continue;
+        double hi = sp->radius * (1 + 2 * sp->poly_width),
+               lo = sp->radius * (1 - 2 * sp->poly_width);
+        if (hi > rmax) {
+            rmax = hi;
+            smax = s;
+        }
+        if (lo < rmin) {
+            rmin = lo;
+            smin = s;
+        }
+        mono &= sp->poly_width == 0;
+    }
+    /* The neighbour lists reach method.skin times the smallest radius beyond each disk: past
+       this ratio a large disk would rebuild its list after moving a vanishing part of its own
+       size, and a start would not end in any time. */
+    if (rmax > GS_SIM_MAX_RADIUS_RATIO * rmin)
+        return gs_error(GS_ERR_INVALID,
+                        "[%s] radius = %g m and [%s] radius = %g m make disks that differ by a "
+                        "factor of %.4g, more than the %g one simulation takes",
+                        names[smax], d->species[smax].radius, names[smin], d->species[smin].radius,
+                        rmax / rmin, GS_SIM_MAX_RADIUS_RATIO);
+    double sites = floor(d->lx / (2 * rmax)) * floor(d->ly / (2 * rmax));
+    if (sites > gs_sim_placement_site_limit(n))
+        return gs_error(GS_ERR_INVALID,
+                        "[system] lx = %g m and ly = %g m hold %.4g squares as wide as a %s "
+                        "disk ([%s] radius = %g m): the initial placement's lattice would need "
+                        "more sites than the %.4g that fit in memory; use a smaller tray or "
+                        "larger disks",
+                        d->lx, d->ly, sites, names[smax], names[smax], d->species[smax].radius,
+                        gs_sim_placement_site_limit(n));
+    /* the lattice start's own test (src/sim/init.c), exact for monodisperse disks */
+    double spacing = 2 * rmax * 1.0001;
+    if (d->init_method == GS_INIT_LATTICE && mono &&
+        floor(d->lx / spacing) * floor(d->ly / spacing) < (double)n)
+        return gs_error(GS_ERR_INVALID,
+                        "[init] method = lattice: %zu disks do not fit on a square lattice in "
+                        "the tray (compacity %.4g); use [init] method = paper",
+                        n, gs_sim_def_compacity(d));
+    return GS_OK;
+}
+
 /* Densest packing of the disks, a generous bound: a compacity beyond it cannot be placed. */
 #define GS_MAX_COMPACITY 0.9069
 
@@ -190,8 +248,8 @@ gs_status gs_sim_def_resolve(gs_sim_def *d)
     d->compacity = c;
     if (c > GS_MAX_COMPACITY)
         return gs_error(GS_ERR_INVALID,
-                        "[system] compacity %.4f is beyond what fits in the tray (hexagonal "
-                        "packing %.4f)",
+                        "[system] compacity %.4g is beyond what fits in the tray (hexagonal "
+                        "packing %.4g)",
                         c, GS_MAX_COMPACITY);
     for (int s = 0; s < GS_SPECIES_COUNT; s++) {
         double diameter = 2 * d->species[s].radius * (1 + 3 * d->species[s].poly_width);
@@ -200,6 +258,9 @@ gs_status gs_sim_def_resolve(gs_sim_def *d)
             return gs_error(GS_ERR_INVALID, "[system] the tray is narrower than a %s disk",
                             names[s]);
     }
+    gs_status s = check_placement(d, names);
+    if (s)
+        return s;
     /* The Euler factor 1 - d/tau of the paper's step changes sign beyond d = tau and grows
        without bound past 2 tau; every update interval d is at most t_minupdate =
        update_fraction * min(tau), so refuse before that. */
