@@ -122,6 +122,16 @@ enum { GS_NEED_DOMAINS = 1u << 0, GS_NEED_VORONOI = 1u << 1 };
 
 typedef struct gs_visuals gs_visuals;
 
+/// Checks, before anything is drawn or written, what the images of a tray of lx x ly metres
+/// need: the colours (render.background, c_colour, p_colour, domain_colour: #rrggbb), the crop
+/// (four numbers, not empty), the frame size (at most 16384 px a side, supersampling
+/// included), frame_times that increase, and for the products named a schedule (movie and
+/// frames: frame_interval > 0 or frame_times; figure: figure_times or frame_times). On failure
+/// `key` names the key at fault ("render.background") and the message says why;
+/// gs_visuals_create makes the same checks.
+gs_status gs_visuals_check(const gs_render_def *r, const gs_output_def *o, double lx, double ly,
+                           const char **key);
+
 /// Sets up what the products need: a renderer only when an image product is named, a PNG
 /// sequence in out_dir/frames, a movie out_dir/movie.<ext>, a figure out_dir/figure.png.
 /// With no image product it succeeds and every frame call does nothing.

@@ -108,8 +108,34 @@ typedef struct gs_run_options {
 
 /// Runs a scene to its end (or to a signal, after which it saves a checkpoint and returns
 /// GS_ERR_INTERRUPTED). The run holds out_dir's lock (gs_dir_lock_take) throughout; a new run
-/// refuses a directory with another run's products unless options->force.
+/// claims the directory (gs_scene_claim_directory: another run's products are refused unless
+/// options->force). A start that fails, or is interrupted, before its first step removes what
+/// it wrote, so that the corrected run finds the directory as it was.
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *options);
+
+/// Whether `name`, an entry of a run directory, is one granseg writes there: params.ini,
+/// series.csv (and analyze's series.csv.part), traj.xyz, checkpoint.bin, final.bin, .done,
+/// voronoi_hist.csv, figure.png, the folders frames/ and figure_panels/, movie.EXT,
+/// movie.EXT.part and movie_N.EXT (EXT mp4, webm or mkv), plot_COLUMN.png, .pdf and .csv, and
+/// a temporary NAME.tmp.<pid> of any of these. The lock .granseg.lock is the directory's, not
+/// a product.
+int gs_scene_is_product(const char *name);
+
+/// How a command takes a directory for its products.
+typedef struct gs_claim {
+    const char *dir;  ///< the directory (which exists, its lock held)
+    int force;        ///< remove the products found there first
+    const char *keep; ///< an input the command reads from `dir` (NULL: none): never removed
+    int run;          ///< the refusal is `granseg run`'s, which names --resume where it applies
+    int silent;       ///< no notice of the files that are not products
+} gs_claim;
+
+/// Claims `dir` for a new run's (or analyze's, or render's) products. The products of another
+/// run there (gs_scene_is_product; in frames/ the images frame_NNNNNN.png, in figure_panels/
+/// panel_NNN.png) are refused, GS_ERR_INVALID naming them and the ways on, unless `force`,
+/// which removes exactly those. Anything else (a file of the user's, even in frames/) is left
+/// alone and named in a notice on stderr.
+gs_status gs_scene_claim_directory(const gs_claim *claim);
 
 /// Runs one simulation for several scenes at once (observers): every scene must have the same
 /// simulation definition and seed (the caller checks: see gs_store_key); each has its own

@@ -30,6 +30,11 @@ gs_video_def gs_video_def_default(void);
 extern const gs_param gs_video_params[];
 extern const size_t gs_video_param_count;
 
+/// Checks `video.preset` for the codec before a movie is opened: an x264 preset name for h264,
+/// a libvpx cpu-used value -8..8 for vp9, an svt-av1 preset 0..13 for av1, anything for ffv1
+/// (which has none), empty for the codec's default. GS_ERR_INVALID names the allowed values.
+gs_status gs_video_def_check(const gs_video_def *def);
+
 /// The movie's file extension for a codec: "mp4", "webm" or "mkv".
 const char *gs_video_extension(int codec);
 

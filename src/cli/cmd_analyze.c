@@ -24,11 +24,15 @@ static const gs_cli_option analyze_options[] = {
     {"--preset", NULL, "FILE.ini",
      "the preset whose [sample] measures, [msw] keys and species radii and masses apply\n"
      "(default: the built-in defaults)"},
+    {"--force", NULL, NULL,
+     "a DIR that holds another run's products (series.csv, params.ini, ...) is refused,\n"
+     "naming them; --force removes them first (the trajectory read stays)"},
 };
 
 const gs_cli_command gs_cli_analyze_command = {
     .name = "analyze",
-    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
+    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--force] [--set section.key=value]... [--out DIR] "
+                "[--quiet]",
     .description =
         "Computes the measures named by [sample] measures (msw, available_area, voronoi,\n"
         "temperature, walls; msw and available_area when the preset names none) on the frames of "
@@ -131,7 +135,9 @@ int gs_cli_analyze(int argc, char **argv)
     if (!code)
         code = gs_cli_trajectory_scene("analyze", &args, &g);
     const char *traj = args.n_positional ? args.positional[0] : NULL, *out = args.out;
-    int quiet = args.quiet;
+    int quiet = args.quiet, force = 0;
+    for (size_t i = 0; !code && i < args.n_matches; i++)
+        force |= args.matches[i].option == 1;
     gs_cli_args_free(&args);
     if (code)
         return code < 0 ? GS_EXIT_OK : code;
@@ -152,11 +158,19 @@ int gs_cli_analyze(int argc, char **argv)
         s = gs_fs_mkdir_p(out);
     if (!s)
         s = gs_dir_lock_take(out, &lock);
+    /* another run's series.csv is not replaced unasked, as `run` does not */
+    gs_claim claim = {.dir = out, .force = force, .keep = traj};
+    int claimed = 0;
+    if (!s)
+        claimed = (s = gs_scene_claim_directory(&claim)) == GS_OK;
     if (!s)
         s = analyze(traj, &g, out, &frames);
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg analyze: %s: %s\n", gs_status_name(s), gs_last_error());
+        /* a directory in use or refused fails as `run`'s does; a bad input is a usage error */
+        if (!claimed)
+            return GS_EXIT_FAILED;
         return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
     if (!quiet)

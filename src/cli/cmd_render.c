@@ -25,11 +25,15 @@ static const gs_cli_option render_options[] = {
     {"--preset", NULL, "FILE.ini",
      "the preset whose [render], [video], [output], [msw] keys and species apply\n"
      "(default: the built-in defaults)"},
+    {"--force", NULL, NULL,
+     "a DIR that holds another run's products (movie.mp4, frames, ...) is refused,\n"
+     "naming them; --force removes them first (the trajectory read stays)"},
 };
 
 const gs_cli_command gs_cli_render_command = {
     .name = "render",
-    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]",
+    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--force] [--set section.key=value]... [--out DIR] "
+                "[--quiet]",
     .description =
         "Renders every frame of a saved trajectory with the [render] layers into the\n"
         "[output] products (a movie when the preset names no image product): DIR/movie.mp4\n"
@@ -122,7 +126,9 @@ int gs_cli_render(int argc, char **argv)
         code = gs_cli_trajectory_scene("render", &args, &g);
     const char *traj = args.n_positional ? args.positional[0] : NULL;
     const char *out_dir = args.out ? args.out : "output/render";
-    int quiet = args.quiet;
+    int quiet = args.quiet, force = 0;
+    for (size_t i = 0; !code && i < args.n_matches; i++)
+        force |= args.matches[i].option == 1;
     gs_cli_args_free(&args);
     if (code)
         return code < 0 ? GS_EXIT_OK : code;
@@ -135,14 +141,22 @@ int gs_cli_render(int argc, char **argv)
     gs_status s = gs_fs_mkdir_p(out_dir);
     if (!s)
         s = gs_dir_lock_take(out_dir, &lock);
+    /* another run's movie is not replaced unasked, as `run` does not */
+    gs_claim claim = {.dir = out_dir, .force = force, .keep = traj};
+    int claimed = 0;
+    if (!s)
+        claimed = (s = gs_scene_claim_directory(&claim)) == GS_OK;
     if (!s)
         s = render_all(traj, &g, out_dir, quiet);
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg render: %s\n", gs_last_error());
-        /* as analyze: a trajectory or a setting that is refused is bad input */
+        /* as analyze: a directory in use or refused fails as `run`'s does, and a trajectory
+           or a setting that is refused is bad input */
         if (s == GS_ERR_INTERRUPTED)
             return GS_EXIT_INTERRUPTED;
+        if (!claimed)
+            return GS_EXIT_FAILED;
         return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
     return GS_EXIT_OK;

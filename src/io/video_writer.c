@@ -49,6 +49,10 @@ gs_status gs_video_open(const char *path, const gs_video_def *def, int width, in
                         gs_video **out)
 {
     *out = NULL;
+    /* a preset the encoder would refuse with only "Invalid argument" is named here */
+    gs_status checked = gs_video_def_check(def);
+    if (checked)
+        return checked;
     gs_video *v = calloc(1, sizeof *v);
     if (!v)
         return gs_error(GS_ERR_NOMEM, "video writer");

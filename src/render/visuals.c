@@ -97,19 +97,76 @@ static gs_status open_sinks(gs_visuals *vis)
     return s;
 }
 
-static gs_status check_schedule(const gs_visuals *vis)
+/* The frame size layout() (renderer.c) gives a region of w x h metres. */
+static gs_status check_size(const gs_render_def *r, double w, double h, const char **key)
 {
-    const gs_double_list *t = &vis->rdef.frame_times;
+    *key = "render.width";
+    double height = r->height ? (double)r->height : fmax(1, round((double)r->width * h / w));
+    double k = r->supersample > 0 ? (double)r->supersample : 1;
+    if (!(height <= 16384) || (double)r->width * k > 16384 || height * k > 16384)
+        return gs_error(GS_ERR_INVALID,
+                        "[render] width = %ld gives frames of %ld x %.0f px for the region of %g "
+                        "x %g m, which at supersample = %.0f exceed 16384 px a side",
+                        r->width, r->width, height, w, h, k);
+    return GS_OK;
+}
+
+gs_status gs_visuals_check(const gs_render_def *r, const gs_output_def *o, double lx, double ly,
+                           const char **key)
+{
+    static const char *const colour_keys[] = {"background", "c_colour", "p_colour",
+                                              "domain_colour"};
+    const char *const colours[] = {r->background, r->c_colour, r->p_colour, r->domain_colour};
+    static char named[64];
+    for (size_t i = 0; i < sizeof colour_keys / sizeof colour_keys[0]; i++) {
+        float rgb[3];
+        if (gs_colour_parse(colours[i], rgb) != GS_OK) {
+            snprintf(named, sizeof named, "render.%s", colour_keys[i]);
+            *key = named;
+            return gs_error(GS_ERR_INVALID, "[render] %s: '%s' is not a colour #rrggbb",
+                            colour_keys[i], colours[i]);
+        }
+    }
+    *key = "render.crop";
+    double w = lx, h = ly;
+    if (r->crop.count == 4) {
+        const double *c = r->crop.values;
+        if (!(c[2] > c[0] && c[3] > c[1]))
+            return gs_error(GS_ERR_INVALID,
+                            "[render] crop %g, %g, %g, %g is empty (x1 > x0 and y1 > y0 are "
+                            "needed)",
+                            c[0], c[1], c[2], c[3]);
+        w = c[2] - c[0];
+        h = c[3] - c[1];
+    } else if (r->crop.count != 0) {
+        return gs_error(GS_ERR_INVALID, "[render] crop needs 4 numbers (x0, y0, x1, y1), got %zu",
+                        r->crop.count);
+    }
+    gs_status s = check_size(r, w, h, key);
+    if (s)
+        return s;
+    const gs_double_list *t = &r->frame_times;
+    *key = "render.frame_times";
     for (size_t i = 1; i < t->count; i++)
         if (!(t->values[i] > t->values[i - 1]))
             return gs_error(GS_ERR_INVALID, "[render] frame_times must increase");
-    if (vis->sequence && !(vis->rdef.frame_interval > 0) && t->count == 0)
+    *key = "render.frame_interval";
+    if ((o->products & (GS_PRODUCT_MOVIE | GS_PRODUCT_FRAMES)) && !(r->frame_interval > 0) &&
+        t->count == 0)
         return gs_error(GS_ERR_INVALID,
                         "movie/frames need [render] frame_interval > 0 or frame_times");
-    if ((vis->odef.products & GS_PRODUCT_FIGURE) && vis->figure_times.count == 0)
+    *key = "output.figure_times";
+    if ((o->products & GS_PRODUCT_FIGURE) && o->figure_times.count == 0 && t->count == 0)
         return gs_error(GS_ERR_INVALID,
                         "the figure needs [output] figure_times or [render] frame_times");
+    *key = NULL;
     return GS_OK;
+}
+
+static gs_status check_schedule(const gs_visuals *vis, double lx, double ly)
+{
+    const char *key;
+    return gs_visuals_check(&vis->rdef, &vis->odef, lx, ly, &key);
 }
 
 gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const gs_output_def *o,
@@ -132,7 +189,7 @@ gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const
     vis->figure_times = o->figure_times.count ? o->figure_times : r->frame_times;
     /* No image product, no GL context: a run that writes only series never touches OSMesa. */
     if (o->products & GS_PRODUCTS_IMAGE) {
-        s = check_schedule(vis);
+        s = check_schedule(vis, lx, ly);
         if (!s)
             s = open_renderer(vis, lx, ly);
         if (!s)

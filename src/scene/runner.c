@@ -11,13 +11,13 @@
    simulation, which does not change the trajectory. */
 #include <dirent.h>
 #include <errno.h>
-#include <fnmatch.h>
 #include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "granseg/atomic_file.h"
@@ -86,6 +86,8 @@ typedef struct runner {
     int active;        /* started and not yet finished */
     int closed;        /* its sinks are closed */
     gs_dir_lock *lock; /* held on the output directory from start to finish */
+    int claimed;       /* a fresh start took the directory */
+    int start_failed;  /* then failed before its first step: its files go with the lock */
     int keep_final;    /* a run of the run store: it keeps final.bin, continued to longer runs */
 } runner;
 
@@ -618,6 +620,7 @@ static void progress(runner *r, double t, double t_end, double w0, uint64_t e0, 
 /* Opens an observer: its plan, params.ini, measures and sinks. The simulation is created (or
    read from the checkpoint) by the first observer, `sim` non-NULL for the others. */
 static gs_status claim_directory(runner *r);
+static int is_product_file(const char *name);
 
 static gs_status observer_start(runner *r, gs_sim *sim)
 {
@@ -631,7 +634,7 @@ static gs_status observer_start(runner *r, gs_sim *sim)
     if (!s)
         s = gs_dir_lock_take(r->opt->out_dir, &r->lock);
     if (!s)
-        gs_fs_remove_stale(r->opt->out_dir, NULL);
+        gs_fs_remove_stale(r->opt->out_dir, is_product_file);
     if (!s && !r->opt->resume)
         s = claim_directory(r);
     if (!s && !r->opt->resume)
@@ -657,6 +660,8 @@ static gs_status observer_start(runner *r, gs_sim *sim)
    products and, when `keep_final`, its state at the end as final.bin (what a longer run of it
    continues from). An interrupted movie keeps its frames (movie_1 on resume); one that failed
    otherwise is removed, so that nothing unfinished looks complete. */
+static void remove_failed_start(runner *r);
+
 static gs_status observer_finish(runner *r, gs_status run_status, int keep_final)
 {
     const gs_scene *scene = r->scene;
@@ -707,6 +712,8 @@ static gs_status observer_finish(runner *r, gs_status run_status, int keep_final
         if (!close_s)
             close_s = gs_write_file_atomic(r->path, "finished\n", 9);
     }
+    if (r->start_failed)
+        remove_failed_start(r);
     gs_measure_set_free(r->measures);
     gs_msw_workspace_free(r->ov_msw);
     gs_voronoi_free(r->ov_vor);
@@ -770,6 +777,8 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
     }
     for (size_t i = 0; !s && i < n; i++)
         obs[i].next = next_time(&obs[i], obs[i].t);
+    /* from here on a failure leaves what the run wrote (its checkpoints resume it) */
+    int running = !s;
     size_t active = s ? 0 : n;
     for (size_t i = 0; !s && i < n; i++)
         if (!(obs[i].t < scenes[i]->run.duration)) {
@@ -829,10 +838,16 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
     }
     if (!s)
         progress(&obs[0], t, t_end, w0, e0, 1);
+    if (s == GS_ERR_INTERRUPTED && !running) {
+        char why[1024];
+        snprintf(why, sizeof why, "%s", gs_last_error());
+        gs_error(s, "%s; nothing of the run was kept: run the same command again", why);
+    }
     gs_status close_s = GS_OK;
     for (size_t i = 0; i < started; i++) {
         if (obs[i].closed)
             continue;
+        obs[i].start_failed = !running;
         gs_status c = observer_finish(&obs[i], s ? s : GS_ERR_INVALID, 0);
         close_s = close_s ? close_s : c;
     }
@@ -841,56 +856,239 @@ gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_option
     return s ? s : close_s;
 }
 
-/* The files and directories a run writes into its directory (the lock file aside): a new run
-   refuses a directory that holds any of them, and --force removes exactly these. */
-static int is_product(const char *name)
+/* Whether `s` is `min` or more decimal digits and nothing else. */
+static int all_digits(const char *s, size_t min)
 {
-    static const char *const patterns[] = {
-        "params.ini",       "checkpoint.bin", "series.csv",    "traj.xyz",
-        "voronoi_hist.csv", "figure.png",     "figure_panels", "frames",
-        "movie.*",          "movie_*.*",      "plot_*",        ".done",
-    };
-    for (size_t i = 0; i < sizeof patterns / sizeof patterns[0]; i++)
-        if (fnmatch(patterns[i], name, 0) == 0)
+    size_t n = strspn(s, "0123456789");
+    return n >= min && s[n] == '\0';
+}
+
+/* "movie.EXT", "movie.EXT.part" (a movie being written) or "movie_N.EXT" (the part of an
+   interrupted movie kept on resume), EXT a codec's extension (gs_video_extension). */
+static int is_movie(const char *name)
+{
+    static const char *const ext[] = {"mp4", "webm", "mkv"};
+    for (size_t k = 0; k < sizeof ext / sizeof ext[0]; k++) {
+        char whole[16], part[24];
+        snprintf(whole, sizeof whole, "movie.%s", ext[k]);
+        snprintf(part, sizeof part, "movie.%s.part", ext[k]);
+        if (strcmp(name, whole) == 0 || strcmp(name, part) == 0)
             return 1;
+        size_t len = strlen(name), el = strlen(ext[k]);
+        if (strncmp(name, "movie_", 6) == 0 && len > 6 + el + 1 &&
+            strcmp(name + len - el, ext[k]) == 0 && name[len - el - 1] == '.') {
+            char digits[32];
+            snprintf(digits, sizeof digits, "%.*s", (int)(len - el - 1 - 6), name + 6);
+            if (all_digits(digits, 1))
+                return 1;
+        }
+    }
     return 0;
+}
+
+/* "plot_COLUMN.png", ".pdf" or ".csv": the plots of a series' columns (gs_plot_series_file),
+   whose names are lower-case words. */
+static int is_plot(const char *name)
+{
+    if (strncmp(name, "plot_", 5) != 0)
+        return 0;
+    const char *dot = strrchr(name, '.');
+    if (!dot || dot == name + 5 ||
+        (strcmp(dot, ".png") != 0 && strcmp(dot, ".pdf") != 0 && strcmp(dot, ".csv") != 0))
+        return 0;
+    for (const char *c = name + 5; c < dot; c++)
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') || *c == '_'))
+            return 0;
+    return 1;
+}
+
+/* `name` of the form PREFIX DIGITS SUFFIX, or a temporary of one (NAME.tmp.<pid>). */
+static int is_numbered(const char *name, const char *prefix, const char *suffix, size_t min)
+{
+    char base[256];
+    if (gs_fs_is_temporary(name, base, sizeof base))
+        name = base;
+    size_t len = strlen(name), pl = strlen(prefix), sl = strlen(suffix);
+    if (len < pl + sl || strncmp(name, prefix, pl) != 0 || strcmp(name + len - sl, suffix) != 0)
+        return 0;
+    char digits[64];
+    snprintf(digits, sizeof digits, "%.*s", (int)(len - pl - sl), name + pl);
+    return all_digits(digits, min);
+}
+
+/* A file a run, analyze or render writes at the top of its directory. */
+static int is_product_file(const char *name)
+{
+    static const char *const names[] = {
+        "params.ini", "series.csv", "series.csv.part", "traj.xyz",         "checkpoint.bin",
+        "final.bin",  ".done",      "figure.png",      "voronoi_hist.csv",
+    };
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (strcmp(name, names[i]) == 0)
+            return 1;
+    if (is_movie(name) || is_plot(name))
+        return 1;
+    char base[256];
+    return gs_fs_is_temporary(name, base, sizeof base) && is_product_file(base);
+}
+
+int gs_scene_is_product(const char *name)
+{
+    return is_product_file(name) || strcmp(name, "frames") == 0 ||
+           strcmp(name, "figure_panels") == 0;
+}
+
+/* What a directory holds: the products of a run, named for a refusal, and the files of
+   someone else's, named in a notice. */
+typedef struct dir_survey {
+    const char *dir;
+    int force;        /* remove the products */
+    struct stat keep; /* the input (keep_set): neither a product nor another's file */
+    int keep_set;
+    char products[512], others[512];
+    size_t used_products, used_others, n_products, n_others;
+} dir_survey;
+
+static void note_name(char *list, size_t size, size_t *used, size_t *count, const char *name)
+{
+    (*count)++;
+    if (*used < size)
+        *used += (size_t)snprintf(list + *used, size - *used, "%s%s", *count > 1 ? ", " : "", name);
+}
+
+static int is_keep(const dir_survey *v, const struct stat *st)
+{
+    return v->keep_set && st->st_dev == v->keep.st_dev && st->st_ino == v->keep.st_ino;
+}
+
+/* frames/ or figure_panels/: their numbered images are products (removed with `force`, and
+   the folder with them when nothing else is left in it), anything else another's file. */
+static gs_status survey_folder(dir_survey *v, const char *folder, const char *prefix,
+                               const char *suffix, size_t digits)
+{
+    char path[PATH_MAX], item[PATH_MAX];
+    gs_status s = gs_path_join(path, sizeof path, v->dir, folder);
+    DIR *d = s ? NULL : opendir(path);
+    if (!d)
+        return s ? s : gs_error(GS_ERR_IO, "cannot read %s: %s", path, strerror(errno));
+    int products = 0;
+    for (struct dirent *e; !s && (e = readdir(d));) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        s = gs_path_join(item, sizeof item, path, e->d_name);
+        struct stat st;
+        int file = !s && lstat(item, &st) == 0 && !S_ISDIR(st.st_mode);
+        if (!s && file && is_numbered(e->d_name, prefix, suffix, digits) && !is_keep(v, &st)) {
+            products = 1;
+            if (v->force && unlink(item) != 0)
+                s = gs_error(GS_ERR_IO, "cannot remove %s: %s", item, strerror(errno));
+        } else if (!s) {
+            char shown[600];
+            snprintf(shown, sizeof shown, "%s/%s", folder, e->d_name);
+            note_name(v->others, sizeof v->others, &v->used_others, &v->n_others, shown);
+        }
+    }
+    closedir(d);
+    if (!s && products)
+        note_name(v->products, sizeof v->products, &v->used_products, &v->n_products, folder);
+    if (!s && v->force)
+        rmdir(path); /* only when empty: another's files stay, and their folder */
+    return s;
+}
+
+/* Surveys `v->dir` (and removes its products with v->force). */
+static gs_status survey(dir_survey *v)
+{
+    DIR *d = opendir(v->dir);
+    if (!d)
+        return gs_error(GS_ERR_IO, "cannot read %s: %s", v->dir, strerror(errno));
+    gs_status s = GS_OK;
+    char path[PATH_MAX];
+    for (struct dirent *e; !s && (e = readdir(d));) {
+        const char *name = e->d_name;
+        if (strcmp(name, ".") == 0 || strcmp(name, "..") == 0 || strcmp(name, ".granseg.lock") == 0)
+            continue;
+        s = gs_path_join(path, sizeof path, v->dir, name);
+        struct stat st;
+        if (s || lstat(path, &st) != 0 || is_keep(v, &st))
+            continue;
+        int folder = S_ISDIR(st.st_mode);
+        if (folder && strcmp(name, "frames") == 0)
+            s = survey_folder(v, name, "frame_", ".png", 6);
+        else if (folder && strcmp(name, "figure_panels") == 0)
+            s = survey_folder(v, name, "panel_", ".png", 3);
+        else if (!folder && is_product_file(name)) {
+            note_name(v->products, sizeof v->products, &v->used_products, &v->n_products, name);
+            if (v->force && unlink(path) != 0)
+                s = gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
+        } else
+            note_name(v->others, sizeof v->others, &v->used_others, &v->n_others, name);
+    }
+    closedir(d);
+    return s;
+}
+
+gs_status gs_scene_claim_directory(const gs_claim *c)
+{
+    dir_survey v = {.dir = c->dir, .force = c->force};
+    v.keep_set = c->keep && c->keep[0] && stat(c->keep, &v.keep) == 0;
+    gs_status s = survey(&v);
+    if (s)
+        return s;
+    if (v.n_others && !c->silent)
+        fprintf(stderr,
+                "granseg: %s also holds files that granseg did not write, left as they are: "
+                "%s\n",
+                c->dir, v.others);
+    if (!v.n_products || c->force)
+        return GS_OK;
+    if (!c->run)
+        return gs_error(GS_ERR_INVALID,
+                        "%s holds the products of another run (%s): choose another --out, or add "
+                        "--force, which removes them first",
+                        c->dir, v.products);
+    char checkpoint[PATH_MAX];
+    s = gs_path_join(checkpoint, sizeof checkpoint, c->dir, "checkpoint.bin");
+    if (s)
+        return s;
+    int resumable = access(checkpoint, F_OK) == 0;
+    return gs_error(GS_ERR_INVALID,
+                    "%s holds the products of another run (%s): %s, or start again with --force, "
+                    "which removes them first",
+                    c->dir, v.products,
+                    resumable ? "continue it with granseg run --resume DIR"
+                              : "it has no checkpoint.bin, so granseg run --resume DIR cannot "
+                                "continue it; choose another --out");
+}
+
+/* The input a fresh run reads from its own directory, which --force and the removal of a
+   failed start leave alone: a trajectory to start from. */
+static const char *run_input(const runner *r)
+{
+    return r->scene->sim.init_method == GS_INIT_FILE ? r->scene->sim.init_file : NULL;
 }
 
 /* A fresh run into a directory of another run's products would leave a mixture of both. */
 static gs_status claim_directory(runner *r)
 {
-    DIR *d = opendir(r->opt->out_dir);
-    if (!d)
-        return gs_error(GS_ERR_IO, "cannot read %s: %s", r->opt->out_dir, strerror(errno));
-    char found[512] = "";
-    size_t used = 0, count = 0;
-    gs_status s = GS_OK;
-    for (struct dirent *e; !s && (e = readdir(d));) {
-        if (!is_product(e->d_name))
-            continue;
-        count++;
-        if (r->opt->force) {
-            s = path_in(r, e->d_name);
-            if (!s)
-                s = gs_fs_remove_tree(r->path);
-        } else if (used < sizeof found)
-            used += (size_t)snprintf(found + used, sizeof found - used, "%s%s",
-                                     count > 1 ? ", " : "", e->d_name);
-    }
-    closedir(d);
-    if (s || !count || r->opt->force)
-        return s;
-    gs_status named = path_in(r, "checkpoint.bin");
-    if (named)
-        return named;
-    int resumable = access(r->path, F_OK) == 0;
-    return gs_error(GS_ERR_INVALID,
-                    "%s holds the products of another run (%s): %s, or start again with --force, "
-                    "which removes them first",
-                    r->opt->out_dir, found,
-                    resumable ? "continue it with granseg run --resume DIR"
-                              : "it has no checkpoint.bin, so granseg run --resume DIR cannot "
-                                "continue it; choose another --out");
+    gs_claim c = {.dir = r->opt->out_dir, .force = r->opt->force, .keep = run_input(r), .run = 1};
+    gs_status s = gs_scene_claim_directory(&c);
+    if (!s)
+        r->claimed = 1;
+    return s;
+}
+
+/* A start that failed (or was interrupted before t = 0) leaves nothing behind: its params.ini
+   and first rows would make the corrected run refuse the directory as another run's. */
+static void remove_failed_start(runner *r)
+{
+    if (!r->claimed)
+        return;
+    gs_claim c = {.dir = r->opt->out_dir, .force = 1, .keep = run_input(r), .silent = 1};
+    char why[1024];
+    snprintf(why, sizeof why, "%s", gs_last_error());
+    gs_scene_claim_directory(&c);
+    gs_error(GS_ERR_INVALID, "%s", why); /* the start's reason stays the message */
 }
 
 gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)

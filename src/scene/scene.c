@@ -213,6 +213,39 @@ static gs_status take_particles_from_file(const gs_preset *p, gs_scene *scene)
     return GS_OK;
 }
 
+/* A check of a whole definition names the key at fault ("render.background"): its message is
+   prefixed with where the preset set that key, "FILE:LINE" or "--set", or with the preset's
+   path when the key kept its default. */
+static gs_status at_key(const gs_preset *p, const char *path, const char *key, gs_status s)
+{
+    char why[1024], section[64] = "", name[128] = "", where[PATH_MAX + 16];
+    snprintf(why, sizeof why, "%s", gs_last_error());
+    const char *dot = key ? strchr(key, '.') : NULL;
+    if (dot) {
+        snprintf(section, sizeof section, "%.*s", (int)(dot - key), key);
+        snprintf(name, sizeof name, "%s", dot + 1);
+    }
+    long at = dot ? last_entry(p, section, name) : -1;
+    if (at >= 0)
+        entry_where(gs_preset_entry_at(p, (size_t)at), where, sizeof where);
+    else
+        snprintf(where, sizeof where, "%s", path ? path : "the defaults");
+    return gs_error(s, "%s: %s", where, why);
+}
+
+/* What the runner would refuse at its start, refused before anything is written: the images'
+   colours, crop, size and schedule, and the movie's preset. */
+static gs_status check_outputs(const gs_preset *p, const char *path, const gs_scene *scene)
+{
+    const char *key = NULL;
+    gs_status s =
+        gs_visuals_check(&scene->render, &scene->output, scene->sim.lx, scene->sim.ly, &key);
+    if (s)
+        return at_key(p, path, key, s);
+    s = gs_video_def_check(&scene->video);
+    return s ? at_key(p, path, "video.preset", s) : GS_OK;
+}
+
 static gs_status scene_load(const char *path, char *const *overrides, size_t n_overrides,
                             gs_scene *scene, int check)
 {
@@ -249,6 +282,8 @@ static gs_status scene_load(const char *path, char *const *overrides, size_t n_o
     if (!s && (scene->output.products & GS_PRODUCT_TRAJECTORY) &&
         !(scene->run.trajectory_interval > 0))
         scene->run.trajectory_interval = scene->run.sample_interval;
+    if (!s && check)
+        s = check_outputs(preset, path, scene);
     gs_preset_free(preset);
     return s;
 }

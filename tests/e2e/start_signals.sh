@@ -3,7 +3,8 @@
 # 1e300 m, a lattice too small for its disks) is refused at once with exit 2, naming the keys,
 # alone and inside a batch; a start that merely takes long (a million collisions per particle
 # to equilibrate, or 100,000 disks in a tray of 6 x 3 m) stops within 1.5 s of SIGTERM or
-# SIGINT with exit 130, alone and inside a batch.
+# SIGINT with exit 130, alone and inside a batch, and leaves nothing that a plain run would
+# refuse.
 set -eu
 G=${GRANSEG:-build/granseg}
 tmp=$(mktemp -d)
@@ -57,8 +58,12 @@ for conf in "--set init.equilibrate=1000000 --set init.velocity_rms=1e3" \
     stop_within "$pid" "$conf" "$sig"
     grep -q "interrupted while the initial condition was being built" "$d.log" ||
       fail "$conf: $(cat "$d.log")"
+    # nothing is left to resume, and nothing that a new run would call another run's
+    [ -z "$(ls "$d")" ] || fail "$conf: the interrupted start left $(ls "$d")"
   done
 done
+"$G" run tests/data/small.ini --out "$tmp/slow1" --quiet --set run.duration=0.02 ||
+  fail "a plain run into the directory of an interrupted start failed"
 # inside a batch: an impossible member is refused before anything runs; a slow start in a
 # worker stops with the batch
 cat >"$tmp/s.ini" <<INI
