@@ -43,22 +43,30 @@ int gs_cli_keys(int argc, char **argv)
     if (code)
         return code < 0 ? GS_EXIT_OK : code;
     gs_status s;
+    /* the writer's error says nothing of where the text went: that is named here, while the
+       atomic file's own errors name their file */
+    const char *where = path ? path : "stdout";
     if (path) {
         gs_atomic_file *f;
         s = gs_atomic_open(path, &f);
         if (!s) {
             s = gs_scene_write_keys(gs_atomic_stream(f), markdown, gs_sweep_options,
                                     gs_sweep_option_count);
-            if (s)
+            if (s) {
                 gs_atomic_abort(f);
-            else
+            } else {
+                where = NULL;
                 s = gs_atomic_commit(f);
+            }
+        } else {
+            where = NULL;
         }
     } else {
         s = gs_scene_write_keys(stdout, markdown, gs_sweep_options, gs_sweep_option_count);
     }
     if (s) {
-        fprintf(stderr, "granseg keys: %s\n", gs_last_error());
+        fprintf(stderr, "granseg keys: %s%s%s\n", where ? where : "", where ? ": " : "",
+                gs_last_error());
         return GS_EXIT_FAILED;
     }
     return GS_EXIT_OK;

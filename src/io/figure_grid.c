@@ -23,7 +23,7 @@ gs_status gs_figure_create(size_t panels, int columns, int panel_w, int panel_h,
                         panel_w, panel_h);
     gs_figure *f = calloc(1, sizeof *f);
     if (!f)
-        return gs_error(GS_ERR_NOMEM, "figure");
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a figure of %zu panels", panels);
     f->panels = panels;
     f->columns = columns < (int)panels ? columns : (int)panels;
     f->pw = panel_w;
@@ -33,7 +33,7 @@ gs_status gs_figure_create(size_t panels, int columns, int panel_w, int panel_h,
     f->set = calloc(panels, 1);
     if (!f->images || !f->times || !f->set) {
         gs_figure_free(f);
-        return gs_error(GS_ERR_NOMEM, "figure");
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a figure of %zu panels", panels);
     }
     *out = f;
     return GS_OK;
@@ -51,7 +51,8 @@ gs_status gs_figure_set_panel(gs_figure *f, size_t index, const gs_image *img, d
     if (!dst->pixels) {
         dst->pixels = malloc(need);
         if (!dst->pixels)
-            return gs_error(GS_ERR_NOMEM, "figure panel");
+            return gs_error(GS_ERR_NOMEM, "cannot keep panel %zu of %zu (%d x %d px, %.0f MiB)",
+                            index + 1, f->panels, f->pw, f->ph, (double)need / 1048576);
         dst->capacity = need;
     }
     dst->width = f->pw;
@@ -81,7 +82,8 @@ gs_status gs_figure_compose(const gs_figure *f, gs_image *out)
     if (need > out->capacity) {
         uint8_t *p = realloc(out->pixels, need);
         if (!p)
-            return gs_error(GS_ERR_NOMEM, "figure %dx%d", w, h);
+            return gs_error(GS_ERR_NOMEM, "cannot allocate the figure of %d x %d px (%.0f MiB)", w,
+                            h, (double)need / 1048576);
         out->pixels = p;
         out->capacity = need;
     }

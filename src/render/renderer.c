@@ -158,7 +158,7 @@ gs_status gs_renderer_create(const gs_render_def *def, double lx, double ly, gs_
         return gs_error(GS_ERR_INVALID, "tray %g x %g m", lx, ly);
     gs_renderer *r = calloc(1, sizeof *r);
     if (!r)
-        return gs_error(GS_ERR_NOMEM, "renderer");
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a renderer");
     r->def = *def;
     r->lx = lx;
     r->ly = ly;
@@ -170,7 +170,8 @@ gs_status gs_renderer_create(const gs_render_def *def, double lx, double ly, gs_
     if (!s) {
         r->readback = malloc((size_t)r->gl.width * (size_t)r->gl.height * 4);
         if (!r->readback)
-            s = gs_error(GS_ERR_NOMEM, "read-back buffer");
+            s = gs_error(GS_ERR_NOMEM, "cannot allocate the read-back buffer of %d x %d px",
+                         r->gl.width, r->gl.height);
     }
     if (!s)
         s = programs(r);

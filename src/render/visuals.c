@@ -97,6 +97,42 @@ static gs_status open_sinks(gs_visuals *vis)
     return s;
 }
 
+/* The file of the first image product, for messages. */
+static void product_file(const gs_visuals *vis, char *out, size_t size)
+{
+    unsigned p = vis->odef.products;
+    if (p & GS_PRODUCT_MOVIE)
+        snprintf(out, size, "%s/movie.%s", vis->out_dir, gs_video_extension(vis->vdef.codec));
+    else if (p & GS_PRODUCT_FIGURE)
+        snprintf(out, size, "%s/figure.png", vis->out_dir);
+    else
+        snprintf(out, size, "%s/frames", vis->out_dir);
+}
+
+/* Out of memory at the size the preset chose: the message names the file being made, the
+   frame size and the key that sets it (`file` NULL: the first image product). Other errors
+   pass as they are. */
+static gs_status memory_error(const gs_visuals *vis, const char *file, gs_status s)
+{
+    if (s != GS_ERR_NOMEM)
+        return s;
+    char why[1024], path[4200], size[64] = "";
+    snprintf(why, sizeof why, "%s", gs_last_error());
+    if (file)
+        snprintf(path, sizeof path, "%s/%s", vis->out_dir, file);
+    else
+        product_file(vis, path, sizeof path);
+    if (vis->renderer) {
+        int w, h;
+        gs_renderer_size(vis->renderer, &w, &h);
+        snprintf(size, sizeof size, " (%d x %d px)", w, h);
+    }
+    return gs_error(s,
+                    "%s: out of memory (%s); [render] width = %ld sets the frames' size%s: a "
+                    "smaller width needs less",
+                    path, why, vis->rdef.width, size);
+}
+
 /* The frame size layout() (renderer.c) gives a region of w x h metres. */
 static gs_status check_size(const gs_render_def *r, double w, double h, const char **key)
 {
@@ -196,6 +232,7 @@ gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const
             s = open_sinks(vis);
     }
     if (s) {
+        s = memory_error(vis, NULL, s);
         gs_visuals_abort(vis);
         gs_visuals_free(vis);
         return s;
@@ -373,11 +410,12 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
         vis->last_sequence_time = snap->time;
     if (!to_sequence && panel < 0)
         return GS_OK;
-    gs_status s = gs_renderer_draw(vis->renderer, snap, ov, &vis->image);
+    gs_status s = memory_error(vis, NULL, gs_renderer_draw(vis->renderer, snap, ov, &vis->image));
     if (!s && to_sequence && vis->frames)
-        s = gs_png_sequence_push(vis->frames, &vis->image);
+        s = memory_error(vis, "frames", gs_png_sequence_push(vis->frames, &vis->image));
     if (!s && panel >= 0)
-        s = gs_figure_set_panel(vis->figure, (size_t)panel, &vis->image, snap->time);
+        s = memory_error(vis, "figure.png",
+                         gs_figure_set_panel(vis->figure, (size_t)panel, &vis->image, snap->time));
     if (!s && panel >= 0)
         s = keep_panel(vis, (size_t)panel);
     /* The movie is served last and takes the frame itself: a full-frame copy less (1 CPU ms
@@ -407,7 +445,8 @@ gs_status gs_visuals_finish(gs_visuals *vis)
         char path[4096];
         t = got ? gs_path_join(path, sizeof path, vis->out_dir, "figure.png") : GS_OK;
         if (!t && got)
-            t = gs_figure_write(vis->figure, path, vis->odef.png_compression);
+            t = memory_error(vis, "figure.png",
+                             gs_figure_write(vis->figure, path, vis->odef.png_compression));
         if (!s)
             s = t;
         if (!t)

@@ -1,5 +1,6 @@
 /* The key reference (`granseg keys`), written from the very tables the preset reader applies, so
    that the documentation of a key cannot differ from what the program accepts. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -270,6 +271,7 @@ gs_status gs_scene_write_keys(FILE *out, int markdown, const gs_key_doc *sweep_o
         }
     }
     if (fflush(out) != 0 || ferror(out))
-        return gs_error(GS_ERR_IO, "keys: cannot write the reference");
+        return gs_error(GS_ERR_IO, "cannot write the key reference: %s",
+                        strerror(errno ? errno : EIO));
     return GS_OK;
 }

@@ -4,7 +4,9 @@
 # empty, a figure without times, frames too large, a video preset the codec does not have, a
 # lattice too small for its disks. A start that fails at run time all the same leaves nothing
 # behind, so that the corrected run needs no --force. run, analyze and render agree on a
-# malformed trajectory (exit 2).
+# malformed trajectory (exit 2). Messages name the file, the key and the reason: out of memory
+# at a large render.width, a key reference that cannot be written, a compacity beyond any
+# tray (no 300-digit numbers).
 set -eu
 G=${GRANSEG:-build/granseg}
 tmp=$(mktemp -d)
@@ -61,4 +63,27 @@ for cmd in analyze render run; do
   [ "$rc" -eq 2 ] && grep -q "bad.xyz:12: not a finite number" "$tmp/b.log" ||
     fail "$cmd of a malformed trajectory: exit $rc: $(cat "$tmp/b.log")"
 done
+# out of memory at a large width names the file, the key and the reason (not under a
+# sanitizer, whose shadow memory no address-space limit admits)
+rc=0
+(
+  ulimit -v 2500000
+  exec "$G" run $P --out "$tmp/big" --quiet --set output.products=figure --set run.duration=0.12 \
+    --set render.frame_times=0.02,0.04,0.06,0.08,0.1,0.12 --set render.width=16384
+) 2>"$tmp/big.log" || rc=$?
+if ! grep -q Sanitizer "$tmp/big.log"; then
+  [ "$rc" -eq 1 ] || fail "16384 px in 2.5 GB: exit $rc: $(cat "$tmp/big.log")"
+  grep -q "$tmp/big/figure.png: out of memory (.*); \[render\] width = 16384 sets the frames' size" \
+    "$tmp/big.log" || fail "16384 px in 2.5 GB: $(cat "$tmp/big.log")"
+fi
+# a key reference that cannot be written names where it went and why
+rc=0
+"$G" keys >/dev/full 2>"$tmp/k.log" || rc=$?
+[ "$rc" -eq 1 ] && grep -qx "granseg keys: stdout: cannot write the key reference: No space left on device" \
+  "$tmp/k.log" || fail "keys > /dev/full: exit $rc: $(cat "$tmp/k.log")"
+# a compacity far beyond any tray is a number of a few digits
+rc=0
+"$G" plan $P --set system.lx=1e-300 2>"$tmp/p.log" >/dev/null || rc=$?
+[ "$rc" -eq 2 ] && grep -q "\[system\] compacity 2.414e+298 is beyond what fits" "$tmp/p.log" &&
+  [ "$(wc -c <"$tmp/p.log")" -lt 200 ] || fail "compacity of lx = 1e-300: exit $rc: $(cat "$tmp/p.log")"
 echo ok
