@@ -48,7 +48,4 @@ void gs_fs_remove_stale(const char *dir, int (*owned)(const char *name));
 /// wanted), NAME is copied there (truncated to `size`).
 int gs_fs_is_temporary(const char *name, char *base, size_t size);
 
-/// Removes `path` and, when it is a directory, everything below it. A missing path is fine.
-gs_status gs_fs_remove_tree(const char *path);
-
 #endif

@@ -194,33 +194,3 @@ void gs_fs_remove_stale(const char *dir, int (*owned)(const char *name))
     }
     closedir(d);
 }
-
-gs_status gs_fs_remove_tree(const char *path)
-{
-    struct stat st;
-    if (lstat(path, &st) != 0)
-        return errno == ENOENT ? GS_OK
-                               : gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
-    if (S_ISDIR(st.st_mode)) {
-        DIR *d = opendir(path);
-        if (!d)
-            return gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
-        gs_status s = GS_OK;
-        for (struct dirent *e; !s && (e = readdir(d));) {
-            if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
-                continue;
-            char child[4400];
-            if (gs_path_join(child, sizeof child, path, e->d_name))
-                s = gs_error(GS_ERR_INVALID, "path too long below %s", path);
-            else
-                s = gs_fs_remove_tree(child);
-        }
-        closedir(d);
-        if (!s && rmdir(path) != 0)
-            s = gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
-        return s;
-    }
-    if (unlink(path) != 0)
-        return gs_error(GS_ERR_IO, "cannot remove %s: %s", path, strerror(errno));
-    return GS_OK;
-}
