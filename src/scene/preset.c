@@ -130,9 +130,16 @@ static void note_header(file_parse *fp, const char *line)
 static char *read_line(char *str, int num, void *stream)
 {
     file_parse *fp = stream;
+    errno = 0;
     ssize_t len = getline(&fp->raw, &fp->raw_size, fp->fp);
-    if (len < 0)
+    if (len < 0) {
+        /* only the end of the file ends the preset: a line that could not be read (out of
+           memory, say) is an error, never the quiet end of a shorter preset */
+        if (!feof(fp->fp))
+            fail_at(fp, errno == ENOMEM ? GS_ERR_NOMEM : GS_ERR_IO, fp->line + 1,
+                    "cannot read the line: %s", strerror(errno ? errno : EIO));
         return NULL;
+    }
     fp->line++;
     fp->bytes += (uint64_t)len;
     if (fp->bytes > GS_FS_INI_MAX_BYTES) {
