@@ -167,4 +167,8 @@ gs_status gs_scene_write_histogram(const gs_measure_set *set, const char *path);
 /// Set from a signal handler: the runner saves a checkpoint and stops at its next step.
 void gs_scene_request_stop(void);
 
+/// Whether gs_scene_request_stop was called: what reads long inputs before a run (a trajectory
+/// to start from) stops on it with GS_ERR_INTERRUPTED.
+int gs_scene_stop_requested(void);
+
 #endif

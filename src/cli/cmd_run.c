@@ -92,9 +92,11 @@ int gs_cli_load_preset(const char *command, const char *preset, const gs_cli_arg
         sets[n++] = seed_set;
     }
     int code = GS_EXIT_OK;
-    if (gs_scene_load(preset, sets, n, scene) != GS_OK) {
+    gs_status s = gs_scene_load(preset, sets, n, scene);
+    if (s) {
         fprintf(stderr, "granseg %s: %s\n", command, gs_last_error());
-        code = GS_EXIT_USAGE;
+        /* a stop request while a long init.file was read is an interruption, not bad input */
+        code = s == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED : GS_EXIT_USAGE;
     }
     free(sets);
     return code;

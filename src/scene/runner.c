@@ -39,6 +39,11 @@ void gs_scene_request_stop(void)
     stop_requested = 1;
 }
 
+int gs_scene_stop_requested(void)
+{
+    return stop_requested != 0;
+}
+
 enum { BASE_COLUMNS = 7 };
 /* Written by every run, whatever the measures: time [s], cumulative collisions, total kinetic
    energy of each species [J], mean kinetic energy per particle of each species [J], pressure
@@ -456,6 +461,12 @@ static gs_status start_sim(runner *r)
     double mass[2] = {sc->sim.species[0].mass, sc->sim.species[1].mass};
     int got = 0, any = 0;
     while (!s) {
+        /* a long trajectory is read frame by frame: a stop request ends the reading */
+        if (stop_requested) {
+            s = gs_error(GS_ERR_INTERRUPTED, "interrupted while %s was read (before t = 0)",
+                         sc->sim.init_file);
+            break;
+        }
         s = gs_traj_reader_next(reader, &frame, radius, mass, &got);
         if (s || !got)
             break;

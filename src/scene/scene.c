@@ -126,6 +126,12 @@ static gs_status read_file_particles(const gs_sim_def *d, file_particles *fp)
     int got = 0, any = 0;
     memset(fp, 0, sizeof *fp);
     while (!s) {
+        /* a long trajectory is read frame by frame: a stop request ends the reading */
+        if (gs_scene_stop_requested()) {
+            s = gs_error(GS_ERR_INTERRUPTED, "interrupted while init.file %s was read",
+                         d->init_file);
+            break;
+        }
         s = gs_traj_reader_next(reader, &frame, radius, mass, &got);
         if (s || !got)
             break;

@@ -2,9 +2,9 @@
 # The start of a run is bounded too. A start that cannot be placed (radii 1e26 apart, a tray of
 # 1e300 m, a lattice too small for its disks) is refused at once with exit 2, naming the keys,
 # alone and inside a batch; a start that merely takes long (a million collisions per particle
-# to equilibrate, or 100,000 disks in a tray of 6 x 3 m) stops within 1.5 s of SIGTERM or
-# SIGINT with exit 130, alone and inside a batch, and leaves nothing that a plain run would
-# refuse.
+# to equilibrate, or 100,000 disks in a tray of 6 x 3 m, or a long trajectory to start from)
+# stops within 1.5 s of SIGTERM or SIGINT with exit 130, alone and inside a batch, and leaves
+# nothing that a plain run would refuse.
 set -eu
 G=${GRANSEG:-build/granseg}
 tmp=$(mktemp -d)
@@ -64,6 +64,19 @@ for conf in "--set init.equilibrate=1000000 --set init.velocity_rms=1e3" \
 done
 "$G" run tests/data/small.ini --out "$tmp/slow1" --quiet --set run.duration=0.02 ||
   fail "a plain run into the directory of an interrupted start failed"
+# a long trajectory to start from (1,500 frames, 95 MB) is read frame by frame, when the preset
+# loads and when the run starts, and a stop request ends either reading
+"$G" run tests/data/small.ini --out "$tmp/short" --quiet
+i=0
+while [ $i -lt 300 ]; do cat "$tmp/short/traj.xyz"; i=$((i + 1)); done >"$tmp/long.xyz"
+"$G" run tests/data/small.ini --out "$tmp/from_file" --quiet --set init.method=file \
+  --set "init.file=$tmp/long.xyz" 2>"$tmp/from_file.log" &
+pid=$!
+sleep 0.5
+stop_within "$pid" "init.file of 95 MB" TERM
+grep -Eq "interrupted while (init.file )?$tmp/long.xyz was read" "$tmp/from_file.log" ||
+  fail "init.file of 95 MB: $(cat "$tmp/from_file.log")"
+rm -f "$tmp/long.xyz"
 # inside a batch: an impossible member is refused before anything runs; a slow start in a
 # worker stops with the batch
 cat >"$tmp/s.ini" <<INI
