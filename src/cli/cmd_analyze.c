@@ -24,6 +24,9 @@ static const gs_cli_option analyze_options[] = {
     {"--preset", NULL, "FILE.ini",
      "the preset whose [sample] measures, [msw] keys and species radii and masses apply\n"
      "(default: the built-in defaults)"},
+    {"--force", NULL, NULL,
+     "a DIR that holds another run's products (series.csv, params.ini, ...) is refused,\n"
+     "naming them; --force removes them first (the trajectory read stays)"},
 };
 
 const gs_cli_command gs_cli_analyze_command = {
@@ -143,11 +146,19 @@ int gs_cli_analyze(int argc, char **argv)
         s = gs_fs_mkdir_p(out);
     if (!s)
         s = gs_dir_lock_take(out, &lock);
+    /* another run's series.csv is not replaced unasked, as `run` does not */
+    gs_claim claim = {.dir = out, .force = line.force, .keep = traj};
+    int claimed = 0;
+    if (!s)
+        claimed = (s = gs_scene_claim_directory(&claim)) == GS_OK;
     if (!s)
         s = analyze(traj, &line.scene, out, &frames);
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg analyze: %s: %s\n", gs_status_name(s), gs_last_error());
+        /* a directory in use or refused fails as `run`'s does; a bad input is a usage error */
+        if (!claimed)
+            return GS_EXIT_FAILED;
         return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
     if (!line.quiet)

@@ -25,6 +25,9 @@ static const gs_cli_option render_options[] = {
     {"--preset", NULL, "FILE.ini",
      "the preset whose [render], [video], [output], [msw] keys and species apply\n"
      "(default: the built-in defaults)"},
+    {"--force", NULL, NULL,
+     "a DIR that holds another run's products (movie.mp4, frames, ...) is refused,\n"
+     "naming them; --force removes them first (the trajectory read stays)"},
 };
 
 const gs_cli_command gs_cli_render_command = {
@@ -39,8 +42,8 @@ const gs_cli_command gs_cli_render_command = {
     GS_CLI_OPTIONS(render_options),
     .out_help = "where the images go (default output/render)",
     .quiet_help = GS_CLI_QUIET_NO_CLOSING,
-    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE GS_CLI_EXIT_INTERRUPTED
-    " (the movie so far is finalised)",
+    .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_FAILED GS_CLI_EXIT_USAGE
+    " (a malformed trajectory included)" GS_CLI_EXIT_INTERRUPTED " (the movie so far is finalised)",
 };
 
 static gs_status render_all(const char *traj, const gs_scene *g, const char *out_dir, int quiet)
@@ -125,12 +128,23 @@ int gs_cli_render(int argc, char **argv)
     gs_status s = gs_fs_mkdir_p(out_dir);
     if (!s)
         s = gs_dir_lock_take(out_dir, &lock);
+    /* another run's movie is not replaced unasked, as `run` does not */
+    gs_claim claim = {.dir = out_dir, .force = line.force, .keep = line.traj};
+    int claimed = 0;
+    if (!s)
+        claimed = (s = gs_scene_claim_directory(&claim)) == GS_OK;
     if (!s)
         s = render_all(line.traj, &line.scene, out_dir, line.quiet);
     gs_dir_lock_release(lock);
     if (s) {
         fprintf(stderr, "granseg render: %s\n", gs_last_error());
-        return s == GS_ERR_INTERRUPTED ? GS_EXIT_INTERRUPTED : GS_EXIT_FAILED;
+        /* as analyze: a directory in use or refused fails as `run`'s does, and a trajectory
+           or a setting that is refused is bad input */
+        if (s == GS_ERR_INTERRUPTED)
+            return GS_EXIT_INTERRUPTED;
+        if (!claimed)
+            return GS_EXIT_FAILED;
+        return s == GS_ERR_INVALID || s == GS_ERR_PARSE ? GS_EXIT_USAGE : GS_EXIT_FAILED;
     }
     return GS_EXIT_OK;
 }

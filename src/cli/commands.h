@@ -66,13 +66,15 @@ typedef struct gs_cli_trajectory {
     const char *traj; /* the positional TRAJ.xyz */
     const char *out;  /* --out DIR, or NULL */
     int quiet;
+    int force;      /* --force: another run's products in the directory are removed first */
     gs_scene scene; /* --preset FILE's, with the --set overrides */
 } gs_cli_trajectory;
 
 /* The parts of such a command's description that its command line fixes: the synopsis, --set
    applied after --preset, and the one TRAJ.xyz. */
 #define GS_CLI_TRAJECTORY_LINE                                                                     \
-    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--set section.key=value]... [--out DIR] [--quiet]", \
+    .synopsis = "TRAJ.xyz [--preset FILE.ini] [--force] [--set section.key=value]... [--out DIR] " \
+                "[--quiet]",                                                                       \
     .set_help = "overrides one preset key after --preset (repeatable)", .min_positional = 1,       \
     .max_positional = 1
 

@@ -23,7 +23,7 @@ gs_status gs_figure_create(size_t panels, int columns, int panel_w, int panel_h,
                         panel_w, panel_h);
     gs_figure *f = calloc(1, sizeof *f);
     if (!f)
-        return gs_error(GS_ERR_NOMEM, "figure");
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a figure of %zu panels", panels);
     f->panels = panels;
     f->columns = columns < (int)panels ? columns : (int)panels;
     f->pw = panel_w;
@@ -33,7 +33,7 @@ gs_status gs_figure_create(size_t panels, int columns, int panel_w, int panel_h,
     f->set = calloc(panels, 1);
     if (!f->images || !f->times || !f->set) {
         gs_figure_free(f);
-        return gs_error(GS_ERR_NOMEM, "figure");
+        return gs_error(GS_ERR_NOMEM, "cannot allocate a figure of %zu panels", panels);
     }
     *out = f;
     return GS_OK;
@@ -48,7 +48,9 @@ gs_status gs_figure_set_panel(gs_figure *f, size_t index, const gs_image *img, d
                         img->height, f->pw, f->ph);
     /* the panel has the figure's positive panel size, so that only memory can fail */
     if (gs_image_copy(&f->images[index], img))
-        return gs_error(GS_ERR_NOMEM, "figure panel");
+        return gs_error(GS_ERR_NOMEM, "cannot keep panel %zu of %zu (%d x %d px, %.0f MiB)",
+                        index + 1, f->panels, f->pw, f->ph,
+                        (double)f->pw * (double)f->ph * 4 / 1048576);
     f->times[index] = time;
     f->set[index] = 1;
     return GS_OK;
@@ -71,7 +73,8 @@ gs_status gs_figure_compose(const gs_figure *f, gs_image *out)
     int h = rows * (f->ph + caption) + (rows + 1) * gap;
     /* w and h are positive, so that only memory can fail */
     if (gs_image_resize(out, w, h))
-        return gs_error(GS_ERR_NOMEM, "figure %dx%d", w, h);
+        return gs_error(GS_ERR_NOMEM, "cannot allocate the figure of %d x %d px (%.0f MiB)", w, h,
+                        (double)w * (double)h * 4 / 1048576);
     memset(out->pixels, 0xff, (size_t)w * (size_t)h * 4);
     cairo_surface_t *surf =
         cairo_image_surface_create_for_data(out->pixels, CAIRO_FORMAT_ARGB32, w, h, w * 4);

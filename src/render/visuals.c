@@ -97,19 +97,112 @@ static gs_status open_sinks(gs_visuals *vis)
     return s;
 }
 
-static gs_status check_schedule(const gs_visuals *vis)
+/* The file of the first image product, for messages. */
+static void product_file(const gs_visuals *vis, char *out, size_t size)
 {
-    const gs_double_list *t = &vis->rdef.frame_times;
+    unsigned p = vis->odef.products;
+    if (p & GS_PRODUCT_MOVIE)
+        snprintf(out, size, "%s/movie.%s", vis->out_dir, gs_video_extension(vis->vdef.codec));
+    else if (p & GS_PRODUCT_FIGURE)
+        snprintf(out, size, "%s/figure.png", vis->out_dir);
+    else
+        snprintf(out, size, "%s/frames", vis->out_dir);
+}
+
+/* Out of memory at the size the preset chose: the message names the file being made, the
+   frame size and the key that sets it (`file` NULL: the first image product). Other errors
+   pass as they are. */
+static gs_status memory_error(const gs_visuals *vis, const char *file, gs_status s)
+{
+    if (s != GS_ERR_NOMEM)
+        return s;
+    char why[1024], path[4200], size[64] = "";
+    snprintf(why, sizeof why, "%s", gs_last_error());
+    if (file)
+        snprintf(path, sizeof path, "%s/%s", vis->out_dir, file);
+    else
+        product_file(vis, path, sizeof path);
+    if (vis->renderer) {
+        int w, h;
+        gs_renderer_size(vis->renderer, &w, &h);
+        snprintf(size, sizeof size, " (%d x %d px)", w, h);
+    }
+    return gs_error(s,
+                    "%s: out of memory (%s); [render] width = %ld sets the frames' size%s: a "
+                    "smaller width needs less",
+                    path, why, vis->rdef.width, size);
+}
+
+/* The frame size layout() (renderer.c) gives a region of w x h metres. */
+static gs_status check_size(const gs_render_def *r, double w, double h, const char **key)
+{
+    *key = "render.width";
+    double height = r->height ? (double)r->height : fmax(1, round((double)r->width * h / w));
+    double k = r->supersample > 0 ? (double)r->supersample : 1;
+    if (!(height <= 16384) || (double)r->width * k > 16384 || height * k > 16384)
+        return gs_error(GS_ERR_INVALID,
+                        "[render] width = %ld gives frames of %ld x %.0f px for the region of %g "
+                        "x %g m, which at supersample = %.0f exceed 16384 px a side",
+                        r->width, r->width, height, w, h, k);
+    return GS_OK;
+}
+
+gs_status gs_visuals_check(const gs_render_def *r, const gs_output_def *o, double lx, double ly,
+                           const char **key)
+{
+    static const char *const colour_keys[] = {"background", "c_colour", "p_colour",
+                                              "domain_colour"};
+    const char *const colours[] = {r->background, r->c_colour, r->p_colour, r->domain_colour};
+    static char named[64];
+    for (size_t i = 0; i < sizeof colour_keys / sizeof colour_keys[0]; i++) {
+        float rgb[3];
+        if (gs_colour_parse(colours[i], rgb) != GS_OK) {
+            snprintf(named, sizeof named, "render.%s", colour_keys[i]);
+            *key = named;
+            return gs_error(GS_ERR_INVALID, "[render] %s: '%s' is not a colour #rrggbb",
+                            colour_keys[i], colours[i]);
+        }
+    }
+    *key = "render.crop";
+    double w = lx, h = ly;
+    if (r->crop.count == 4) {
+        const double *c = r->crop.values;
+        if (!(c[2] > c[0] && c[3] > c[1]))
+            return gs_error(GS_ERR_INVALID,
+                            "[render] crop %g, %g, %g, %g is empty (x1 > x0 and y1 > y0 are "
+                            "needed)",
+                            c[0], c[1], c[2], c[3]);
+        w = c[2] - c[0];
+        h = c[3] - c[1];
+    } else if (r->crop.count != 0) {
+        return gs_error(GS_ERR_INVALID, "[render] crop needs 4 numbers (x0, y0, x1, y1), got %zu",
+                        r->crop.count);
+    }
+    gs_status s = check_size(r, w, h, key);
+    if (s)
+        return s;
+    const gs_double_list *t = &r->frame_times;
+    *key = "render.frame_times";
     for (size_t i = 1; i < t->count; i++)
         if (!(t->values[i] > t->values[i - 1]))
             return gs_error(GS_ERR_INVALID, "[render] frame_times must increase");
-    if (vis->sequence && !(vis->rdef.frame_interval > 0) && t->count == 0)
+    *key = "render.frame_interval";
+    if ((o->products & (GS_PRODUCT_MOVIE | GS_PRODUCT_FRAMES)) && !(r->frame_interval > 0) &&
+        t->count == 0)
         return gs_error(GS_ERR_INVALID,
                         "movie/frames need [render] frame_interval > 0 or frame_times");
-    if ((vis->odef.products & GS_PRODUCT_FIGURE) && vis->figure_times.count == 0)
+    *key = "output.figure_times";
+    if ((o->products & GS_PRODUCT_FIGURE) && o->figure_times.count == 0 && t->count == 0)
         return gs_error(GS_ERR_INVALID,
                         "the figure needs [output] figure_times or [render] frame_times");
+    *key = NULL;
     return GS_OK;
+}
+
+static gs_status check_schedule(const gs_visuals *vis, double lx, double ly)
+{
+    const char *key;
+    return gs_visuals_check(&vis->rdef, &vis->odef, lx, ly, &key);
 }
 
 gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const gs_output_def *o,
@@ -132,13 +225,14 @@ gs_status gs_visuals_create(const gs_render_def *r, const gs_video_def *v, const
     vis->figure_times = o->figure_times.count ? o->figure_times : r->frame_times;
     /* No image product, no GL context: a run that writes only series never touches OSMesa. */
     if (o->products & GS_PRODUCTS_IMAGE) {
-        s = check_schedule(vis);
+        s = check_schedule(vis, lx, ly);
         if (!s)
             s = open_renderer(vis, lx, ly);
         if (!s)
             s = open_sinks(vis);
     }
     if (s) {
+        s = memory_error(vis, NULL, s);
         gs_visuals_abort(vis);
         gs_visuals_free(vis);
         return s;
@@ -316,11 +410,12 @@ gs_status gs_visuals_frame(gs_visuals *vis, const gs_snapshot *snap, const gs_ov
         vis->last_sequence_time = snap->time;
     if (!to_sequence && panel < 0)
         return GS_OK;
-    gs_status s = gs_renderer_draw(vis->renderer, snap, ov, &vis->image);
+    gs_status s = memory_error(vis, NULL, gs_renderer_draw(vis->renderer, snap, ov, &vis->image));
     if (!s && to_sequence && vis->frames)
-        s = gs_png_sequence_push(vis->frames, &vis->image);
+        s = memory_error(vis, "frames", gs_png_sequence_push(vis->frames, &vis->image));
     if (!s && panel >= 0)
-        s = gs_figure_set_panel(vis->figure, (size_t)panel, &vis->image, snap->time);
+        s = memory_error(vis, "figure.png",
+                         gs_figure_set_panel(vis->figure, (size_t)panel, &vis->image, snap->time));
     if (!s && panel >= 0)
         s = keep_panel(vis, (size_t)panel);
     /* The movie is served last and takes the frame itself: a full-frame copy less (1 CPU ms
@@ -350,7 +445,8 @@ gs_status gs_visuals_finish(gs_visuals *vis)
         char path[4096];
         t = got ? gs_path_join(path, sizeof path, vis->out_dir, "figure.png") : GS_OK;
         if (!t && got)
-            t = gs_figure_write(vis->figure, path, vis->odef.png_compression);
+            t = memory_error(vis, "figure.png",
+                             gs_figure_write(vis->figure, path, vis->odef.png_compression));
         if (!s)
             s = t;
         if (!t)
