@@ -93,7 +93,7 @@ static void definition_is_the_simulation_and_seed_only(void **state)
     assert_non_null(strstr(def, "\nn_p = 7200\n"));
     free(def);
     /* the seed, a mass, the tc model, the initial condition: other simulations */
-    const char *other[] = {"run.seed=2", "c.mass=1.7e-5", "method.tc=0", "init.method=lattice"};
+    const char *other[] = {"run.seed=2", "c.mass=1.7e-5", "method.tc=0", "init.velocity_rms=0.01"};
     for (size_t i = 0; i < 4; i++) {
         char *s[] = {"system.n_p=7200", (char *)other[i]};
         load(&b, "presets/fig03_msw_time.ini", s, 2);

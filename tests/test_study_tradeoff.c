@@ -363,8 +363,9 @@ static void video_knobs_decode_and_rank_crf_and_presets(void **state)
     assert_true(bogus->failed);
     printf("%s\n", bogus->message);
     assert_string_equal(bogus->value_text, "bogus");
-    assert_non_null(strstr(bogus->message, "libx264"));
-    assert_non_null(strstr(bogus->message, "cannot open the encoder"));
+    /* refused by the preset check before any encoder opens, naming the key and the names */
+    assert_non_null(strstr(bogus->message, "[video] preset: 'bogus' is not an x264 preset"));
+    assert_non_null(strstr(bogus->message, "veryslow"));
     gs_tradeoff_result_free(&res);
 }
 
