@@ -32,7 +32,10 @@ for f in "$tmp"/store1/*/o-*/final.bin; do
   n=$((n + 1))
 done
 [ "$n" -eq 2 ] || fail "$n final.bin files, expected 2"
-if command -v valgrind >/dev/null 2>&1; then
+# a sanitized build checks its memory itself, and valgrind cannot run it
+if grep -q __asan_init "$G" 2>/dev/null; then
+  echo "ok ($n final.bin files equal; a sanitized build: the valgrind check is the plain build's)"
+elif command -v valgrind >/dev/null 2>&1; then
   valgrind --error-exitcode=9 "$G" run tests/data/small.ini --out "$tmp/vg" --quiet \
     --set run.duration=0.06 --set run.checkpoint_interval=0.02 --set output.products=series \
     --set sample.measures=msw,temperature 2>"$tmp/vg.log" ||

@@ -86,6 +86,7 @@ equilibrate = 1000000
 velocity_rms = 1e3
 [sweep]
 system.n_p = 300:400:100
+aggregate = none
 INI
 rc=0
 timeout -k 1 10 "$G" batch "$tmp/s.ini" --out "$tmp/bi" --store "$tmp/runs_i" -j 2 --quiet \

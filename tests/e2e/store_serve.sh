@@ -57,7 +57,10 @@ rm "$obs/params.ini"
 same A A2
 [ -f "$obs/params.ini" ] || fail "the observer was not run again"
 
-if command -v valgrind > /dev/null 2>&1; then
+# a sanitized build checks its memory itself, and valgrind cannot run it
+if grep -q __asan_init "$G" 2>/dev/null; then
+  echo "ok (a sanitized build: the valgrind check is the plain build's)"
+elif command -v valgrind > /dev/null 2>&1; then
   cat > tiny.ini <<INI
 base = $root/presets/standard.ini
 [system]
