@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/fs_util.h"
 #include "granseg/path.h"
 
 #define HEADER "granseg manifest 1\n"
@@ -27,22 +28,10 @@ static void hex_of(struct sha256_ctx *ctx, char hex[65])
         snprintf(hex + 2 * i, 3, "%02x", digest[i]);
 }
 
-/* NAME.tmp.<digits>: what gs_atomic_open creates. */
-static int is_temporary(const char *name)
-{
-    const char *t = strstr(name, ".tmp.");
-    if (!t || t == name || !t[5])
-        return 0;
-    for (const char *d = t + 5; *d; d++)
-        if (*d < '0' || *d > '9')
-            return 0;
-    return 1;
-}
-
 static int left_out(const char *name, const char *marker, int top)
 {
     return (top && strcmp(name, marker) == 0) || strcmp(name, ".granseg.lock") == 0 ||
-           strcmp(name, "checkpoint.bin") == 0 || is_temporary(name);
+           strcmp(name, "checkpoint.bin") == 0 || gs_fs_is_temporary(name, NULL, 0);
 }
 
 typedef struct name_list {
@@ -298,9 +287,14 @@ gs_status gs_manifest_read(const char *dir, const char *marker, gs_manifest *m)
     gs_status s = gs_path_join(m->path, sizeof m->path, dir, marker);
     if (s)
         return s;
-    FILE *f = fopen(m->path, "rb");
-    if (!f)
-        return errno == ENOENT ? GS_OK : gs_error(GS_ERR_IO, "%s: %s", m->path, strerror(errno));
+    /* no marker: not finished; any other marker is read only if it is a regular file */
+    struct stat st;
+    if (stat(m->path, &st) != 0 && errno == ENOENT)
+        return GS_OK;
+    FILE *f;
+    s = gs_fs_open_input(m->path, NULL, GS_FS_INI_MAX_BYTES, &f, NULL);
+    if (s)
+        return s;
     char *text = NULL;
     size_t len = 0, cap = 0, got;
     do {

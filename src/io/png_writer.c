@@ -1,4 +1,5 @@
 #include <errno.h>
+#include <limits.h>
 #include <png.h>
 #include <setjmp.h>
 #include <stdio.h>
@@ -6,8 +7,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "granseg/atomic_file.h"
 #include "granseg/fs_util.h"
-#include "granseg/path.h"
 #include "granseg/png_writer.h"
 
 /* libpng reports errors by longjmp; the message is kept for gs_error. */
@@ -105,9 +106,10 @@ gs_status gs_png_write(const char *path, const gs_image *img, int compression)
     /* renamed over `path` when whole; named as gs_atomic_open names its temporaries, which a
        later run's gs_fs_remove_stale and the run store recognise, but not fsynced: frames
        come at video rates */
-    char tmp[4096];
-    if (gs_path_format(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid()))
-        return gs_error(GS_ERR_INVALID, "path too long: %s", path);
+    char tmp[PATH_MAX];
+    gs_status named = gs_atomic_temp_name(path, tmp, sizeof tmp);
+    if (named)
+        return named;
     FILE *f = fopen(tmp, "wb");
     if (!f)
         return gs_error(GS_ERR_IO, "cannot create %s: %s", tmp, strerror(errno));
