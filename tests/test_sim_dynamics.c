@@ -197,9 +197,10 @@ static void elastic_pressure_matches_henderson_at_half_packing(void **state)
     gs_sim_free(sim);
 }
 
-static void bath_sets_velocity_variance_and_correlation_time(void **state)
+/* The velocity variance per component and the correlation at lag tau of a dilute elastic gas
+   of p's with the tray still, sampled every tau over 600 tau. */
+static void dilute_bath(int reading, int integrator, double *variance, double *correlation)
 {
-    (void)state;
     gs_sim_def d = gs_sim_def_default();
     /* dilute, so that collisions barely shorten the correlation time */
     d.lx = d.ly = 0.4;
@@ -208,11 +209,13 @@ static void bath_sets_velocity_variance_and_correlation_time(void **state)
     d.tray_amplitude = 0;
     d.r_pp = d.r_pw = 1;
     d.init_method = GS_INIT_RANDOM;
+    d.noise_reading = reading;
+    d.integrator = integrator;
     assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
     gs_sim *sim;
     assert_int_equal(gs_sim_create(&d, 21, &sim), GS_OK);
     const gs_species_def *p = &d.species[GS_SPECIES_P];
-    double tau = p->mass / p->gamma, var = p->sigma_x * p->sigma_x / (p->mass * p->gamma);
+    double tau = p->mass / p->gamma;
     double sum2 = 0, corr = 0, norm = 0;
     long count = 0;
     double *prev = malloc(sizeof(double) * 100);
@@ -231,12 +234,46 @@ static void bath_sets_velocity_variance_and_correlation_time(void **state)
         }
     }
     free(prev);
-    double measured = sum2 / (double)count;
-    printf("variance %.4e (bath %.4e), C(tau) %.4f (e^-1 = %.4f)\n", measured, var, corr / norm,
-           exp(-1));
-    assert_true(fabs(measured / var - 1) < 0.02);
-    assert_true(fabs(corr / norm - exp(-1)) < 0.03);
     gs_sim_free(sim);
+    *variance = sum2 / (double)count;
+    *correlation = corr / norm;
+}
+
+static void bath_sets_velocity_variance_and_correlation_time(void **state)
+{
+    (void)state;
+    const gs_species_def *p = &gs_sim_def_default().species[GS_SPECIES_P];
+    double var = p->sigma_x * p->sigma_x / (p->mass * p->gamma);
+    double measured, corr;
+    dilute_bath(GS_NOISE_COMPONENT, GS_INTEGRATOR_EXACT, &measured, &corr);
+    printf("variance %.4e (bath %.4e), C(tau) %.4f (e^-1 = %.4f)\n", measured, var, corr, exp(-1));
+    assert_true(fabs(measured / var - 1) < 0.02);
+    assert_true(fabs(corr - exp(-1)) < 0.03);
+}
+
+/* The vector reading of the noise halves every component's bath variance, to
+   sigma^2 / (2 m gamma), and leaves the correlation time m / gamma; the Euler step of `paper`
+   and the exact step agree on it, and the definition reports it. */
+static void vector_noise_reading_halves_the_bath_variance(void **state)
+{
+    (void)state;
+    gs_sim_def d = gs_sim_def_default();
+    const gs_species_def *p = &d.species[GS_SPECIES_P];
+    double var = p->sigma_x * p->sigma_x / (2 * p->mass * p->gamma);
+    d.noise_reading = GS_NOISE_VECTOR;
+    assert_true(gs_sim_def_bath_variance(&d, GS_SPECIES_P, 0) == var);
+    gs_sim_def component = gs_sim_def_default();
+    assert_true(gs_sim_def_bath_variance(&d, GS_SPECIES_C, 1) ==
+                0.5 * gs_sim_def_bath_variance(&component, GS_SPECIES_C, 1));
+    const int integrators[] = {GS_INTEGRATOR_EXACT, GS_INTEGRATOR_PAPER, GS_INTEGRATOR_SWEEP};
+    for (size_t k = 0; k < sizeof integrators / sizeof integrators[0]; k++) {
+        double measured, corr;
+        dilute_bath(GS_NOISE_VECTOR, integrators[k], &measured, &corr);
+        printf("%s: variance %.4e (sigma^2/(2 m gamma) %.4e), C(tau) %.4f\n",
+               gs_integrator_name(integrators[k]), measured, var, corr);
+        assert_true(fabs(measured / var - 1) < 0.02);
+        assert_true(fabs(corr - exp(-1)) < 0.03);
+    }
 }
 
 static void tc_model_keeps_dense_inelastic_systems_moving(void **state)
@@ -928,6 +965,7 @@ int main(void)
         cmocka_unit_test(homogeneous_cooling_follows_haffs_law),
         cmocka_unit_test(elastic_pressure_matches_henderson_at_half_packing),
         cmocka_unit_test(bath_sets_velocity_variance_and_correlation_time),
+        cmocka_unit_test(vector_noise_reading_halves_the_bath_variance),
         cmocka_unit_test(tc_model_keeps_dense_inelastic_systems_moving),
         cmocka_unit_test(without_tc_inelastic_collapse_is_reported),
         cmocka_unit_test(checkpoint_resumes_bit_for_bit),

@@ -37,6 +37,20 @@ typedef enum gs_mass_scaling {
     GS_MASS_VOLUME = 2,   ///< m ~ R^3 (spheres)
 } gs_mass_scaling;
 
+/// How the paper's noise strength sigma is read (`method.noise_reading`, src/sim/README.md):
+/// `component` gives each velocity component the force noise sqrt(2) sigma dW, so the bath
+/// variance per component is sigma^2 / (m gamma); `vector` reads the paper's
+/// <eta(t) . eta(t')> = 2 sigma^2 delta(t - t') as a dot product over both components, so
+/// each component carries half of it, sigma dW, and the bath variance per component is
+/// sigma^2 / (2 m gamma).
+typedef enum gs_noise_reading {
+    GS_NOISE_COMPONENT,
+    GS_NOISE_VECTOR,
+} gs_noise_reading;
+
+/// The preset name of a noise reading ("component", "vector").
+const char *gs_noise_reading_name(gs_noise_reading reading);
+
 /// One species' parameters (the table in src/sim/README.md).
 typedef struct gs_species_def {
     double mass;       ///< [kg]
@@ -72,6 +86,7 @@ typedef struct gs_sim_def {
     long init_equilibrate;   ///< collisions per particle to equilibrate the reduced system
     double stall_collisions; ///< collisions per particle within one update interval that
                              ///< count as inelastic collapse
+    int noise_reading;       ///< gs_noise_reading
 } gs_sim_def;
 
 /// The paper's standard full-size system (src/sim/README.md) with N_p = 4800 (C = 0.446).
@@ -103,8 +118,13 @@ double gs_sim_def_compacity(const gs_sim_def *def);
 /// tau = m / gamma of a species [s] (INFINITY when gamma = 0).
 double gs_sim_def_tau(const gs_sim_def *def, gs_species s);
 
+/// The share of sigma^2 each velocity component's noise force carries in the definition's
+/// noise reading, relative to sqrt(2) sigma dW: 1 (`component`) or 1/2 (`vector`).
+double gs_sim_def_noise_share(const gs_sim_def *def);
+
 /// The bath's stationary velocity variance per component [m^2/s^2] of a species with the tray
-/// still, sigma^2 / (m gamma) (src/sim/README.md); 0 when gamma = 0. axis 0 is x, 1 is y.
+/// still: sigma^2 / (m gamma) in the `component` noise reading, sigma^2 / (2 m gamma) in the
+/// `vector` one (src/sim/README.md); 0 when gamma = 0. axis 0 is x, 1 is y.
 double gs_sim_def_bath_variance(const gs_sim_def *def, gs_species s, int axis);
 
 /// The interval between update sweeps, t_minupdate / 2 [s].

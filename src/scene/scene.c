@@ -502,6 +502,9 @@ void gs_scene_print_info(const gs_scene *scene, FILE *out)
     fprintf(out, "n_c = %ld\nn_p = %ld\ncompacity = %.6f\n", d->n_c, d->n_p,
             gs_sim_def_compacity(d));
     fprintf(out, "tray_velocity_amplitude = %.6g m/s\n", d->tray_amplitude * w);
+    fprintf(out, "noise_reading = %s (bath variance per component sigma^2/(%sm gamma))\n",
+            gs_noise_reading_name((gs_noise_reading)d->noise_reading),
+            d->noise_reading == GS_NOISE_VECTOR ? "2 " : "");
     fprintf(out, "end_wall_amplitude = %.6g m\n", d->end_wall_amplitude);
     const char *names[] = {"c", "p"};
     for (int s = 0; s < GS_SPECIES_COUNT; s++) {
@@ -509,12 +512,21 @@ void gs_scene_print_info(const gs_scene *scene, FILE *out)
         double tau = gs_sim_def_tau(d, (gs_species)s);
         double amp =
             sp->driven && isfinite(tau) ? d->tray_amplitude / sqrt(1 + w * w * tau * tau) : 0;
-        double rms_x = sp->gamma > 0 ? sp->sigma_x / sqrt(sp->mass * sp->gamma) : 0;
-        double rms_y = sp->gamma > 0 ? sp->sigma_y / sqrt(sp->mass * sp->gamma) : 0;
+        double var_x = gs_sim_def_bath_variance(d, (gs_species)s, 0);
+        double var_y = gs_sim_def_bath_variance(d, (gs_species)s, 1);
+        double rms_x = sqrt(var_x), rms_y = sqrt(var_y), rms = sqrt(var_x + var_y);
+        double drive = d->tray_amplitude * w;
         fprintf(out, "tau_%s = %.6g s\n", names[s], tau);
         fprintf(out, "lone_amplitude_%s = %.6g m\n", names[s], amp);
         fprintf(out, "lone_phase_lag_%s = %.6g rad\n", names[s], isfinite(tau) ? atan(w * tau) : 0);
         fprintf(out, "rms_velocity_%s = %.6g, %.6g m/s (x, y)\n", names[s], rms_x, rms_y);
+        /* the paper's F: the bath's rms velocity is A w / F; which velocity it means is what
+           the two noise readings disagree on, so both are printed */
+        fprintf(out, "bath_rms_speed_%s = %.6g m/s (the vector, sqrt(<v_x^2> + <v_y^2>))\n",
+                names[s], rms);
+        fprintf(out,
+                "F_%s = %.4g per component (A w / rms v_x), %.4g for the vector (A w / rms |v|)\n",
+                names[s], rms_x > 0 ? drive / rms_x : INFINITY, rms > 0 ? drive / rms : INFINITY);
     }
     double h = gs_sim_def_sweep_interval(d);
     fprintf(out, "t_minupdate = %.6g s\nsweep_interval = %.6g s\n", 2 * h, h);

@@ -702,8 +702,10 @@ static void draw_velocities(gs_sim *sim)
         if (sim->def.velocity_rms >= 0) {
             sx = sy = sim->def.velocity_rms;
         } else {
-            sx = sp->gamma > 0 ? sp->sigma_x / sqrt(sp->mass * sp->gamma) : 0;
-            sy = sp->gamma > 0 ? sp->sigma_y / sqrt(sp->mass * sp->gamma) : 0;
+            /* sqrt of the share is 1 or 1/sqrt(2): the component reading keeps its bits */
+            double root = sqrt(gs_sim_def_noise_share(&sim->def));
+            sx = sp->gamma > 0 ? root * sp->sigma_x / sqrt(sp->mass * sp->gamma) : 0;
+            sy = sp->gamma > 0 ? root * sp->sigma_y / sqrt(sp->mass * sp->gamma) : 0;
         }
         sim->p[i].vx = sx > 0 ? sx * gsl_ran_gaussian_ziggurat(sim->rng, 1.0) : 0;
         sim->p[i].vy = sy > 0 ? sy * gsl_ran_gaussian_ziggurat(sim->rng, 1.0) : 0;

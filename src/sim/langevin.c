@@ -26,8 +26,9 @@ void gs_langevin_consts(gs_sim *sim)
         c->inv_tau = c->damped ? sp->gamma / sp->mass : 0;
         c->bath_var_x = gs_sim_def_bath_variance(d, (gs_species)s, 0);
         c->bath_var_y = gs_sim_def_bath_variance(d, (gs_species)s, 1);
-        c->euler_noise_x = 2 * sp->sigma_x * sp->sigma_x / (sp->mass * sp->mass);
-        c->euler_noise_y = 2 * sp->sigma_y * sp->sigma_y / (sp->mass * sp->mass);
+        double share = gs_sim_def_noise_share(d);
+        c->euler_noise_x = 2 * share * sp->sigma_x * sp->sigma_x / (sp->mass * sp->mass);
+        c->euler_noise_y = 2 * share * sp->sigma_y * sp->sigma_y / (sp->mass * sp->mass);
         c->bath_sd_x = sqrt(c->bath_var_x);
         c->bath_sd_y = sqrt(c->bath_var_y);
         c->euler_sd_x = sqrt(c->euler_noise_x);

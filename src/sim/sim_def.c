@@ -7,6 +7,13 @@
 static const char *const integrators[] = {"paper", "exact", "sweep", NULL};
 static const char *const init_methods[] = {"paper", "random", "lattice", "file", NULL};
 static const char *const mass_scalings[] = {"constant", "area", "volume", NULL};
+static const char *const noise_readings[] = {"component", "vector", NULL};
+
+const char *gs_noise_reading_name(gs_noise_reading reading)
+{
+    return reading >= GS_NOISE_COMPONENT && reading <= GS_NOISE_VECTOR ? noise_readings[reading]
+                                                                       : "?";
+}
 
 gs_sim_def gs_sim_def_default(void)
 {
@@ -50,6 +57,7 @@ gs_sim_def gs_sim_def_default(void)
         .velocity_rms = -1.0,
         .init_equilibrate = 50,
         .stall_collisions = 1e4,
+        .noise_reading = GS_NOISE_COMPONENT,
     };
     return d;
 }
@@ -100,6 +108,10 @@ const gs_param gs_sim_params[] = {
      "times), sweep (exact step at every sweep only: no drift at coarse intervals)"},
     {"method", "update_fraction", GS_PARAM_DOUBLE, F(update_fraction), 1e-6, 10, NULL,
      "t_minupdate / min(tau)"},
+    {"method", "noise_reading", GS_PARAM_CHOICE, F(noise_reading), 1, 0, noise_readings,
+     "how sigma is read: component (sqrt(2) sigma dW per component, bath variance "
+     "sigma^2/(m gamma) per component) or vector (the paper's <eta . eta'> = 2 sigma^2 delta as a "
+     "dot product: sigma dW per component, bath variance sigma^2/(2 m gamma))"},
     {"method", "tc", GS_PARAM_DOUBLE, F(tc), 0, 1, NULL, "tc-model time [s] (0: off)"},
     {"method", "skin", GS_PARAM_DOUBLE, F(skin), 1e-3, 10, NULL,
      "neighbour-list skin / smallest radius"},
@@ -130,11 +142,18 @@ double gs_sim_def_tau(const gs_sim_def *d, gs_species s)
     return sp->gamma > 0 ? sp->mass / sp->gamma : INFINITY;
 }
 
+double gs_sim_def_noise_share(const gs_sim_def *d)
+{
+    return d->noise_reading == GS_NOISE_VECTOR ? 0.5 : 1.0;
+}
+
 double gs_sim_def_bath_variance(const gs_sim_def *d, gs_species s, int axis)
 {
     const gs_species_def *sp = &d->species[s];
     double sigma = axis ? sp->sigma_y : sp->sigma_x;
-    return sp->gamma > 0 ? sigma * sigma / (sp->mass * sp->gamma) : 0;
+    /* the share is 1 or 1/2, so the product is exact and the component reading's variance has
+       the bits it had before the key existed */
+    return sp->gamma > 0 ? gs_sim_def_noise_share(d) * sigma * sigma / (sp->mass * sp->gamma) : 0;
 }
 
 double gs_sim_def_sweep_interval(const gs_sim_def *d)

@@ -317,10 +317,13 @@ static int column(const gs_measure_set *set, const char *name)
     return -1;
 }
 
-static double bath_fluct(const gs_species_def *sp)
+static double bath_fluct(const gs_sim_def *d, gs_species s)
 {
-    /* per particle, 1/2 m (var_x + var_y) with var = sigma^2 / (m gamma) */
-    return sp->gamma > 0 ? 0.5 * (sp->sigma_x * sp->sigma_x + sp->sigma_y * sp->sigma_y) / sp->gamma
+    /* per particle, 1/2 m (var_x + var_y) with var = share sigma^2 / (m gamma), the share of
+       the noise reading (1 or 1/2, an exact factor) */
+    const gs_species_def *sp = &d->species[s];
+    return sp->gamma > 0 ? 0.5 * gs_sim_def_noise_share(d) *
+                               (sp->sigma_x * sp->sigma_x + sp->sigma_y * sp->sigma_y) / sp->gamma
                          : NAN;
 }
 
@@ -554,8 +557,8 @@ static void run_group_seed(setting *st, size_t n_set, size_t g, size_t ref, long
             }
             x->msw[(size_t)k * samples + j] = row[x->col_msw];
             x->area[(size_t)k * samples + j] = row[x->col_area];
-            tcs[m * samples + j] = row[x->col_tc] / bath_fluct(&x->scene.sim.species[0]);
-            tps[m * samples + j] = row[x->col_tp] / bath_fluct(&x->scene.sim.species[1]);
+            tcs[m * samples + j] = row[x->col_tc] / bath_fluct(&x->scene.sim, GS_SPECIES_C);
+            tps[m * samples + j] = row[x->col_tp] / bath_fluct(&x->scene.sim, GS_SPECIES_P);
         }
         /* render knobs: every frame against the reference setting's frame of the same instant;
            the mean square difference over frames and seeds is kept in the extra scalar row */
