@@ -19,13 +19,16 @@ enum {
     GS_MEASURE_VORONOI = 1u << 2,        ///< "voronoi"
     GS_MEASURE_TEMPERATURE = 1u << 3,    ///< "temperature"
     GS_MEASURE_WALLS = 1u << 4,          ///< "walls" (every series row: no interval key)
+    GS_MEASURE_DOMAINS = 1u << 5,        ///< "domains" (at msw_interval, from the MSW mask)
+    GS_MEASURE_END_WALLS = 1u << 6,      ///< "end_walls" (every series row: no interval key)
 };
 
 /// How many measures there are (the bits above).
-enum { GS_MEASURE_COUNT = 5 };
+enum { GS_MEASURE_COUNT = 7 };
 
 typedef struct gs_sample_def {
-    unsigned measures; ///< bit set over "msw","available_area","voronoi","temperature","walls"
+    unsigned measures; ///< bit set over "msw", "available_area", "voronoi", "temperature",
+                       ///< "walls", "domains", "end_walls"
     double msw_interval, area_interval, voronoi_interval,
         temperature_interval; ///< [s]; 0 = every sample
     long voronoi_bins;        ///< bins of the rho histogram over [0, 1]
@@ -42,16 +45,21 @@ extern const size_t gs_sample_param_count;
 
 typedef struct gs_measure_set gs_measure_set;
 
-/// Makes a measure set for the measures `sample` names; `msw` may be NULL when msw is not named.
+/// Makes a measure set for the measures `sample` names; `msw` (the raster that msw, domains and
+/// end_walls use) may be NULL for its defaults.
 gs_status gs_measure_set_create(const gs_sample_def *sample, const gs_msw_def *msw,
                                 gs_measure_set **out);
 
 /// Columns the set fills, in order: "msw"; "available_area"; "rho_mean", "rho_std", "rho_cells";
-/// "temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y"; "c_x_walls", "c_y_walls"
-/// (only those of named measures). temp_s is the mean kinetic energy per particle of species
-/// s's velocity fluctuations about its mass-weighted mean velocity [J]; temp_s_x and temp_s_y
-/// are its x and y parts (temp_s = temp_s_x + temp_s_y). c_x_walls and c_y_walls are the c's
-/// first-layer enrichment at the x and y walls (gs_walls_compute).
+/// "temp_c", "temp_p", "temp_c_x", "temp_c_y", "temp_p_x", "temp_p_y"; "c_x_walls", "c_y_walls";
+/// "domains_c", "domain_area_c", "largest_domain_fraction"; "end_gap_left", "end_gap_right",
+/// "bulk_area_fraction" (only those of named measures). temp_s is the mean kinetic energy per
+/// particle of species s's velocity fluctuations about its mass-weighted mean velocity [J];
+/// temp_s_x and temp_s_y are its x and y parts (temp_s = temp_s_x + temp_s_y). c_x_walls and
+/// c_y_walls are the c's first-layer enrichment at the x and y walls (gs_walls_compute). The
+/// domains columns are gs_domains_compute's count, mean area [m^2] and largest share of the
+/// MSW mask, due with msw (its interval, its field); the end_walls columns are
+/// gs_end_walls_compute's gaps [m] and bulk fraction, due at every row.
 size_t gs_measure_set_column_count(const gs_measure_set *set);
 const char *gs_measure_set_column_name(const gs_measure_set *set, size_t k);
 
@@ -63,7 +71,7 @@ double gs_measure_set_next_time(const gs_measure_set *set, double after);
 /// Fills row[0 .. column_count-1]: values of the measures due at snap->time, NAN for the others.
 gs_status gs_measure_set_evaluate(gs_measure_set *set, const gs_snapshot *snap, double *row);
 
-/// The MSW field and mask last computed, or NULL.
+/// The MSW field and mask last computed (by msw or domains), or NULL.
 const gs_scalar_field *gs_measure_set_msw_field(const gs_measure_set *set);
 
 /// The Voronoi cells of the c's last computed (voronoi measure), or NULL.

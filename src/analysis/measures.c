@@ -6,14 +6,29 @@
 #include <string.h>
 
 #include "granseg/available_area.h"
+#include "granseg/domains.h"
+#include "granseg/end_walls.h"
 #include "granseg/histogram.h"
 #include "granseg/temperature.h"
 #include "granseg/voronoi.h"
 #include "granseg/walls.h"
 
 /* M_TIMED: the measures with an interval key of their own, whose schedules a checkpoint saves;
-   the ones after it are due at every row (they cost O(N) a sample) and have no schedule. */
-enum { M_MSW, M_AREA, M_VORONOI, M_TEMP, M_TIMED, M_WALLS = M_TIMED, M_COUNT };
+   the ones after it have no schedule of their own: walls and end_walls are due at every row
+   (they cost O(N) a sample), domains at msw's times (it labels msw's mask), on msw's schedule,
+   which runs when either of the two is named. So the saved state keeps its layout whatever
+   measures there are. */
+enum {
+    M_MSW,
+    M_AREA,
+    M_VORONOI,
+    M_TEMP,
+    M_TIMED,
+    M_WALLS = M_TIMED,
+    M_DOMAINS,
+    M_END_WALLS,
+    M_COUNT
+};
 _Static_assert((int)M_COUNT == (int)GS_MEASURE_COUNT, "one bit per measure");
 
 static const char *const msw_cols[] = {"msw"};
@@ -26,9 +41,14 @@ static const char *const temp_cols[] = {"temp_c",   "temp_p",   "temp_c_x",
                                         "temp_c_y", "temp_p_x", "temp_p_y"};
 /* c_x_walls, c_y_walls: first-layer enrichment of the c's at the end and side walls */
 static const char *const walls_cols[] = {"c_x_walls", "c_y_walls"};
-static const char *const *const cols_of[M_COUNT] = {msw_cols, area_cols, vor_cols, temp_cols,
-                                                    walls_cols};
-static const size_t ncols_of[M_COUNT] = {1, 1, 3, 6, 2};
+/* the number of c domains in the MSW mask, their mean area [m^2], the largest one's share */
+static const char *const domains_cols[] = {"domains_c", "domain_area_c", "largest_domain_fraction"};
+/* the widths of the regions at x = 0 and x = lx below half the bulk's area fraction [m], and
+   that bulk fraction */
+static const char *const end_walls_cols[] = {"end_gap_left", "end_gap_right", "bulk_area_fraction"};
+static const char *const *const cols_of[M_COUNT] = {
+    msw_cols, area_cols, vor_cols, temp_cols, walls_cols, domains_cols, end_walls_cols};
+static const size_t ncols_of[M_COUNT] = {1, 1, 3, 6, 2, 3, 3};
 
 struct gs_measure_set {
     unsigned measures;
@@ -36,9 +56,11 @@ struct gs_measure_set {
     double next_due[M_COUNT];
     size_t first_col[M_COUNT];
     size_t ncols;
-    const char *names[16];
+    const char *names[24];
     gs_msw_def msw_def;
     gs_msw_workspace *msw;
+    gs_domains_workspace *domains;
+    gs_end_walls_workspace *end_walls;
     gs_voronoi *vor;
     gs_histogram *hist;
     const gs_voronoi_cells *cells;
@@ -50,6 +72,8 @@ void gs_measure_set_free(gs_measure_set *set)
     if (!set)
         return;
     gs_msw_workspace_free(set->msw);
+    gs_domains_workspace_free(set->domains);
+    gs_end_walls_workspace_free(set->end_walls);
     gs_voronoi_free(set->vor);
     gs_histogram_free(set->hist);
     free(set);
@@ -63,13 +87,19 @@ gs_status gs_measure_set_create(const gs_sample_def *sample, const gs_msw_def *m
     *out = NULL;
     if (sample->measures & ~((1u << M_COUNT) - 1))
         return gs_error(GS_ERR_INVALID, "measures: unknown measure bits 0x%x", sample->measures);
-    const double iv[M_COUNT] = {sample->msw_interval, sample->area_interval,
-                                sample->voronoi_interval, sample->temperature_interval, 0.0};
+    const double iv[M_COUNT] = {sample->msw_interval,
+                                sample->area_interval,
+                                sample->voronoi_interval,
+                                sample->temperature_interval,
+                                0.0,
+                                0.0,
+                                0.0}; /* domains keeps msw's schedule */
     for (int k = 0; k < M_COUNT; k++)
         if (!(isfinite(iv[k]) && iv[k] >= 0))
             return gs_error(GS_ERR_INVALID, "measures: interval %g must be >= 0", iv[k]);
     gs_msw_def def = msw ? *msw : gs_msw_def_default();
-    gs_status s = (sample->measures & GS_MEASURE_MSW) ? gs_msw_def_check(&def) : GS_OK;
+    const unsigned raster = GS_MEASURE_MSW | GS_MEASURE_DOMAINS | GS_MEASURE_END_WALLS;
+    gs_status s = (sample->measures & raster) ? gs_msw_def_check(&def) : GS_OK;
     if (s)
         return s;
     if ((sample->measures & GS_MEASURE_VORONOI) && sample->voronoi_bins < 1)
@@ -88,8 +118,12 @@ gs_status gs_measure_set_create(const gs_sample_def *sample, const gs_msw_def *m
         for (size_t c = 0; c < ncols_of[k]; c++)
             set->names[set->ncols++] = cols_of[k][c];
     }
-    if (set->measures & GS_MEASURE_MSW)
+    if (set->measures & (GS_MEASURE_MSW | GS_MEASURE_DOMAINS))
         s = gs_msw_workspace_create(&set->msw);
+    if (!s && (set->measures & GS_MEASURE_DOMAINS))
+        s = gs_domains_workspace_create(&set->domains);
+    if (!s && (set->measures & GS_MEASURE_END_WALLS))
+        s = gs_end_walls_workspace_create(&set->end_walls);
     if (!s && (set->measures & (GS_MEASURE_VORONOI | GS_MEASURE_AVAILABLE_AREA)))
         s = gs_voronoi_create(&set->vor);
     if (!s && (set->measures & GS_MEASURE_VORONOI))
@@ -125,21 +159,33 @@ static double next_multiple(double dt, double after)
     return t;
 }
 
+/* Whether schedule k runs: its measure is named, or, for msw's, domains is. */
+static int scheduled(const gs_measure_set *set, int k)
+{
+    unsigned users = 1u << k;
+    if (k == M_MSW)
+        users |= GS_MEASURE_DOMAINS;
+    return (set->measures & users) != 0;
+}
+
 double gs_measure_set_next_time(const gs_measure_set *set, double after)
 {
     double t = INFINITY;
     if (!set)
         return t;
-    for (int k = 0; k < M_COUNT; k++)
-        if ((set->measures & (1u << k)) && set->interval[k] > 0)
+    for (int k = 0; k < M_TIMED; k++)
+        if (scheduled(set, k) && set->interval[k] > 0)
             t = fmin(t, next_multiple(set->interval[k], after));
     return t;
 }
 
+/* Whether schedule k is due at t (advancing it); the untimed measures are due at every row. */
 static int due(gs_measure_set *set, int k, double t)
 {
-    if (!(set->measures & (1u << k)))
+    if (!scheduled(set, k))
         return 0;
+    if (k >= M_TIMED)
+        return 1;
     double dt = set->interval[k];
     if (dt == 0)
         return 1;
@@ -193,14 +239,28 @@ gs_status gs_measure_set_evaluate(gs_measure_set *set, const gs_snapshot *snap, 
         return gs_error(GS_ERR_INVALID, "measures: snapshot time %g", t);
     int d[M_COUNT];
     for (int k = 0; k < M_COUNT; k++)
-        d[k] = due(set, k, t);
+        d[k] = k == M_DOMAINS ? 0 : due(set, k, t);
+    /* one schedule, one field: domains labels the mask msw has just measured */
+    int mask_due = d[M_MSW];
+    d[M_MSW] = mask_due && (set->measures & GS_MEASURE_MSW);
+    d[M_DOMAINS] = mask_due && (set->measures & GS_MEASURE_DOMAINS);
     gs_status s = GS_OK;
-    if (d[M_MSW]) {
+    if (mask_due) {
         gs_msw_result r;
         if ((s = gs_msw_compute(set->msw, &set->msw_def, snap, &r)))
             return s;
-        row[set->first_col[M_MSW]] = r.msw;
+        if (d[M_MSW])
+            row[set->first_col[M_MSW]] = r.msw;
         set->msw_valid = 1;
+    }
+    if (d[M_DOMAINS]) {
+        gs_domains dm;
+        if ((s = gs_domains_compute(set->domains, gs_msw_field(set->msw), &dm)))
+            return s;
+        double *o = row + set->first_col[M_DOMAINS];
+        o[0] = (double)dm.count;
+        o[1] = dm.area_mean;
+        o[2] = dm.largest_fraction;
     }
     if (d[M_AREA] || d[M_VORONOI])
         if ((s = eval_area_voronoi(set, snap, d[M_AREA], d[M_VORONOI], row)))
@@ -222,6 +282,15 @@ gs_status gs_measure_set_evaluate(gs_measure_set *set, const gs_snapshot *snap, 
         double *o = row + set->first_col[M_WALLS];
         o[0] = w.x_walls;
         o[1] = w.y_walls;
+    }
+    if (d[M_END_WALLS]) {
+        gs_end_walls e;
+        if ((s = gs_end_walls_compute(set->end_walls, &set->msw_def, snap, &e)))
+            return s;
+        double *o = row + set->first_col[M_END_WALLS];
+        o[0] = e.gap_left;
+        o[1] = e.gap_right;
+        o[2] = e.bulk;
     }
     return GS_OK;
 }

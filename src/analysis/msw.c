@@ -6,8 +6,7 @@
 #include <string.h>
 
 #include "analysis/check.h"
-
-#define GS_MSW_TRUNCATE 4.0 /* kernel half-width in standard deviations */
+#include "analysis/raster.h"
 
 struct gs_msw_workspace {
     gs_scalar_field field;
@@ -87,12 +86,6 @@ static gs_status grow(void **p, size_t *cap, size_t n, size_t size)
     return GS_OK;
 }
 
-/* F(t) = integral_0^t sqrt(R^2 - u^2) du, for |t| <= R: the area under the upper half circle. */
-static double half_disk_primitive(double t, double r)
-{
-    return 0.5 * (t * sqrt(fmax(r * r - t * t, 0.0)) + r * r * asin(fmax(-1.0, fmin(1.0, t / r))));
-}
-
 /*
  * Exact area of the disk (centre origin, radius r) inside the column a <= X <= b (a, b already
  * clamped to [-r, r], F(a) = fa, F(b) = fb) and 0 <= Y <= h, for h >= 0. Above |X| = w =
@@ -133,7 +126,7 @@ static gs_status rasterise_disk(gs_msw_workspace *ws, double cx, double cy, doub
     double *yb = fxb + ncol + 1, *wb = yb + nrow + 1, *fwb = wb + nrow + 1;
     for (size_t k = 0; k <= ncol; k++) {
         xb[k] = fmax(-r, fmin(r, (double)(i0 + (long)k) * f->dx - cx));
-        fxb[k] = half_disk_primitive(xb[k], r);
+        fxb[k] = gs_raster_half_disk_primitive(xb[k], r);
     }
     for (size_t m = 0; m <= nrow; m++) {
         yb[m] = (double)(j0 + (long)m) * f->dy - cy;
@@ -160,36 +153,6 @@ static gs_status rasterise_disk(gs_msw_workspace *ws, double cx, double cy, doub
     return GS_OK;
 }
 
-/* Index into 0..n-1 mirrored about the box walls (the wall is the pixel edge), so that a domain
- * against a wall is not eroded by the empty space a zero padding would put beyond it. */
-static size_t reflect(long i, long n)
-{
-    long period = 2 * n;
-    long m = i % period;
-    if (m < 0)
-        m += period;
-    return (size_t)(m < n ? m : period - 1 - m);
-}
-
-static gs_status make_kernel(gs_msw_workspace *ws, double sigma_px, long *half)
-{
-    long h = sigma_px > 0 ? (long)ceil(GS_MSW_TRUNCATE * sigma_px) : 0;
-    gs_status s =
-        grow((void **)&ws->kernel, &ws->kernel_capacity, (size_t)(2 * h + 1), sizeof(double));
-    if (s)
-        return s;
-    double sum = 0;
-    for (long k = -h; k <= h; k++) {
-        double g = h ? exp(-0.5 * (double)(k * k) / (sigma_px * sigma_px)) : 1.0;
-        ws->kernel[k + h] = g;
-        sum += g;
-    }
-    for (long k = 0; k <= 2 * h; k++)
-        ws->kernel[k] /= sum;
-    *half = h;
-    return GS_OK;
-}
-
 /* Rows: in -> out. The interior loop has no index arithmetic; the ends reflect. */
 static void blur_rows(const double *in, double *out, size_t nx, size_t ny, const double *g, long h)
 {
@@ -205,7 +168,7 @@ static void blur_rows(const double *in, double *out, size_t nx, size_t ny, const
                     v += g[k] * p[k];
             } else {
                 for (long k = -h; k <= h; k++)
-                    v += g[k + h] * a[reflect(i + k, n)];
+                    v += g[k + h] * a[gs_raster_reflect(i + k, n)];
             }
             o[i] = v;
         }
@@ -221,18 +184,12 @@ static void blur_columns(const double *in, double *out, size_t nx, size_t ny, co
         double *o = out + (size_t)j * nx;
         memset(o, 0, nx * sizeof *o);
         for (long k = -h; k <= h; k++) {
-            const double *a = in + reflect(j + k, n) * nx;
+            const double *a = in + gs_raster_reflect(j + k, n) * nx;
             double w = g[k + h];
             for (size_t i = 0; i < nx; i++)
                 o[i] += w * a[i];
         }
     }
-}
-
-static size_t cells_along(double length, double pixel)
-{
-    double n = round(length / pixel);
-    return n < 1 ? 1 : (size_t)n;
 }
 
 gs_status gs_msw_compute(gs_msw_workspace *ws, const gs_msw_def *def, const gs_snapshot *snap,
@@ -247,8 +204,8 @@ gs_status gs_msw_compute(gs_msw_workspace *ws, const gs_msw_def *def, const gs_s
         return s;
     ws->valid = 0;
     gs_scalar_field *f = &ws->field;
-    f->nx = cells_along(snap->lx, def->pixel);
-    f->ny = cells_along(snap->ly, def->pixel);
+    f->nx = gs_raster_cells_along(snap->lx, def->pixel);
+    f->ny = gs_raster_cells_along(snap->ly, def->pixel);
     f->dx = snap->lx / (double)f->nx;
     f->dy = snap->ly / (double)f->ny;
     f->x0 = f->y0 = 0;
@@ -283,10 +240,10 @@ gs_status gs_msw_compute(gs_msw_workspace *ws, const gs_msw_def *def, const gs_s
     for (size_t p = 0; p < np; p++)
         ws->tmp[p] = fmin(ws->tmp[p], 1.0);
     long hx, hy;
-    if ((s = make_kernel(ws, def->blur / f->dx, &hx)))
+    if ((s = gs_raster_kernel(def->blur / f->dx, &ws->kernel, &ws->kernel_capacity, &hx, "msw")))
         return s;
     blur_rows(ws->tmp, f->values, f->nx, f->ny, ws->kernel, hx);
-    if ((s = make_kernel(ws, def->blur / f->dy, &hy)))
+    if ((s = gs_raster_kernel(def->blur / f->dy, &ws->kernel, &ws->kernel_capacity, &hy, "msw")))
         return s;
     memcpy(ws->tmp, f->values, np * sizeof(double));
     blur_columns(ws->tmp, f->values, f->nx, f->ny, ws->kernel, hy);

@@ -37,6 +37,8 @@ caption io
 checkpoint io
 clock base
 csv io
+domains analysis
+end_walls analysis
 execute study
 fields analysis
 figure io
