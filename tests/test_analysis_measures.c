@@ -10,6 +10,8 @@
 #include <cmocka.h>
 
 #include "granseg/available_area.h"
+#include "granseg/domains.h"
+#include "granseg/end_walls.h"
 #include "granseg/measures.h"
 #include "granseg/params.h"
 #include "granseg/voronoi.h"
@@ -234,6 +236,104 @@ static void walls_columns_come_every_row_and_keep_the_saved_state(void **state)
     gs_frame_free(&f);
 }
 
+/* domains and end_walls: named in a preset, their columns after walls' in the documented
+   order; domains on msw's schedule (0.0209 s) whether or not msw is named, from the very field
+   msw computes (the same numbers either way, and equal to gs_domains_compute on it), end_walls
+   at every row and equal to gs_end_walls_compute. The saved state keeps its 56 bytes and a set
+   restored from it is due at the same times as the one that saved it. */
+static void domains_follow_msw_and_end_walls_every_row(void **state)
+{
+    (void)state;
+    gs_sample_def d = gs_sample_def_default();
+    char why[256];
+    const gs_param *p =
+        gs_param_find(gs_sample_params, gs_sample_param_count, "sample", "measures");
+    assert_int_equal(gs_param_parse(p, &d, "end_walls, domains", why, sizeof why), GS_OK);
+    assert_int_equal(d.measures, GS_MEASURE_DOMAINS | GS_MEASURE_END_WALLS);
+    gs_measure_set *alone, *with_msw;
+    assert_int_equal(gs_measure_set_create(&d, NULL, &alone), GS_OK);
+    const char *names[6] = {"domains_c",    "domain_area_c", "largest_domain_fraction",
+                            "end_gap_left", "end_gap_right", "bulk_area_fraction"};
+    assert_int_equal(gs_measure_set_column_count(alone), 6);
+    for (int k = 0; k < 6; k++)
+        assert_string_equal(gs_measure_set_column_name(alone, (size_t)k), names[k]);
+    assert_true(fabs(gs_measure_set_next_time(alone, 0.0) - 0.0209) < 1e-15);
+    d.measures |= GS_MEASURE_MSW | GS_MEASURE_WALLS;
+    assert_int_equal(gs_measure_set_create(&d, NULL, &with_msw), GS_OK);
+    assert_int_equal(gs_measure_set_column_count(with_msw), 9);
+    assert_string_equal(gs_measure_set_column_name(with_msw, 3), "domains_c");
+    assert_string_equal(gs_measure_set_column_name(with_msw, 6), "end_gap_left");
+
+    gs_frame f = {0};
+    fx_random_mix(&f, 0.045, 0.03, 150, 300, 3);
+    gs_msw_def def = gs_msw_def_default();
+    gs_msw_workspace *msw;
+    gs_domains_workspace *dws;
+    gs_end_walls_workspace *ews;
+    assert_int_equal(gs_msw_workspace_create(&msw), GS_OK);
+    assert_int_equal(gs_domains_workspace_create(&dws), GS_OK);
+    assert_int_equal(gs_end_walls_workspace_create(&ews), GS_OK);
+    gs_msw_result mr;
+    gs_domains dm;
+    gs_end_walls ew;
+    assert_int_equal(gs_msw_compute(msw, &def, &f.snap, &mr), GS_OK);
+    assert_int_equal(gs_domains_compute(dws, gs_msw_field(msw), &dm), GS_OK);
+    assert_int_equal(gs_end_walls_compute(ews, &def, &f.snap, &ew), GS_OK);
+    assert_true(dm.count > 0);
+    double a[6], b[9];
+    const double times[3] = {0, 0.01, 0.0209};
+    for (int k = 0; k < 3; k++) {
+        f.snap.time = times[k];
+        assert_int_equal(gs_measure_set_evaluate(alone, &f.snap, a), GS_OK);
+        assert_int_equal(gs_measure_set_evaluate(with_msw, &f.snap, b), GS_OK);
+        int on_grid = k != 1;
+        assert_true((!isnan(a[0])) == on_grid && (!isnan(b[0])) == on_grid);
+        if (on_grid) {
+            assert_true(a[0] == (double)dm.count && a[1] == dm.area_mean &&
+                        a[2] == dm.largest_fraction);
+            assert_true(b[0] == mr.msw);
+            assert_memory_equal(a, b + 3, 3 * sizeof *a);
+            assert_non_null(gs_measure_set_msw_field(alone));
+        }
+        assert_true(a[3] == ew.gap_left && a[4] == ew.gap_right && a[5] == ew.bulk);
+        assert_memory_equal(a + 3, b + 6, 3 * sizeof *a);
+    }
+    /* the state after t = 0.0209 restores into a fresh set: due next at 0.0418, not before */
+    char *buf = NULL;
+    size_t size = 0;
+    FILE *out = open_memstream(&buf, &size);
+    assert_int_equal(gs_measure_set_save(alone, out), GS_OK);
+    fclose(out);
+    assert_int_equal(size, 56);
+    gs_measure_set *restored;
+    d.measures = GS_MEASURE_DOMAINS | GS_MEASURE_END_WALLS;
+    assert_int_equal(gs_measure_set_create(&d, NULL, &restored), GS_OK);
+    FILE *in = fmemopen(buf, size, "rb");
+    assert_int_equal(gs_measure_set_load(restored, in), GS_OK);
+    fclose(in);
+    /* a state saved for other measures is refused */
+    in = fmemopen(buf, size, "rb");
+    assert_int_equal(gs_measure_set_load(with_msw, in), GS_ERR_PARSE);
+    fclose(in);
+    free(buf);
+    const double later[3] = {0.03, 0.0418, 0.05};
+    for (int k = 0; k < 3; k++) {
+        f.snap.time = later[k];
+        assert_int_equal(gs_measure_set_evaluate(alone, &f.snap, a), GS_OK);
+        double c[6];
+        assert_int_equal(gs_measure_set_evaluate(restored, &f.snap, c), GS_OK);
+        assert_true((!isnan(c[0])) == (k == 1) && (!isnan(a[0])) == (k == 1));
+        assert_memory_equal(a + 3, c + 3, 3 * sizeof *a);
+    }
+    gs_measure_set_free(restored);
+    gs_domains_workspace_free(dws);
+    gs_end_walls_workspace_free(ews);
+    gs_msw_workspace_free(msw);
+    gs_measure_set_free(alone);
+    gs_measure_set_free(with_msw);
+    gs_frame_free(&f);
+}
+
 static void bad_definitions_and_snapshots_are_rejected(void **state)
 {
     (void)state;
@@ -277,6 +377,7 @@ int main(void)
         cmocka_unit_test(values_equal_the_direct_computations),
         cmocka_unit_test(temperature_columns_are_fluctuations_per_particle),
         cmocka_unit_test(walls_columns_come_every_row_and_keep_the_saved_state),
+        cmocka_unit_test(domains_follow_msw_and_end_walls_every_row),
         cmocka_unit_test(bad_definitions_and_snapshots_are_rejected),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

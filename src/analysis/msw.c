@@ -27,7 +27,7 @@ gs_msw_def gs_msw_def_default(void)
 
 const gs_param gs_msw_params[] = {
     {"msw", "pixel", GS_PARAM_DOUBLE, offsetof(gs_msw_def, pixel), 1e-6, 1.0, NULL,
-     "pixel side of the stripe-width raster [m]"},
+     "pixel side of the raster of msw, domains and end_walls [m]"},
     {"msw", "blur", GS_PARAM_DOUBLE, offsetof(gs_msw_def, blur), 0.0, 1.0, NULL,
      "standard deviation of the Gaussian blur [m]; 0 = none"},
     {"msw", "threshold", GS_PARAM_DOUBLE, offsetof(gs_msw_def, threshold), 1e-6, 0.999999, NULL,

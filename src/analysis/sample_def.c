@@ -21,7 +21,7 @@ const gs_param gs_sample_params[] = {
     {"sample", "measures", GS_PARAM_NAME_LIST, offsetof(gs_sample_def, measures), 1, 0,
      measure_names, "measures recorded in series.csv"},
     {"sample", "msw_interval", GS_PARAM_DOUBLE, offsetof(gs_sample_def, msw_interval), 0, 1e9, NULL,
-     "time between stripe-width samples [s]; 0 = every sample"},
+     "time between stripe-width and domain samples [s]; 0 = every sample"},
     {"sample", "area_interval", GS_PARAM_DOUBLE, offsetof(gs_sample_def, area_interval), 0, 1e9,
      NULL, "time between available-area samples [s]; 0 = every sample"},
     {"sample", "voronoi_interval", GS_PARAM_DOUBLE, offsetof(gs_sample_def, voronoi_interval), 0,
