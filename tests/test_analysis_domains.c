@@ -166,6 +166,24 @@ static void a_random_mixture_gives_many_small_domains(void **state)
     gs_frame_free(&f);
 }
 
+/* A lone c is no domain (its blurred peak, 0.39, is under the threshold, as for the MSW); two
+   touching c's are one, and so is a touching triangle of three. */
+static void a_lone_c_is_none_and_a_touching_pair_is_one(void **state)
+{
+    (void)state;
+    gs_msw_def def = gs_msw_def_default();
+    const double x[3] = {0.015, 0.015 + 2 * R, 0.015 + R};
+    const double y[3] = {0.015, 0.015, 0.015 + sqrt(3.0) * R};
+    gs_frame f = {0};
+    for (int n = 1; n <= 3; n++) {
+        fx_begin(&f, 0.03, 0.03);
+        for (int k = 0; k < n; k++)
+            fx_add(&f, x[k], y[k], GS_SPECIES_C);
+        assert_int_equal(measure(&f.snap, &def).count, n == 1 ? 0 : 1);
+    }
+    gs_frame_free(&f);
+}
+
 /* On a hand-made mask: pixels that meet at a corner are one domain (8-connectivity), pixels
    with a pixel between them are two; no mask pixel is no domain, with NaN area and share. */
 static void corner_neighbours_join_and_an_empty_mask_has_none(void **state)
@@ -230,6 +248,7 @@ int main(void)
         cmocka_unit_test(a_crystal_filling_the_box_is_one_domain),
         cmocka_unit_test(a_patch_cut_by_a_wall_counts_once),
         cmocka_unit_test(a_random_mixture_gives_many_small_domains),
+        cmocka_unit_test(a_lone_c_is_none_and_a_touching_pair_is_one),
         cmocka_unit_test(corner_neighbours_join_and_an_empty_mask_has_none),
         cmocka_unit_test(bad_input_is_rejected),
     };
