@@ -23,4 +23,11 @@ typedef struct gs_aggregate_target {
 gs_status gs_aggregate_write(const gs_aggregate_target *target, const gs_sweep *sweep,
                              const gs_member *members, size_t n);
 
+/// A series' late value, as members.csv gives it: the limit of an exponential fitted to the
+/// finite points when the fit converges to a limit within the data's range widened by that
+/// range on either side (`*fitted` = 1, `*tau` its time constant), else the mean of the last
+/// quarter of them (`*fitted` = 0, `*tau` NaN); NaN without finite points.
+void gs_aggregate_late(const double *t, const double *y, size_t n, double *late, int *fitted,
+                       double *tau);
+
 #endif

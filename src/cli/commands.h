@@ -17,6 +17,7 @@ int gs_cli_tradeoff(int argc, char **argv);
 int gs_cli_thumbnail(int argc, char **argv);
 int gs_cli_keys(int argc, char **argv);
 int gs_cli_paper(int argc, char **argv);
+int gs_cli_claims(int argc, char **argv);
 
 extern const gs_cli_command gs_cli_run_command;
 extern const gs_cli_command gs_cli_info_command;
@@ -28,6 +29,7 @@ extern const gs_cli_command gs_cli_tradeoff_command;
 extern const gs_cli_command gs_cli_thumbnail_command;
 extern const gs_cli_command gs_cli_keys_command;
 extern const gs_cli_command gs_cli_paper_command;
+extern const gs_cli_command gs_cli_claims_command;
 
 /* Exit-code lines that several commands share. */
 #define GS_CLI_EXIT_OK "0    success\n"

@@ -24,6 +24,8 @@ const gs_cli_entry gs_cli_commands[] = {
      gs_cli_batch},
     {&gs_cli_paper_command, "the figure set: each distinct simulation once, then every figure",
      gs_cli_paper},
+    {&gs_cli_claims_command, "evaluate the paper's claims from the run store: claims.md, .csv",
+     gs_cli_claims},
     {&gs_cli_tradeoff_command, "measure the speed/accuracy trade of each knob on a scene",
      gs_cli_tradeoff},
     {&gs_cli_thumbnail_command, "a smaller, area-averaged copy of a PNG (galleries)",

@@ -77,7 +77,8 @@ static gs_status member_x(const gs_aggregate_target *opt, const gs_sweep *sw, co
 
 /* Late-time value of one series: the limit of an exponential fit over the measured points when
    the fit converges to a limit near the data, else the mean of the last quarter of them. */
-static void late_value(const double *t, const double *y, size_t n, member_data *d)
+void gs_aggregate_late(const double *t, const double *y, size_t n, double *late, int *fitted,
+                       double *tau)
 {
     double *tt = malloc(n * sizeof *tt), *yy = malloc(n * sizeof *yy);
     size_t k = 0;
@@ -89,24 +90,29 @@ static void late_value(const double *t, const double *y, size_t n, member_data *
             lo = fmin(lo, y[i]);
             hi = fmax(hi, y[i]);
         }
-    d->late = NAN;
-    d->fitted = 0;
-    d->tau = NAN;
+    *late = NAN;
+    *fitted = 0;
+    *tau = NAN;
     gs_fit_exp fit;
     if (k >= 4 && gs_fit_exponential(k, tt, yy, &fit) == GS_OK && fit.converged &&
         fit.y_inf >= lo - (hi - lo) && fit.y_inf <= hi + (hi - lo)) {
-        d->late = fit.y_inf;
-        d->tau = fit.tau;
-        d->fitted = 1;
+        *late = fit.y_inf;
+        *tau = fit.tau;
+        *fitted = 1;
     } else if (k > 0) {
         size_t from = k - (k + 3) / 4;
         double sum = 0;
         for (size_t i = from; i < k; i++)
             sum += yy[i];
-        d->late = sum / (double)(k - from);
+        *late = sum / (double)(k - from);
     }
     free(tt);
     free(yy);
+}
+
+static void late_value(const double *t, const double *y, size_t n, member_data *d)
+{
+    gs_aggregate_late(t, y, n, &d->late, &d->fitted, &d->tau);
 }
 
 /* The label of a member's curve: the swept values other than x. */
