@@ -1,0 +1,129 @@
+#!/bin/sh
+# granseg claims on a store of tiny runs (a sixteenth of the tray, 0.5 s, two seeds): it runs
+# what is missing, writes claims.md and claims.csv with one row per record, a late value's row
+# equals the mean of the members' late values that the aggregate writes, a difference's
+# uncertainty is the seeds' standard errors combined, --collect gives the same bytes without
+# running, and a bad record stops it with the file, line and key.
+set -eu
+GRANSEG=${GRANSEG:-build/granseg}
+ROOT=$(pwd)
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+cat >"$T/tiny.ini" <<EOF2
+base = $ROOT/presets/standard.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 300
+[run]
+duration = 0.5
+sample_interval = 0.05
+[sample]
+measures = available_area
+area_interval = 0.05
+[output]
+products = series
+[sweep]
+system.n_p = 250:450:100
+scale.drive = 1, 0
+runs = 2
+aggregate = late
+measure = available_area
+EOF2
+cat >"$T/records.ini" <<'EOF2'
+[T1]
+quote = the late area at the densest point
+place = fixture
+a.preset = tiny.ini
+a.select = system.n_p=450, scale.drive=1
+a.kind = late
+criterion = value > 0 and value < 1
+size = sixteenth
+duration = 0.5 s
+seeds = 2
+paper_tray = full
+
+[T2]
+quote = driven against undriven at the densest point
+place = fixture
+a.preset = tiny.ini
+a.select = system.n_p=450, scale.drive=1
+a.kind = late
+b.preset = tiny.ini
+b.select = system.n_p=450, scale.drive=0
+b.kind = late
+number = a - b
+criterion = value >= 3 * se
+partly = value > 0
+paper_tray = quarter
+
+[T3]
+quote = the rise over the grid, one seed's worth of runs is not enough for a midpoint
+place = fixture
+a.preset = tiny.ini
+a.select = scale.drive=1
+a.kind = midpoint
+criterion = abs(value - 0.58) <= 2 * se
+paper_tray = full
+
+[T4]
+quote = a statement no number decides
+place = fixture
+not_checked = the fixture says so
+EOF2
+
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" -j 1 --quiet ||
+    fail "claims exited $?"
+[ -f "$T/out/claims.md" ] && [ -f "$T/out/claims.csv" ] || fail "no table"
+[ "$(wc -l <"$T/out/claims.csv")" -eq 5 ] || fail "claims.csv has not 4 rows"
+head -1 "$T/out/claims.csv" | grep -q '^id,quote,place,number,uncertainty,criterion,verdict,size,duration,seeds,note$' ||
+    fail "claims.csv header"
+
+# T1: the mean of the two seeds' late values of members.csv (n_p = 450 driven: members 8, 9)
+want=$(awk -F, '$1 == 8 || $1 == 9 { s += $5; n++ } END { printf "%.4g", s / n }' \
+    "$T/out/data/tiny/members.csv")
+grep -q "^\"T1\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
+    fail "T1 is not $want: $(sed -n 2p "$T/out/claims.csv")"
+grep -q '^"T1",.*,"reproduced",.*a smaller system than the paper' "$T/out/claims.csv" ||
+    fail "T1 verdict or size note: $(sed -n 2p "$T/out/claims.csv")"
+# T2: a - b, its error sqrt(se_a^2 + se_b^2) with se = |y1 - y2| / 2 for two seeds
+want=$(awk -F, '$1 == 8 || $1 == 9 { a += $5; ya[$1] = $5 } $1 == 10 || $1 == 11 { b += $5; yb[$1] = $5 }
+    END { ea = (ya[8] - ya[9]) / 2; eb = (yb[10] - yb[11]) / 2;
+          printf "%.4g,%.2g", (a - b) / 2, sqrt(ea * ea + eb * eb) }' "$T/out/data/tiny/members.csv")
+grep -q "^\"T2\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
+    fail "T2 is not $want: $(sed -n 3p "$T/out/claims.csv")"
+# T3: three points cannot carry a sigmoid
+grep -q '^"T3",.*,"undecided",.*3 points: the fit needs 5' "$T/out/claims.csv" ||
+    fail "T3: $(sed -n 4p "$T/out/claims.csv")"
+grep -q '^"T4",.*,"not checked",.*the fixture says so' "$T/out/claims.csv" || fail "T4"
+grep -q '^| T2 | driven against undriven' "$T/out/claims.md" || fail "claims.md row T2"
+grep -q '^4 records: ' "$T/out/claims.md" || fail "claims.md counts"
+
+# from the store alone: the same bytes, nothing run
+cp "$T/out/claims.csv" "$T/first.csv"
+cp "$T/out/claims.md" "$T/first.md"
+rm -rf "$T/out"
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --collect --quiet ||
+    fail "--collect exited $?"
+cmp -s "$T/first.csv" "$T/out/claims.csv" && cmp -s "$T/first.md" "$T/out/claims.md" ||
+    fail "--collect changed the table"
+# --collect on an empty store: every data record is not evaluated
+"$GRANSEG" claims "$T/records.ini" --store "$T/empty" --out "$T/none" --collect --quiet ||
+    fail "--collect on an empty store exited $?"
+[ "$(grep -c '"not evaluated"' "$T/none/claims.csv")" -eq 3 ] || fail "empty store"
+
+# a bad record: exit 2, the file, line and key
+sed 's/^b.select = system.n_p=450, scale.drive=0$/b.select = system.n_q=450/' "$T/records.ini" \
+    >"$T/bad.ini"
+set +e
+msg=$("$GRANSEG" claims "$T/bad.ini" --store "$T/store" --out "$T/bad" --collect --quiet 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a bad record exited $code: $msg"
+echo "$msg" | grep -q "bad.ini:.*\[T2\] b.select: 'system.n_q' is not a swept key" ||
+    fail "bad record message: $msg"
+[ ! -f "$T/bad/claims.csv" ] || fail "a bad record left a table"
+echo "claims_table: ok"
