@@ -277,6 +277,6 @@ gs_status gs_claim_propagate(const char *text, const char *const *names, const d
         }
         var += slope * slope * errors[i] * errors[i];
     }
-    *error = sqrt(var);
+    *error = isnan(*value) ? NAN : sqrt(var);
     return GS_OK;
 }

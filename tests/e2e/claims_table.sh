@@ -33,6 +33,27 @@ runs = 2
 aggregate = late
 measure = available_area
 EOF2
+cat >"$T/hist.ini" <<EOF2
+base = $ROOT/presets/fig07_voronoi_hist.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 300
+[run]
+duration = 0.4
+sample_interval = 0.05
+measure_start = 0.2
+[sample]
+voronoi_interval = 0.05
+[sweep]
+system.n_p = 250, 450
+runs = 2
+EOF2
+# a test binary as cmocka prints its cases
+mkdir "$T/tests"
+printf '#!/bin/sh\necho "[       OK ] passes"\necho "[  FAILED  ] fails"\n' >"$T/tests/test_fake"
+chmod +x "$T/tests/test_fake"
 cat >"$T/records.ini" <<'EOF2'
 [T1]
 quote = the late area at the densest point
@@ -61,7 +82,7 @@ partly = value > 0
 paper_tray = quarter
 
 [T3]
-quote = the rise over the grid, one seed's worth of runs is not enough for a midpoint
+quote = a midpoint of three points
 place = fixture
 a.preset = tiny.ini
 a.select = scale.drive=1
@@ -73,12 +94,71 @@ paper_tray = full
 quote = a statement no number decides
 place = fixture
 not_checked = the fixture says so
+
+[T5]
+quote = the right peak at the densest point
+place = fixture
+a.preset = hist.ini
+a.select = system.n_p=450
+a.kind = peak
+a.peak = right
+criterion = value > 0
+
+[T6]
+quote = the compacities with a right peak at or beside the left one
+place = fixture
+a.preset = hist.ini
+a.kind = count
+a.where = right_position - left_position >= 0 and not missing(right_width)
+criterion = value == 2
+
+[T7]
+quote = a test that passes
+place = fixture
+a.kind = test
+a.test = test_fake
+a.case = passes
+criterion = a == 1
+
+[T8]
+quote = a test that fails
+place = fixture
+a.kind = test
+a.test = test_fake
+a.case = fails
+criterion = a == 1
+
+[T9]
+quote = the records combined
+place = fixture
+a.kind = verdicts
+a.of = T1, T7, T8
+criterion = value == 3
+partly = value >= 2
+
+[T10]
+quote = every other number of a curve and a series
+place = fixture
+a.preset = tiny.ini
+a.select = scale.drive=1
+a.kind = min_step
+b.preset = tiny.ini
+b.select = scale.drive=1
+b.kind = max_rel_se
+c.preset = tiny.ini
+c.select = scale.drive=1
+c.kind = first_curve_max
+d.preset = tiny.ini
+d.select = scale.drive=1, system.n_p=250
+d.kind = slope
+number = a + b + c + d
+criterion = value > -1000
 EOF2
 
-"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" -j 1 --quiet ||
-    fail "claims exited $?"
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --tests "$T/tests" -j 1 \
+    --quiet || fail "claims exited $?"
 [ -f "$T/out/claims.md" ] && [ -f "$T/out/claims.csv" ] || fail "no table"
-[ "$(wc -l <"$T/out/claims.csv")" -eq 5 ] || fail "claims.csv has not 4 rows"
+[ "$(wc -l <"$T/out/claims.csv")" -eq 11 ] || fail "claims.csv has not 10 rows"
 head -1 "$T/out/claims.csv" | grep -q '^id,quote,place,number,uncertainty,criterion,verdict,size,duration,seeds,note$' ||
     fail "claims.csv header"
 
@@ -99,21 +179,36 @@ grep -q "^\"T2\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
 grep -q '^"T3",.*,"undecided",.*3 points: the fit needs 5' "$T/out/claims.csv" ||
     fail "T3: $(sed -n 4p "$T/out/claims.csv")"
 grep -q '^"T4",.*,"not checked",.*the fixture says so' "$T/out/claims.csv" || fail "T4"
+# T5: peaks.csv's right peak at n_p = 450 (its second row), with its error
+want=$(awk -F, 'NR == 3 { printf "%.4g,%.2g", $11, $12 }' "$T/out/data/hist/peaks.csv")
+grep -q "^\"T5\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
+    fail "T5 is not $want: $(grep '^"T5"' "$T/out/claims.csv")"
+want=$(awk -F, 'NR > 1 && $11 - $7 >= 0 && $13 != "nan" { n++ } END { print n + 0 }' \
+    "$T/out/data/hist/peaks.csv")
+grep -q "^\"T6\",\"[^\"]*\",\"fixture\",$want,0," "$T/out/claims.csv" || fail "T6 is not $want"
+grep -q '^"T7",.*,1,0,"a == 1","reproduced"' "$T/out/claims.csv" || fail "T7"
+grep -q '^"T8",.*,0,0,"a == 1","differs"' "$T/out/claims.csv" || fail "T8"
+grep -q '^"T9",.*,2,0,"value == 3","partly"' "$T/out/claims.csv" || fail "T9"
+grep -q '^"T10",.*"value > -1000","reproduced"' "$T/out/claims.csv" || fail "T10"
 grep -q '^| T2 | driven against undriven' "$T/out/claims.md" || fail "claims.md row T2"
-grep -q '^4 records: ' "$T/out/claims.md" || fail "claims.md counts"
+grep -q '^10 records: 5 reproduced, 2 partly, 1 differs, 1 undecided, 0 not evaluated, 1 not checked' \
+    "$T/out/claims.md" || fail "claims.md counts: $(tail -1 "$T/out/claims.md")"
 
 # from the store alone: the same bytes, nothing run
 cp "$T/out/claims.csv" "$T/first.csv"
 cp "$T/out/claims.md" "$T/first.md"
 rm -rf "$T/out"
-"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --collect --quiet ||
-    fail "--collect exited $?"
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --tests "$T/tests" \
+    --collect --quiet || fail "--collect exited $?"
 cmp -s "$T/first.csv" "$T/out/claims.csv" && cmp -s "$T/first.md" "$T/out/claims.md" ||
     fail "--collect changed the table"
 # --collect on an empty store: every data record is not evaluated
 "$GRANSEG" claims "$T/records.ini" --store "$T/empty" --out "$T/none" --collect --quiet ||
     fail "--collect on an empty store exited $?"
-[ "$(grep -c '"not evaluated"' "$T/none/claims.csv")" -eq 3 ] || fail "empty store"
+[ "$(grep -c '"not evaluated"' "$T/none/claims.csv")" -eq 6 ] || fail "empty store"
+# without --tests the test records are undecided, and so is what combines them
+grep -q '^"T7",.*"undecided",.*not run: --tests DIR not given' "$T/none/claims.csv" ||
+    fail "T7 without --tests"
 
 # a bad record: exit 2, the file, line and key
 sed 's/^b.select = system.n_p=450, scale.drive=0$/b.select = system.n_q=450/' "$T/records.ini" \
