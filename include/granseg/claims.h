@@ -122,6 +122,7 @@ typedef struct gs_claims_request {
     const char *out_dir;   ///< claims.md, claims.csv and data/ (NULL: output/claims)
     const char *tests_dir; ///< where the test binaries are (NULL: test records are not run)
     int collect;           ///< run nothing: evaluate what the store holds
+    int plan; ///< print the plan of the presets the records read (gs_study_print), nothing else
     long jobs, cores;
     int quiet;
 } gs_claims_request;

@@ -5,7 +5,7 @@
 #include "granseg/claims.h"
 #include "granseg/pool.h"
 
-enum { C_STORE, C_JOBS, C_CORES, C_COLLECT, C_TESTS };
+enum { C_STORE, C_JOBS, C_CORES, C_COLLECT, C_TESTS, C_PLAN };
 static const gs_cli_option claims_options[] = {
     {"--store", NULL, "DIR", "the run store (default: output/runs)"},
     {"--jobs", "-j", "N",
@@ -17,12 +17,15 @@ static const gs_cli_option claims_options[] = {
     {"--tests", NULL, "DIR",
      "where the test binaries are (build/tests): the test records run them (default: those "
      "records are not run)"},
+    {"--plan", NULL, NULL,
+     "print the plan of the presets the records read (as `granseg plan` of them); run nothing"},
 };
 
 const gs_cli_command gs_cli_claims_command = {
     .name = "claims",
     .synopsis = "[RECORDS.ini] [--store DIR] [--collect] [--tests DIR] [-j N] [--out DIR] "
-                "[--quiet]",
+                "[--quiet]\n"
+                "[RECORDS.ini] --plan",
     .description =
         "Evaluates the paper's claims: reads the records (default\n"
         "presets/claims/claims.ini), runs every simulation of the presets they read that the\n"
@@ -31,6 +34,7 @@ const gs_cli_command gs_cli_claims_command = {
         "uncertainty from independent seeds, applies its criterion and writes DIR/claims.md\n"
         "and DIR/claims.csv. A record whose runs are not all stored is 'not evaluated'.",
     GS_CLI_OPTIONS(claims_options),
+    .no_set = "refused: the records name their presets, whose keys the criteria were written for",
     .out_help = "where claims.md, claims.csv and data/ go (default output/claims)",
     .quiet_help = GS_CLI_QUIET_NO_PROGRESS,
     .min_positional = 0,
@@ -57,6 +61,8 @@ int gs_cli_claims(int argc, char **argv)
             req.tests_dir = m->value;
         else if (m->option == C_COLLECT)
             req.collect = 1;
+        else if (m->option == C_PLAN)
+            req.plan = 1;
         else if (m->option == C_JOBS &&
                  !gs_cli_parse_long("claims", "-j", m->value, 1, 4096, &req.jobs))
             code = GS_EXIT_USAGE;

@@ -624,6 +624,17 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
         cx.have_study = !s;
         *bad_request = s != GS_OK;
     }
+    if (!s && req->plan) {
+        if (cx.have_study)
+            gs_study_print(&cx.study, stdout);
+        else
+            printf("the records read no stored runs\n");
+        gs_study_free(&cx.study);
+        free(presets);
+        free(cx.results);
+        gs_claims_free(&claims);
+        return GS_OK;
+    }
     if (!s)
         s = gs_path_join(cx.data, sizeof cx.data, out_dir, "data");
     if (!s)
