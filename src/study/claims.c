@@ -493,7 +493,10 @@ static void md_text(FILE *f, const char *s)
     for (; *s; s++) {
         if (*s == '|')
             fputc('\\', f);
-        fputc(*s == '\n' ? ' ' : *s, f);
+        if (*s == '<')
+            fputs("&lt;", f); /* "<x_c>" is text, not an HTML tag */
+        else
+            fputc(*s == '\n' ? ' ' : *s, f);
     }
 }
 

@@ -32,6 +32,10 @@
 #     heading; each item starts with one file name in a code span (`- `name.c`: what it
 #     holds`); the folder's files are every file in src/AREA/ but README.md. An area README
 #     without a "## Files" heading fails as well;
+#   - states a verdict of a claim, `**VERDICT** (claims ID, ID)` outside code, that is not the
+#     verdict of each ID in the generated table of presets/claims/README.md (`granseg claims`'
+#     claims.md between the lines `<!-- claims.md begins -->` and `<!-- claims.md ends -->`),
+#     or that table's rows are not the records of presets/claims/claims.ini, in their order;
 #   - or when README.md is longer than 200 lines.
 # Before the repository's documents, the check runs on a clean sample (which must pass) and on
 # one defective copy per rule (each must fail), so that it is known to catch what it looks for.
@@ -295,6 +299,51 @@ check_area_files() { # README of src/AREA
   return $rc
 }
 
+# The verdicts of the generated claims table under root $2, as "ID<TAB>VERDICT" lines.
+table_verdicts() { # root
+  awk '
+    /^<!-- claims.md begins -->/ { on = 1; next }
+    /^<!-- claims.md ends -->/ { on = 0; next }
+    on && /^\| [A-Z][A-Z0-9]* \|/ && match($0, /\| \*\*[a-z ]+\*\* \|/) {
+      printf "%s\t%s\n", $2, substr($0, RSTART + 4, RLENGTH - 8)
+    }' "$1/presets/claims/README.md" 2> /dev/null
+}
+# A document's verdicts of claims against the table; prints the problems.
+check_verdicts() { # file, root
+  table_verdicts "$2" > "$tmp/verdicts"
+  awk -v file="$1" -v vf="$tmp/verdicts" '
+    BEGIN { FS = "\t"; while ((getline l < vf) > 0) { split(l, c, "\t"); verdict[c[1]] = c[2] }; FS = " " }
+    /^[ \t]*(```|~~~)/ { fence = !fence; next }
+    fence { next }
+    {
+      line = $0
+      gsub(/`[^`]*`/, "", line)
+      while (match(line, /\*\*(reproduced|partly|differs|undecided|not evaluated|not checked)\*\* \(claims? [A-Z][A-Z0-9]*(, [A-Z][A-Z0-9]*)*\)/)) {
+        m = substr(line, RSTART, RLENGTH); line = substr(line, RSTART + RLENGTH)
+        v = m; sub(/^\*\*/, "", v); sub(/\*\*.*/, "", v)
+        ids = m; sub(/.*\(claims? /, "", ids); sub(/\)$/, "", ids)
+        n = split(ids, id, ", ")
+        for (i = 1; i <= n; i++) {
+          if (!(id[i] in verdict)) {
+            printf "%s:%d: claim %s is not in the generated table (presets/claims/README.md)\n", file, NR, id[i]; bad = 1
+          } else if (verdict[id[i]] != v) {
+            printf "%s:%d: **%s** for claim %s, where the generated table says %s\n", file, NR, v, id[i], verdict[id[i]]; bad = 1
+          }
+        }
+      }
+    }
+    END { exit bad }' "$1"
+}
+# The generated table's rows against the records, in order.
+check_claims_table() { # root
+  [ -f "$1/presets/claims/claims.ini" ] && [ -f "$1/presets/claims/README.md" ] || return 0
+  sed -n 's/^\[\([^]]*\)\][[:space:]]*$/\1/p' "$1/presets/claims/claims.ini" > "$tmp/ids.ini"
+  table_verdicts "$1" | cut -f1 > "$tmp/ids.table"
+  cmp -s "$tmp/ids.ini" "$tmp/ids.table" && return 0
+  echo "$1/presets/claims/README.md: the generated table's rows are not the records of presets/claims/claims.ini (regenerate it with granseg claims)"
+  return 1
+}
+
 # Checks the *.md files listed in $1 (README.md among them is held to 200 lines); prints one
 # line per problem and returns 1 when there is any.
 check_files() {
@@ -375,7 +424,10 @@ check_files() {
     check_shown "$f" "$tmp/shown" || bad=1
     # an area README's Files list
     case $f in "$2"/src/*/README.md) check_area_files "$f" || bad=1 ;; esac
+    # the verdicts of claims it states
+    check_verdicts "$f" "$2" || bad=1
   done < "$1"
+  check_claims_table "$2" || bad=1
   return $bad
 }
 
@@ -412,6 +464,11 @@ printf '# area\n\nThe key `c.radius` and `[render] width`.\n' > "$tmp/clean/src/
 printf '# demo\n\n## Files\n\n- `one.c`: one\n- `two.h`: two,\n  on two lines\n\n## Next\n\n- `msw.c` is a file of another area\n' \
   > "$tmp/clean/src/demo/README.md"
 : > "$tmp/clean/src/demo/one.c"
+mkdir -p "$tmp/clean/presets/claims"
+printf '[R1]\nquote = q\n\n[S2]\nquote = q\n' > "$tmp/clean/presets/claims/claims.ini"
+printf '# claims\n\n<!-- claims.md begins -->\n| id | the paper |\n|---|---|\n| R1 | q | 0.6 | `a > 0` | **partly** | - |\n| S2 | q | - | `-` | **not checked** | - |\n<!-- claims.md ends -->\n\nR1 is **partly** (claims R1), S2 **not checked** (claim S2).\n' \
+  > "$tmp/clean/presets/claims/README.md"
+printf 'Claim R1: **partly** (claims R1, R1); an example, `**reproduced** (claims R1)`.\n' >> "$tmp/clean/README.md"
 : > "$tmp/clean/src/demo/two.h"
 find "$tmp/clean" -name '*.md' > "$tmp/list"
 if ! check_files "$tmp/list" "$tmp/clean" > "$tmp/out"; then
@@ -487,6 +544,10 @@ selftest "a Files item without its code span" "" \
   'sed "s/^- .two.h.: two,/- two.h: two,/" src/demo/README.md > x && mv x src/demo/README.md'
 selftest "an area README without a Files list" "" \
   'sed "s/^## Files/## Parts/" src/demo/README.md > x && mv x src/demo/README.md'
+selftest "a verdict of a claim that is not the table's" 'Figure 5: **reproduced** (claims R1).'
+selftest "a verdict of one of several claims that is not the table's" '**partly** (claims R1, S2)'
+selftest "a verdict of a claim the table lacks" '**partly** (claims R9)'
+selftest "a generated table that lacks a record" "" 'printf "[R3]\nquote = q\n" >> presets/claims/claims.ini'
 selftest "README over 200 lines" "$(seq 1 200 | sed 's/^/line /')"
 
 # --- the repository's documents ------------------------------------------------------------
