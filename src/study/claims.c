@@ -272,7 +272,9 @@ static gs_status eval_source(context *cx, const gs_claim_record *c, int k, sourc
                 fclose(f);
             v = 0;
         } else {
-            const char *kind = is_series_kind(src->kind) ? src->kind : "late";
+            const char *kind = is_series_kind(src->kind)                   ? src->kind
+                               : strcmp(src->kind, "first_curve_max") == 0 ? "first"
+                                                                           : "late";
             gs_claim_source one = *src;
             snprintf(one.kind, sizeof one.kind, "%s", kind);
             s = member_number(dir, m, measure, &one, &v, &stored);
@@ -283,10 +285,8 @@ static gs_status eval_source(context *cx, const gs_claim_record *c, int k, sourc
                              why);
             }
         }
-        if (!stored) {
-            r->missing++;
-            continue;
-        }
+        /* a point for every selected abscissa, stored or not: a record's selection is checked
+           on an empty store as on a full one */
         size_t p = 0;
         while (p < np && fabs(pts[p].x - x) > 1e-9 * fmax(1, fabs(x)))
             p++;
@@ -296,7 +296,9 @@ static gs_status eval_source(context *cx, const gs_claim_record *c, int k, sourc
                                 GS_CLAIM_MAX_POINTS);
             pts[np++] = (gs_claim_point){.x = x};
         }
-        if (pts[p].n < GS_CLAIM_MAX_RUNS)
+        if (!stored)
+            r->missing++;
+        else if (pts[p].n < GS_CLAIM_MAX_RUNS)
             pts[p].y[pts[p].n++] = v;
     }
     if (s)

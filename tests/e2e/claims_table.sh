@@ -33,6 +33,22 @@ runs = 2
 aggregate = late
 measure = available_area
 EOF2
+cat >"$T/one.ini" <<EOF2
+base = $ROOT/presets/standard.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 400
+[run]
+duration = 0.5
+sample_interval = 0.05
+[sample]
+measures = available_area
+area_interval = 0.05
+[output]
+products = series
+EOF2
 cat >"$T/hist.ini" <<EOF2
 base = $ROOT/presets/fig07_voronoi_hist.ini
 [system]
@@ -153,12 +169,21 @@ d.select = scale.drive=1, system.n_p=250
 d.kind = slope
 number = a + b + c + d
 criterion = value > -1000
+
+[T11]
+quote = one run of a preset without a sweep, from t = 0 to 0.25 s
+place = fixture
+a.preset = one.ini
+a.measure = available_area
+a.kind = rise_at
+a.t = 0.25
+criterion = value > -1
 EOF2
 
 "$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --tests "$T/tests" -j 1 \
     --quiet || fail "claims exited $?"
 [ -f "$T/out/claims.md" ] && [ -f "$T/out/claims.csv" ] || fail "no table"
-[ "$(wc -l <"$T/out/claims.csv")" -eq 11 ] || fail "claims.csv has not 10 rows"
+[ "$(wc -l <"$T/out/claims.csv")" -eq 12 ] || fail "claims.csv has not 11 rows"
 head -1 "$T/out/claims.csv" | grep -q '^id,quote,place,number,uncertainty,criterion,verdict,size,duration,seeds,note$' ||
     fail "claims.csv header"
 
@@ -190,8 +215,15 @@ grep -q '^"T7",.*,1,0,"a == 1","reproduced"' "$T/out/claims.csv" || fail "T7"
 grep -q '^"T8",.*,0,0,"a == 1","differs"' "$T/out/claims.csv" || fail "T8"
 grep -q '^"T9",.*,2,0,"value == 3","partly"' "$T/out/claims.csv" || fail "T9"
 grep -q '^"T10",.*"value > -1000","reproduced"' "$T/out/claims.csv" || fail "T10"
+# T11: the sample at t = 0.25 s minus the first, of the one run (m000)
+want=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "available_area") c = i }
+    NR == 2 { first = $c } NR > 1 && $1 + 0 > 0.2499 && $1 + 0 < 0.2501 { printf "%.4g", $c - first }' \
+    "$T/out/data/one/m000/series.csv")
+[ -n "$want" ] || fail "T11: no row at t = 0.25 in one's series.csv"
+grep -q "^\"T11\",\"[^\"]*\",\"fixture\",$want,-," "$T/out/claims.csv" ||
+    fail "T11 is not $want: $(grep '^"T11"' "$T/out/claims.csv")"
 grep -q '^| T2 | driven against undriven' "$T/out/claims.md" || fail "claims.md row T2"
-grep -q '^10 records: 5 reproduced, 2 partly, 1 differs, 1 undecided, 0 not evaluated, 1 not checked' \
+grep -q '^11 records: 6 reproduced, 2 partly, 1 differs, 1 undecided, 0 not evaluated, 1 not checked' \
     "$T/out/claims.md" || fail "claims.md counts: $(tail -1 "$T/out/claims.md")"
 
 # from the store alone: the same bytes, nothing run
@@ -205,7 +237,7 @@ cmp -s "$T/first.csv" "$T/out/claims.csv" && cmp -s "$T/first.md" "$T/out/claims
 # --collect on an empty store: every data record is not evaluated
 "$GRANSEG" claims "$T/records.ini" --store "$T/empty" --out "$T/none" --collect --quiet ||
     fail "--collect on an empty store exited $?"
-[ "$(grep -c '"not evaluated"' "$T/none/claims.csv")" -eq 6 ] || fail "empty store"
+[ "$(grep -c '"not evaluated"' "$T/none/claims.csv")" -eq 7 ] || fail "empty store"
 # without --tests the test records are undecided, and so is what combines them
 grep -q '^"T7",.*"undecided",.*not run: --tests DIR not given' "$T/none/claims.csv" ||
     fail "T7 without --tests"
