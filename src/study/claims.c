@@ -162,6 +162,33 @@ static gs_status member_number(const char *dir, const gs_member *m, const char *
     return s;
 }
 
+/* Whether the member's series.csv has the measure's column (each of a/b's), before any run. */
+static gs_status measure_check(const gs_scene *sc, const char *measure, const char *file, int line,
+                               const char *id, char source)
+{
+    char cols[4096], want[64];
+    gs_status s = gs_scene_series_columns(sc, cols, sizeof cols);
+    if (s)
+        return s;
+    for (const char *m = measure; *m;) {
+        size_t k = strcspn(m, "/");
+        snprintf(want, sizeof want, "%.*s", (int)k, m);
+        int found = 0;
+        for (const char *c = cols; *c && !found;) {
+            size_t w = strcspn(c, ",");
+            found = w == strlen(want) && strncmp(c, want, w) == 0;
+            c += w + (c[w] == ',');
+        }
+        if (!found)
+            return gs_error(GS_ERR_PARSE,
+                            "%s:%d: [%s] %c.measure: '%s' is not a series.csv column of its "
+                            "preset's members (their columns: %s)",
+                            file, line, id, source, want, cols);
+        m += k + (m[k] == '/');
+    }
+    return GS_OK;
+}
+
 static int is_series_kind(const char *k)
 {
     return strcmp(k, "late") == 0 || strcmp(k, "first") == 0 || strcmp(k, "rise_in_time") == 0 ||
@@ -258,6 +285,9 @@ static gs_status eval_source(context *cx, const gs_claim_record *c, int k, sourc
         if ((s = selected(fig, m, src->select, where, &yes)) || !yes)
             continue;
         const gs_scene *sc = cx->study.items[fig->first_item + mi].scene;
+        if (!r->members && strcmp(src->kind, "peak") != 0 && strcmp(src->kind, "count") != 0 &&
+            (s = measure_check(sc, measure, cx->claims->file, src->line, c->id, 'a' + k)))
+            break;
         r->area = sc->sim.lx * sc->sim.ly;
         r->duration = sc->run.duration;
         r->members++;

@@ -253,4 +253,13 @@ set -e
 echo "$msg" | grep -q "bad.ini:.*\[T2\] b.select: 'system.n_q' is not a swept key" ||
     fail "bad record message: $msg"
 [ ! -f "$T/bad/claims.csv" ] || fail "a bad record left a table"
+# a measure the preset's runs do not write, refused before anything is read
+grep -v '^a.measure = available_area$' "$T/records.ini" >"$T/bad2.ini"
+set +e
+msg=$("$GRANSEG" claims "$T/bad2.ini" --store "$T/empty2" --out "$T/bad2" --collect --quiet 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a missing column exited $code: $msg"
+echo "$msg" | grep -q "bad2.ini:.*\[T11\] a.measure: 'msw' is not a series.csv column" ||
+    fail "missing column message: $msg"
 echo "claims_table: ok"
