@@ -25,11 +25,11 @@ sh tools/gallery_thumbs.sh "$G" output/gallery/claims gallery-claims \
   fig15_readings_temp_c:claims-temp_c/claim_fig15_readings/figure_temp_c.png \
   fig15_readings_temp_p:claims-temp_p/claim_fig15_readings/figure_temp_p.png \
   fig15_gamma:claims/claim_fig15_gamma/figure_temp_p_over_temp_c.png \
-  panels_noise_p10:claims/claim_noise_p10/m003/figure.png \
-  panels_noise_p2_c01:claims/claim_noise_p2_c01/m003/figure.png \
-  panels_noise_c005:claims/claim_noise_c005/m003/figure.png \
+  panels_noise_p10:claims/claim_noise_p10/m006/figure.png \
+  panels_noise_p2_c01:claims/claim_noise_p2_c01/m006/figure.png \
+  panels_noise_c005:claims/claim_noise_c005/m006/figure.png \
   panels_noise_c005_dilute:claims/claim_noise_c005/m000/figure.png \
   panels_end_walls_tray_still:claims/claim_end_walls/m000/figure.png \
-  panels_end_walls_tray_driven:claims/claim_end_walls/m001/figure.png \
+  panels_end_walls_tray_driven:claims/claim_end_walls/m002/figure.png \
   panels_fig14:claims/claim_fig14_tray_driven/m000/figure.png \
-  panels_fig14_tray_driven:claims/claim_fig14_tray_driven/m001/figure.png
+  panels_fig14_tray_driven:claims/claim_fig14_tray_driven/m002/figure.png
