@@ -39,6 +39,12 @@ typedef struct context {
     char data[PATH_MAX];
     const char *tests_dir;
     claim_result *results;
+    /* each test binary's output, run once however many records read it */
+    struct {
+        char test[64];
+        char *text;
+    } runs[16];
+    size_t n_runs;
 } context;
 
 static int same_file(const char *a, const char *b)
@@ -202,33 +208,64 @@ static int by_x(const void *pa, const void *pb)
 }
 
 /* The test binary's verdict on its case: 1 passed, 0 failed, NaN not run. */
-static double test_result(const context *cx, const gs_claim_source *src, char *note, size_t size)
+/* The test binary's output, run at its first record (NULL when it cannot be run). */
+static const char *test_output(context *cx, const char *test)
+{
+    for (size_t i = 0; i < cx->n_runs; i++)
+        if (strcmp(cx->runs[i].test, test) == 0)
+            return cx->runs[i].text;
+    char cmd[PATH_MAX + 96];
+    snprintf(cmd, sizeof cmd, "'%s/%s' 2>&1", cx->tests_dir, test);
+    FILE *p = popen(cmd, "r");
+    char *text = NULL;
+    size_t used = 0, cap = 0;
+    char buf[4096];
+    for (size_t got; p && (got = fread(buf, 1, sizeof buf, p)) > 0;) {
+        if (used + got + 1 > cap) {
+            char *more = realloc(text, cap = 2 * (used + got + 1));
+            if (!more)
+                break;
+            text = more;
+        }
+        memcpy(text + used, buf, got);
+        used += got;
+        text[used] = 0;
+    }
+    if (p)
+        pclose(p);
+    if (cx->n_runs < sizeof cx->runs / sizeof *cx->runs) {
+        snprintf(cx->runs[cx->n_runs].test, sizeof cx->runs[0].test, "%s", test);
+        cx->runs[cx->n_runs++].text = text;
+    }
+    return text;
+}
+
+/* The test binary's verdict on its case, from the lines cmocka prints: 1 passed, 0 failed,
+   NaN not run. */
+static double test_result(context *cx, const gs_claim_source *src, char *note, size_t size)
 {
     if (!cx->tests_dir) {
         snprintf(note, size, "not run: --tests DIR not given");
         return NAN;
     }
-    char cmd[PATH_MAX + 64];
-    snprintf(cmd, sizeof cmd, "'%s/%s' 2>&1", cx->tests_dir, src->test);
-    FILE *p = popen(cmd, "r");
-    if (!p) {
-        snprintf(note, size, "cannot run %s", src->test);
-        return NAN;
-    }
-    char line[1024];
+    const char *text = test_output(cx, src->test);
     double result = NAN;
     size_t k = strlen(src->test_case);
-    while (fgets(line, sizeof line, p)) {
-        char *name = strstr(line, src->test_case);
-        if (!name || (name[k] != '\n' && name[k] != 0 && name[k] != ' '))
-            continue;
-        if (strstr(line, "[       OK ]"))
-            result = 1;
-        else if (strstr(line, "[  FAILED  ]"))
-            result = 0;
+    for (const char *line = text; line && *line;) {
+        const char *end = strchr(line, '\n');
+        size_t n = end ? (size_t)(end - line) : strlen(line);
+        const char *name = strstr(line, src->test_case);
+        if (name && name + k <= line + n && (name[k] == '\n' || name[k] == 0 || name[k] == ' ')) {
+            if (strncmp(line, "[       OK ]", 12) == 0)
+                result = 1;
+            else if (strncmp(line, "[  FAILED  ]", 12) == 0)
+                result = 0;
+        }
+        line += n + (end != NULL);
     }
-    pclose(p);
-    if (isnan(result))
+    if (!text)
+        snprintf(note, size, "cannot run %s", src->test);
+    else if (isnan(result))
         snprintf(note, size, "%s printed no result for %s", src->test, src->test_case);
     return result;
 }
@@ -722,6 +759,8 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
                 out_dir, out_dir, claims.n);
     if (cx.have_study)
         gs_study_free(&cx.study);
+    for (size_t i = 0; i < cx.n_runs; i++)
+        free(cx.runs[i].text);
     free(presets);
     free(cx.results);
     gs_claims_free(&claims);
