@@ -557,16 +557,42 @@ static void csv_text(FILE *f, const char *s, int last)
     fputs(last ? "\"\n" : "\",", f);
 }
 
-static void md_text(FILE *f, const char *s)
+/* Text in a Markdown table cell: '|' escaped, and outside a code span '<' as an entity, so
+   that "<x_c>" reads as text, not as an HTML tag (a code span shows entities literally). */
+static void md_cell(FILE *f, const char *s, int code)
 {
     for (; *s; s++) {
         if (*s == '|')
             fputc('\\', f);
-        if (*s == '<')
-            fputs("&lt;", f); /* "<x_c>" is text, not an HTML tag */
+        if (*s == '<' && !code)
+            fputs("&lt;", f);
         else
             fputc(*s == '\n' ? ' ' : *s, f);
     }
+}
+
+static void md_text(FILE *f, const char *s)
+{
+    md_cell(f, s, 0);
+}
+
+/* The size, duration and seeds of a row, each left out where the record gives none. */
+static void md_system(FILE *f, const gs_claim_record *c, const char *seeds)
+{
+    int any = 0;
+    if (c->size[0] && strcmp(c->size, "-") != 0)
+        md_text(f, c->size), any = 1;
+    if (c->duration[0] && strcmp(c->duration, "-") != 0) {
+        fputs(any ? ", " : "", f);
+        md_text(f, c->duration);
+        any = 1;
+    }
+    if (seeds[0] && strcmp(seeds, "-") != 0) {
+        fprintf(f, "%s%s seed%s", any ? ", " : "", seeds, strcmp(seeds, "1") == 0 ? "" : "s");
+        any = 1;
+    }
+    if (!any)
+        fputc('-', f);
 }
 
 static void format_number(char *out, size_t size, double v, const char *fmt)
@@ -637,19 +663,17 @@ static gs_status write_tables(const context *cx, const char *out_dir)
             fprintf(o, " | %s | `", num);
         else
             fprintf(o, " | %s +- %s | `", num, unc);
-        md_text(o, c->not_checked[0] ? "-" : c->criterion);
+        md_cell(o, c->not_checked[0] ? "-" : c->criterion, 1);
         if (c->partly[0]) {
             fputs("` (partly: `", o);
-            md_text(o, c->partly);
+            md_cell(o, c->partly, 1);
             fputs("`)", o);
         } else {
             fputs("`", o);
         }
         fprintf(o, " | **%s** | ", r->verdict);
-        md_text(o, c->size[0] ? c->size : "-");
-        fputs(", ", o);
-        md_text(o, c->duration[0] ? c->duration : "-");
-        fprintf(o, ", %s seed%s | ", r->seeds, strcmp(r->seeds, "1") == 0 ? "" : "s");
+        md_system(o, c, r->seeds);
+        fputs(" | ", o);
         md_text(o, c->note);
         if (c->note[0] && r->note[0])
             fputs("; ", o);
