@@ -1,0 +1,265 @@
+#!/bin/sh
+# granseg claims on a store of tiny runs (a sixteenth of the tray, 0.5 s, two seeds): it runs
+# what is missing, writes claims.md and claims.csv with one row per record, a late value's row
+# equals the mean of the members' late values that the aggregate writes, a difference's
+# uncertainty is the seeds' standard errors combined, --collect gives the same bytes without
+# running, and a bad record stops it with the file, line and key.
+set -eu
+GRANSEG=${GRANSEG:-build/granseg}
+ROOT=$(pwd)
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+cat >"$T/tiny.ini" <<EOF2
+base = $ROOT/presets/standard.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 300
+[run]
+duration = 0.5
+sample_interval = 0.05
+[sample]
+measures = available_area
+area_interval = 0.05
+[output]
+products = series
+[sweep]
+system.n_p = 250:450:100
+scale.drive = 1, 0
+runs = 2
+aggregate = late
+measure = available_area
+EOF2
+cat >"$T/one.ini" <<EOF2
+base = $ROOT/presets/standard.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 400
+[run]
+duration = 0.5
+sample_interval = 0.05
+[sample]
+measures = available_area
+area_interval = 0.05
+[output]
+products = series
+EOF2
+cat >"$T/hist.ini" <<EOF2
+base = $ROOT/presets/fig07_voronoi_hist.ini
+[system]
+lx = 0.045
+ly = 0.0225
+n_c = 100
+n_p = 300
+[run]
+duration = 0.4
+sample_interval = 0.05
+measure_start = 0.2
+[sample]
+voronoi_interval = 0.05
+[sweep]
+system.n_p = 250, 450
+runs = 2
+EOF2
+# a test binary as cmocka prints its cases
+mkdir "$T/tests"
+printf '#!/bin/sh\necho "[       OK ] passes"\necho "[  FAILED  ] fails"\n' >"$T/tests/test_fake"
+chmod +x "$T/tests/test_fake"
+cat >"$T/records.ini" <<'EOF2'
+[T1]
+quote = the late area at the densest point
+place = fixture
+a.preset = tiny.ini
+a.select = system.n_p=450, scale.drive=1
+a.kind = late
+criterion = value > 0 and value < 1
+size = sixteenth
+duration = 0.5 s
+seeds = 2
+paper_tray = full
+
+[T2]
+quote = driven against undriven at the densest point
+place = fixture
+a.preset = tiny.ini
+a.select = system.n_p=450, scale.drive=1
+a.kind = late
+b.preset = tiny.ini
+b.select = system.n_p=450, scale.drive=0
+b.kind = late
+number = a - b
+criterion = value >= 3 * se
+partly = value > 0
+paper_tray = quarter
+
+[T3]
+quote = a midpoint of three points
+place = fixture
+a.preset = tiny.ini
+a.select = scale.drive=1
+a.kind = midpoint
+criterion = abs(value - 0.58) <= 2 * se
+paper_tray = full
+
+[T4]
+quote = a statement no number decides
+place = fixture
+not_checked = the fixture says so
+
+[T5]
+quote = the right peak at the densest point
+place = fixture
+a.preset = hist.ini
+a.select = system.n_p=450
+a.kind = peak
+a.peak = right
+criterion = value > 0
+
+[T6]
+quote = the compacities with a right peak at or beside the left one
+place = fixture
+a.preset = hist.ini
+a.kind = count
+a.where = right_position - left_position >= 0 and not missing(right_width)
+criterion = value == 2
+
+[T7]
+quote = a test that passes
+place = fixture
+a.kind = test
+a.test = test_fake
+a.case = passes
+criterion = a == 1
+
+[T8]
+quote = a test that fails
+place = fixture
+a.kind = test
+a.test = test_fake
+a.case = fails
+criterion = a == 1
+
+[T9]
+quote = the records combined
+place = fixture
+a.kind = verdicts
+a.of = T1, T7, T8
+criterion = value == 3
+partly = value >= 2
+
+[T10]
+quote = every other number of a curve and a series
+place = fixture
+a.preset = tiny.ini
+a.select = scale.drive=1
+a.kind = min_step
+b.preset = tiny.ini
+b.select = scale.drive=1
+b.kind = max_rel_se
+c.preset = tiny.ini
+c.select = scale.drive=1
+c.kind = first_curve_max
+d.preset = tiny.ini
+d.select = scale.drive=1, system.n_p=250
+d.kind = slope
+number = a + b + c + d
+criterion = value > -1000
+
+[T11]
+quote = one run of a preset without a sweep, from t = 0 to 0.25 s
+place = fixture
+a.preset = one.ini
+a.measure = available_area
+a.kind = rise_at
+a.t = 0.25
+criterion = value > -1
+EOF2
+
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --tests "$T/tests" -j 1 \
+    --quiet || fail "claims exited $?"
+[ -f "$T/out/claims.md" ] && [ -f "$T/out/claims.csv" ] || fail "no table"
+[ "$(wc -l <"$T/out/claims.csv")" -eq 12 ] || fail "claims.csv has not 11 rows"
+head -1 "$T/out/claims.csv" | grep -q '^id,quote,place,number,uncertainty,criterion,verdict,size,duration,seeds,note$' ||
+    fail "claims.csv header"
+
+# T1: the mean of the two seeds' late values of members.csv (n_p = 450 driven: members 8, 9)
+want=$(awk -F, '$1 == 8 || $1 == 9 { s += $5; n++ } END { printf "%.4g", s / n }' \
+    "$T/out/data/tiny/members.csv")
+grep -q "^\"T1\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
+    fail "T1 is not $want: $(sed -n 2p "$T/out/claims.csv")"
+grep -q '^"T1",.*,"reproduced",.*a smaller system than the paper' "$T/out/claims.csv" ||
+    fail "T1 verdict or size note: $(sed -n 2p "$T/out/claims.csv")"
+# T2: a - b, its error sqrt(se_a^2 + se_b^2) with se = |y1 - y2| / 2 for two seeds
+want=$(awk -F, '$1 == 8 || $1 == 9 { a += $5; ya[$1] = $5 } $1 == 10 || $1 == 11 { b += $5; yb[$1] = $5 }
+    END { ea = (ya[8] - ya[9]) / 2; eb = (yb[10] - yb[11]) / 2;
+          printf "%.4g,%.2g", (a - b) / 2, sqrt(ea * ea + eb * eb) }' "$T/out/data/tiny/members.csv")
+grep -q "^\"T2\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
+    fail "T2 is not $want: $(sed -n 3p "$T/out/claims.csv")"
+# T3: three points cannot carry a sigmoid
+grep -q '^"T3",.*,"undecided",.*3 points: the fit needs 5' "$T/out/claims.csv" ||
+    fail "T3: $(sed -n 4p "$T/out/claims.csv")"
+grep -q '^"T4",.*,"not checked",.*the fixture says so' "$T/out/claims.csv" || fail "T4"
+# T5: peaks.csv's right peak at n_p = 450 (its second row), with its error
+want=$(awk -F, 'NR == 3 { printf "%.4g,%.2g", $11, $12 }' "$T/out/data/hist/peaks.csv")
+grep -q "^\"T5\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
+    fail "T5 is not $want: $(grep '^"T5"' "$T/out/claims.csv")"
+want=$(awk -F, 'NR > 1 && $11 - $7 >= 0 && $13 != "nan" { n++ } END { print n + 0 }' \
+    "$T/out/data/hist/peaks.csv")
+grep -q "^\"T6\",\"[^\"]*\",\"fixture\",$want,0," "$T/out/claims.csv" || fail "T6 is not $want"
+grep -q '^"T7",.*,1,0,"a == 1","reproduced"' "$T/out/claims.csv" || fail "T7"
+grep -q '^"T8",.*,0,0,"a == 1","differs"' "$T/out/claims.csv" || fail "T8"
+grep -q '^"T9",.*,2,0,"value == 3","partly"' "$T/out/claims.csv" || fail "T9"
+grep -q '^"T10",.*"value > -1000","reproduced"' "$T/out/claims.csv" || fail "T10"
+# T11: the sample at t = 0.25 s minus the first, of the one run (m000)
+want=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "available_area") c = i }
+    NR == 2 { first = $c } NR > 1 && $1 + 0 > 0.2499 && $1 + 0 < 0.2501 { printf "%.4g", $c - first }' \
+    "$T/out/data/one/m000/series.csv")
+[ -n "$want" ] || fail "T11: no row at t = 0.25 in one's series.csv"
+grep -q "^\"T11\",\"[^\"]*\",\"fixture\",$want,-," "$T/out/claims.csv" ||
+    fail "T11 is not $want: $(grep '^"T11"' "$T/out/claims.csv")"
+grep -q '^| T2 | driven against undriven' "$T/out/claims.md" || fail "claims.md row T2"
+grep -q '^11 records: 6 reproduced, 2 partly, 1 differs, 1 undecided, 0 not evaluated, 1 not checked' \
+    "$T/out/claims.md" || fail "claims.md counts: $(tail -1 "$T/out/claims.md")"
+
+# from the store alone: the same bytes, nothing run
+cp "$T/out/claims.csv" "$T/first.csv"
+cp "$T/out/claims.md" "$T/first.md"
+rm -rf "$T/out"
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --tests "$T/tests" \
+    --collect --quiet || fail "--collect exited $?"
+cmp -s "$T/first.csv" "$T/out/claims.csv" && cmp -s "$T/first.md" "$T/out/claims.md" ||
+    fail "--collect changed the table"
+# --collect on an empty store: every data record is not evaluated
+"$GRANSEG" claims "$T/records.ini" --store "$T/empty" --out "$T/none" --collect --quiet ||
+    fail "--collect on an empty store exited $?"
+[ "$(grep -c '"not evaluated"' "$T/none/claims.csv")" -eq 7 ] || fail "empty store"
+# without --tests the test records are undecided, and so is what combines them
+grep -q '^"T7",.*"undecided",.*not run: --tests DIR not given' "$T/none/claims.csv" ||
+    fail "T7 without --tests"
+
+# a bad record: exit 2, the file, line and key
+sed 's/^b.select = system.n_p=450, scale.drive=0$/b.select = system.n_q=450/' "$T/records.ini" \
+    >"$T/bad.ini"
+set +e
+msg=$("$GRANSEG" claims "$T/bad.ini" --store "$T/store" --out "$T/bad" --collect --quiet 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a bad record exited $code: $msg"
+echo "$msg" | grep -q "bad.ini:.*\[T2\] b.select: 'system.n_q' is not a swept key" ||
+    fail "bad record message: $msg"
+[ ! -f "$T/bad/claims.csv" ] || fail "a bad record left a table"
+# a measure the preset's runs do not write, refused before anything is read
+grep -v '^a.measure = available_area$' "$T/records.ini" >"$T/bad2.ini"
+set +e
+msg=$("$GRANSEG" claims "$T/bad2.ini" --store "$T/empty2" --out "$T/bad2" --collect --quiet 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "a missing column exited $code: $msg"
+echo "$msg" | grep -q "bad2.ini:.*\[T11\] a.measure: 'msw' is not a series.csv column" ||
+    fail "missing column message: $msg"
+echo "claims_table: ok"
