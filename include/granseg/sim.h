@@ -13,13 +13,14 @@
 
 /// How and when velocities get their damping, drive and noise (`method.integrator`).
 typedef enum gs_integrator {
-    GS_INTEGRATOR_PAPER = 0, ///< Euler-Maruyama increment since the last update (the paper's)
-    GS_INTEGRATOR_EXACT = 1, ///< exact Ornstein-Uhlenbeck step with the periodic drive
-    GS_INTEGRATOR_SWEEP = 2, ///< the exact step at the sweep instants only, none at collisions
+    GS_INTEGRATOR_PAPER = 0,  ///< Euler-Maruyama increment since the last update (the paper's)
+    GS_INTEGRATOR_EXACT = 1,  ///< exact Ornstein-Uhlenbeck step with the periodic drive
+    GS_INTEGRATOR_SWEEP = 2,  ///< the exact step at the sweep instants only, none at collisions
+    GS_INTEGRATOR_STRANG = 3, ///< sweep's steps centred on the sweeps: a symmetric splitting
     GS_INTEGRATOR_COUNT
 } gs_integrator;
 
-/// The preset name of an integrator ("paper", "exact", "sweep") and its one-paragraph
+/// The preset name of an integrator ("paper", "exact", "sweep", "strang") and its one-paragraph
 /// description: when velocities are stepped and by which rule. NULL for an unknown value.
 const char *gs_integrator_name(gs_integrator integrator);
 const char *gs_integrator_doc(gs_integrator integrator);

@@ -187,6 +187,7 @@ gs_status gs_engine_start(gs_sim *sim)
     /* the sweep's generators are seeded from the main one, so one seed fixes them all */
     for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
         gsl_rng_set(sim->block_ctx[b].rng, gsl_rng_get(sim->rng));
+    gs_langevin_start(sim);
     return rebuild_and_predict(sim, 0);
 }
 

@@ -179,6 +179,7 @@ typedef struct gs_integrator_scheme {
     int at_collisions; ///< also steps a particle before each of its collisions
     int mean_path;     ///< a sweep moves positions onto the exact mean path
     int drive_vp;      ///< drive_last holds v_p (else the tray velocity u)
+    int midpoint;      ///< steps centred on the sweeps: drive_last holds v_p at an epoch's middle
 } gs_integrator_scheme;
 extern const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT];
 
@@ -268,6 +269,7 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double local_time);
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double local_time, double *dx,
                       double *dy);
 void gs_langevin_ctx_reset(gs_langevin_ctx *ctx);
+void gs_langevin_start(gs_sim *sim);
 gsl_rng *gs_sweep_rng_alloc(const gsl_rng_type *type);
 void gs_sweep_rng_free(gsl_rng *rng);
 double gs_drive_path(const gs_sim *sim, int species, double local_time);

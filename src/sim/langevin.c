@@ -195,6 +195,20 @@ static void sweep_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     exact_step(sim, ctx, i, d, t);
 }
 
+/* The symmetric scheme's step at a sweep instant t fuses the second half step of the epoch
+   that ends, over [t - h/2, t], with the first half step of the one that begins, over
+   [t, t + h/2]. Two exact Ornstein-Uhlenbeck flows compose into the exact flow over their union
+   (the decays multiply, the noise variances s^2 (1 - e^{-h/tau}) e^{-h/tau} and
+   s^2 (1 - e^{-h/tau}) add up to s^2 (1 - e^{-2h/tau})), so the pair is one exact step over
+   [t - h/2, t + h/2]: from v_p at the last epoch's middle, which drive_last holds, to v_p at the
+   next one's, with one normal per component. drive_path keeps X_p at the sweep instant, where
+   the next mean-path correction starts. */
+static void strang_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t)
+{
+    exact_step(sim, ctx, i, d, t + 0.5 * sim->epoch_length);
+    sim->drive_path[i] = gs_drive_path(sim, sim->species[i], t);
+}
+
 /* The schemes, indexed by gs_integrator. `at_collisions`: the velocity is stepped before each
    collision as well as at the sweeps (the paper's rule: at a sweep, only the particles not
    stepped in the last sweep interval are stepped); `mean_path`: the sweep moves positions
@@ -218,6 +232,14 @@ const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT] = {
                              "interval, positions moved onto the exact mean path of the last "
                              "flight; collisions change velocities only by the collision rule",
                              sweep_step, 0, 1, 1},
+    [GS_INTEGRATOR_STRANG] = {"strang",
+                              "sweep's steps centred on the sweeps (Strang's symmetric splitting): "
+                              "half an exact Ornstein-Uhlenbeck step with the periodic drive at "
+                              "each epoch's start and at its end around the collisional flight, "
+                              "the two halves at a sweep fused into one exact step from the last "
+                              "epoch's middle to the next's; mean-path corrections from the "
+                              "epoch's middle; second order in the sweep interval",
+                              strang_step, 0, 1, 1, 1},
 };
 
 const char *gs_integrator_name(gs_integrator integrator)
@@ -268,6 +290,68 @@ void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
         ctx->factors[s].d = NAN;
 }
 
+/* e^a for the |a| <= h / (2 tau) of a flight inside one epoch */
+static double exp_small(double a)
+{
+    return fabs(a) < 0.05 ? 1 + expm1_neg(-a) : exp(a);
+}
+
+/* The symmetric scheme's first half step, over [0, h/2], from the velocities of the start
+   (which stand for t = 0): afterwards every velocity is the state at the first epoch's middle,
+   as the fused steps leave it at every later epoch. Each block draws from its own generator in
+   particle order, as the sweeps do, so the start does not depend on the thread count. */
+void gs_langevin_start(gs_sim *sim)
+{
+    if (!sim->scheme->midpoint || !sim->needs_update)
+        return;
+    double half = 0.5 * sim->epoch_length;
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
+        gs_langevin_ctx *ctx = &sim->block_ctx[b];
+        uint32_t lo = (uint32_t)(sim->n * (size_t)b / GS_SWEEP_BLOCKS);
+        uint32_t hi = (uint32_t)(sim->n * (size_t)(b + 1) / GS_SWEEP_BLOCKS);
+        for (uint32_t i = lo; i < hi; i++) {
+            const gs_species_consts *c = &sim->sc[sim->species[i]];
+            if (!c->damped && !c->noisy)
+                continue;
+            exact_step(sim, ctx, i, half, half);
+            sim->drive_path[i] = gs_drive_path(sim, sim->species[i], 0);
+            ctx->updates++;
+        }
+        sim->stats.velocity_updates += ctx->updates;
+        ctx->updates = 0;
+    }
+}
+
+/* The symmetric scheme's sweep. The velocity v0 a particle holds over its last flight (from t0,
+   the later of the epoch's start and its last collision) is the state at the epoch's middle m,
+   changed since only by collisions: the half step still due relaxes its offset from v_p(m) over
+   [m, t]. So the flight's exact mean path has that offset decaying from m,
+   X_p(t) - X_p(t0) + (v0 - v_p(m)) tau e^{(m - t0)/tau} (1 - e^{-(t - t0)/tau}), and the
+   correction is its difference from v0 (t - t0). Over a whole epoch without collision this
+   is O(h^3) (the straight flight at the middle velocity is the midpoint rule); it makes lone
+   paths exact. */
+static int strang_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
+                        double *dy)
+{
+    int species = sim->species[i];
+    const gs_species_consts *c = &sim->sc[species];
+    double mid = sim->t_update[i] + 0.5 * sim->epoch_length;
+    double t0 = sim->t_update[i], vp_mid = sim->drive_last[i], xp0 = sim->drive_path[i];
+    if (sim->t_collide[i] > t0) {
+        t0 = sim->t_collide[i];
+        xp0 = gs_drive_path(sim, species, t0);
+    }
+    double v0x = sim->p[i].vx, v0y = sim->p[i].vy, flight = t - t0;
+    update(sim, ctx, i, t, 1); /* sets drive_path to X_p(t) */
+    *dx = *dy = 0;
+    if (!sim->scheme->mean_path || !c->damped || !(flight > 0))
+        return 0;
+    double relax = c->tau * exp_small((mid - t0) * c->inv_tau) * -expm1_neg(flight * c->inv_tau);
+    *dx = sim->drive_path[i] - xp0 + (v0x - vp_mid) * relax - v0x * flight;
+    *dy = v0y * relax - v0y * flight;
+    return 1;
+}
+
 /* A sweep update that also returns, for the schemes with `mean_path`, how far the straight
    flight since the last velocity change missed the exact mean path: starting from v0 at t0,
    the mean displacement over d is X_p(t) - X_p(t0) + (v0 - v_p(t0)) tau (1 - e^{-d/tau}), not
@@ -278,6 +362,8 @@ void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
                       double *dy)
 {
+    if (sim->scheme->midpoint)
+        return strang_sweep(sim, ctx, i, t, dx, dy);
     int species = sim->species[i];
     const gs_species_consts *c = &sim->sc[species];
     double d = t - sim->t_update[i];

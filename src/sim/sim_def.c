@@ -4,7 +4,7 @@
 
 #include "granseg/sim.h"
 
-static const char *const integrators[] = {"paper", "exact", "sweep", NULL};
+static const char *const integrators[] = {"paper", "exact", "sweep", "strang", NULL};
 static const char *const init_methods[] = {"paper", "random", "lattice", "file", NULL};
 static const char *const mass_scalings[] = {"constant", "area", "volume", NULL};
 
@@ -97,7 +97,9 @@ const gs_param gs_sim_params[] = {
      "end-wall amplitude A1 [m] (-1: A/10)"},
     {"method", "integrator", GS_PARAM_CHOICE, F(integrator), 1, 0, integrators,
      "velocity update: paper (Euler step at collisions and sweeps), exact (exact step, same "
-     "times), sweep (exact step at every sweep only: no drift at coarse intervals)"},
+     "times), sweep (exact step at every sweep only: no drift at coarse intervals), strang "
+     "(sweep's "
+     "steps centred on the sweeps: half steps around each epoch's flight, second order)"},
     {"method", "update_fraction", GS_PARAM_DOUBLE, F(update_fraction), 1e-6, 10, NULL,
      "t_minupdate / min(tau)"},
     {"method", "tc", GS_PARAM_DOUBLE, F(tc), 0, 1, NULL, "tc-model time [s] (0: off)"},
@@ -268,7 +270,7 @@ gs_status gs_sim_def_resolve(gs_sim_def *d)
         return gs_error(GS_ERR_INVALID,
                         "[method] update_fraction %g > 1 with integrator = paper: its Euler step "
                         "is unstable when the update interval exceeds tau; use integrator = "
-                        "exact or sweep, or update_fraction <= 1",
+                        "exact, sweep or strang, or update_fraction <= 1",
                         d->update_fraction);
     if (d->end_wall_amplitude < 0)
         d->end_wall_amplitude = d->tray_amplitude / 10.0;
