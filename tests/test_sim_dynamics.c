@@ -350,6 +350,27 @@ static void sweep_checkpoint_resumes_bit_for_bit(void **state)
     resumes_bit_for_bit(GS_INTEGRATOR_SWEEP);
 }
 
+/* The symmetric scheme's state between sweeps is the same arrays, read differently: the held
+   velocity is the state at the epoch's middle, drive_last v_p there, drive_path X_p at the
+   epoch's start; the half step still due at the epoch's end is computed from them at the sweep,
+   so a checkpoint mid-epoch holds all it needs and resumes bit for bit. */
+static void strang_checkpoint_resumes_bit_for_bit(void **state)
+{
+    (void)state;
+    resumes_bit_for_bit(GS_INTEGRATOR_STRANG);
+    /* and the state saved is strang's own: v_p of the epoch's middle, not of its start */
+    gs_sim *a, *b;
+    twin_sims_with(&a, &b, GS_INTEGRATOR_STRANG);
+    assert_int_equal(gs_sim_advance(a, 0.123456), GS_OK);
+    double mid = 0.5 * a->epoch_length;
+    for (uint32_t i = 0; i < 20; i++) {
+        assert_true(a->drive_last[i] == gs_drive_velocity(a, a->species[i], mid));
+        assert_true(a->drive_path[i] == gs_drive_path(a, a->species[i], 0));
+    }
+    gs_sim_free(a);
+    gs_sim_free(b);
+}
+
 /* A checkpoint cut anywhere near its end (the generator states come last) is an error with a
    message, never GSL's abort. */
 static void a_cut_checkpoint_is_an_error_not_an_abort(void **state)
@@ -750,6 +771,14 @@ static void sweep_results_do_not_depend_on_the_thread_count(void **state)
     same_bits_for_any_thread_count(GS_INTEGRATOR_SWEEP);
 }
 
+/* The symmetric scheme's first half step at the start and its fused steps draw from the
+   blocks' generators in particle order: any thread count gives the same bits. */
+static void strang_results_do_not_depend_on_the_thread_count(void **state)
+{
+    (void)state;
+    same_bits_for_any_thread_count(GS_INTEGRATOR_STRANG);
+}
+
 /* threads = 0 runs one thread per core of the process's affinity mask: narrowed to one core
    (as taskset or a Slurm allocation narrows it), the end of an epoch stays on this thread. */
 static void zero_threads_run_one_per_core_the_process_may_run_on(void **state)
@@ -840,6 +869,21 @@ static void sweep_keeps_a_dilute_elastic_gas_at_the_bath_at_update_fraction_10(v
            100 * error);
     assert_true(error < 0.005);
     assert_true(fabs(bias) < 0.02);
+}
+
+/* The symmetric scheme keeps sweep's guarantee: its fused steps have the one fixed length h
+   (from one epoch's middle to the next's), so the exact step still maps <v^2> = s^2 onto itself
+   and elastic collisions keep it between sweeps, at a fine interval as at a coarse one. */
+static void strang_keeps_a_dilute_elastic_gas_at_the_bath_at_update_fractions_1_and_10(void **state)
+{
+    (void)state;
+    double e10, b10 = dilute_gas_bias(GS_INTEGRATOR_STRANG, 10, 150, &e10);
+    double e1, b1 = dilute_gas_bias(GS_INTEGRATOR_STRANG, 1, 40, &e1);
+    printf("strang: <v^2>/bath - 1 = %+.2f %% +- %.2f %% at 10, %+.2f %% +- %.2f %% at 1\n",
+           100 * b10, 100 * e10, 100 * b1, 100 * e1);
+    assert_true(e10 < 0.005 && e1 < 0.005);
+    assert_true(fabs(b10) < 0.02);
+    assert_true(fabs(b1) < 0.015);
 }
 
 /* The paper's rule of when to step (at collisions, else every sweep interval) holds a fast
@@ -939,6 +983,10 @@ int main(void)
         cmocka_unit_test(sweep_checkpoint_resumes_bit_for_bit),
         cmocka_unit_test(sweep_results_do_not_depend_on_the_thread_count),
         cmocka_unit_test(sweep_keeps_a_dilute_elastic_gas_at_the_bath_at_update_fraction_10),
+        cmocka_unit_test(strang_checkpoint_resumes_bit_for_bit),
+        cmocka_unit_test(strang_results_do_not_depend_on_the_thread_count),
+        cmocka_unit_test(
+            strang_keeps_a_dilute_elastic_gas_at_the_bath_at_update_fractions_1_and_10),
         cmocka_unit_test(exact_keeps_the_paper_rule_bias_of_a_dilute_gas),
         cmocka_unit_test(snapshots_keep_particle_numbers_across_reordering),
         cmocka_unit_test(impossible_definitions_are_refused),

@@ -125,6 +125,126 @@ static void sweep_lone_response_is_as_close_to_the_analytic_amplitude_as_exact(v
         }
 }
 
+/* The symmetric scheme holds a lone particle's velocity at the epoch's middle, where sweep holds
+   it at the start: their positions at the sweeps are the same exact mean path, and between
+   sweeps strang's straight flight is the chord through them at the middle velocity, sweep's the
+   tangent at the start. So strang's sampled amplitude and lag are closer to the analytic ones
+   than sweep's at coarse intervals (about half as far), and at the paper's interval its
+   amplitude is within 1 % like every scheme's. */
+static void strang_lone_response_is_closer_to_the_analytic_amplitude_than_sweep(void **state)
+{
+    (void)state;
+    const double fractions[] = {0.01, 0.05, 0.2};
+    for (int f = 0; f < 3; f++)
+        for (int s = 0; s < GS_SPECIES_COUNT; s++) {
+            double amp[2], lag[2], eamp, elag;
+            fit_oscillation_at(s, &amp[0], &lag[0], &eamp, &elag, GS_INTEGRATOR_SWEEP,
+                               fractions[f]);
+            fit_oscillation_at(s, &amp[1], &lag[1], &eamp, &elag, GS_INTEGRATOR_STRANG,
+                               fractions[f]);
+            double err_sweep = fabs(amp[0] / eamp - 1), err_strang = fabs(amp[1] / eamp - 1);
+            printf("species %d, update_fraction %g: amplitude / analytic - 1: sweep %.3e, strang "
+                   "%.3e; lag - analytic: sweep %.2e, strang %.2e\n",
+                   s, fractions[f], amp[0] / eamp - 1, amp[1] / eamp - 1, lag[0] - elag,
+                   lag[1] - elag);
+            if (fractions[f] <= 0.05)
+                assert_true(fabs(lag[1] - elag) < 0.002);
+            if (fractions[f] <= 0.01) {
+                assert_true(err_strang < 0.01);
+            } else {
+                assert_true(err_strang < 0.75 * err_sweep);
+                assert_true(fabs(lag[1] - elag) < 0.5 * fabs(lag[0] - elag));
+            }
+        }
+}
+
+/* Fits the sampled x velocity of a noiseless lone particle started on the mean path to
+   a cos wt + b sin wt over whole periods, and returns the complex error of (a, b) against the
+   analytic v_p = U (sin wt - w tau cos wt) / (1 + w^2 tau^2): its modulus relative to |v_p| and
+   its phase [rad, positive: ahead of v_p]. */
+static void velocity_response_error(int species, int integrator, double update_fraction,
+                                    double *modulus, double *phase, double *wh)
+{
+    gs_sim_def d = noiseless();
+    d.integrator = integrator;
+    d.update_fraction = update_fraction;
+    double w = 2 * M_PI * d.tray_frequency;
+    double tau = d.species[species].mass / d.species[species].gamma;
+    double gain = d.tray_amplitude * w / (1 + w * w * tau * tau);
+    gs_sim *sim = lone_particle(&d, species, 0.09, 0.045, -gain * w * tau, 0, 1);
+    assert_non_null(sim);
+    *wh = w * gs_sim_def_sweep_interval(&d);
+    /* a prime number of samples per period: at no interval do they sit at the same places in
+       every epoch (12.5 per epoch, say, would put their mean 0.02 of an epoch early) */
+    int periods = 4, per = 1009;
+    double T = 1 / d.tray_frequency, a = 0, b = 0;
+    for (int k = 0; k < periods * per; k++) {
+        double t = (k + 0.5) * T / per;
+        assert_int_equal(gs_sim_advance(sim, t), GS_OK);
+        gs_snapshot snap;
+        gs_sim_snapshot(sim, &snap);
+        a += snap.vx[0] * cos(w * t) * 2 / (periods * per);
+        b += snap.vx[0] * sin(w * t) * 2 / (periods * per);
+    }
+    gs_sim_free(sim);
+    double ea = -gain * w * tau, eb = gain;
+    *modulus = hypot(a - ea, b - eb) / hypot(ea, eb);
+    *phase = atan2(-a, b) - atan2(-ea, eb);
+}
+
+/* The slope of log err against log h, least squares. */
+static double log_slope(const double *h, const double *err, int n)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int k = 0; k < n; k++) {
+        double x = log(h[k]), y = log(err[k]);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+    }
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+/* The order of the splitting, where it is exact to compute: the velocity a lone particle holds
+   over an epoch's flight against the true one along it. sweep holds the state of the epoch's
+   start, so its sampled velocity is the true one half an interval late: a phase error w h / 2,
+   first order. strang holds the state of the epoch's middle, so the first-order terms cancel
+   over the epoch and only the hold's attenuation, 1 - sin(w h / 2) / (w h / 2) = (w h)^2 / 24,
+   remains: second order. Measured over update_fraction 0.025 to 0.2 (w h = 0.08 to 0.63 for
+   the c, 0.05 to 0.39 for the p), against both analytic errors and as the slope of log error
+   against log h. */
+static void strang_velocity_error_is_second_order_where_sweep_is_first(void **state)
+{
+    (void)state;
+    const double fractions[] = {0.025, 0.05, 0.1, 0.2};
+    enum { N = 4 };
+    for (int s = 0; s < GS_SPECIES_COUNT; s++) {
+        double err[2][N], phase[2][N], wh[N];
+        for (int f = 0; f < N; f++) {
+            velocity_response_error(s, GS_INTEGRATOR_SWEEP, fractions[f], &err[0][f], &phase[0][f],
+                                    &wh[f]);
+            velocity_response_error(s, GS_INTEGRATOR_STRANG, fractions[f], &err[1][f], &phase[1][f],
+                                    &wh[f]);
+            double hold = 1 - sin(wh[f] / 2) / (wh[f] / 2);
+            printf("species %d, update_fraction %g (w h %.3f): velocity error sweep %.3e "
+                   "(phase %+.3e; w h / 2 = %.3e), strang %.3e (phase %+.1e; hold %.3e)\n",
+                   s, fractions[f], wh[f], err[0][f], phase[0][f], wh[f] / 2, err[1][f],
+                   phase[1][f], hold);
+            assert_true(fabs(phase[0][f] / (wh[f] / 2) - 1) < 0.02);
+            assert_true(fabs(phase[1][f]) < 0.01 * wh[f] / 2);
+            if (fractions[f] >= 0.05)
+                assert_true(fabs(err[1][f] / hold - 1) < 0.15);
+            assert_true(err[1][f] < 0.1 * err[0][f]);
+        }
+        double order_sweep = log_slope(wh, err[0], N), order_strang = log_slope(wh, err[1], N);
+        printf("  order (slope of log error against log h): sweep %.3f, strang %.3f\n", order_sweep,
+               order_strang);
+        assert_true(fabs(order_sweep - 1) < 0.05);
+        assert_true(fabs(order_strang - 2) < 0.2);
+    }
+}
+
 static void noiseless_stopping_distance_is_v0_m_over_gamma(void **state)
 {
     (void)state;
@@ -150,6 +270,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lone_particles_oscillate_with_the_predicted_amplitude_and_lag),
         cmocka_unit_test(sweep_lone_response_is_as_close_to_the_analytic_amplitude_as_exact),
+        cmocka_unit_test(strang_lone_response_is_closer_to_the_analytic_amplitude_than_sweep),
+        cmocka_unit_test(strang_velocity_error_is_second_order_where_sweep_is_first),
         cmocka_unit_test(noiseless_stopping_distance_is_v0_m_over_gamma),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
