@@ -336,9 +336,9 @@ static int tray(const char *preset, const double *fr, size_t nf, double t0, doub
 static int speed(const char *preset, double span, int rounds)
 {
     static const char *const settings[][2] = {
-        {"paper", "0.01"}, {"exact", "0.01"}, {"exact", "0.02"}, {"sweep", "0.01"},
-        {"sweep", "0.02"}, {"sweep", "0.05"}, {"sweep", "0.1"},  {"sweep", "0.2"},
-        {"sweep", "1"},    {"exact", "1"}};
+        {"paper", "0.01"}, {"exact", "0.01"}, {"exact", "0.02"},  {"sweep", "0.01"},
+        {"sweep", "0.02"}, {"sweep", "0.05"}, {"sweep", "0.1"},   {"sweep", "0.2"},
+        {"sweep", "1"},    {"exact", "1"},    {"strang", "0.05"}, {"strang", "0.1"}};
     enum { N = sizeof settings / sizeof settings[0] };
     double best[N], collisions[N], updates[N];
     for (int k = 0; k < N; k++)
