@@ -245,6 +245,82 @@ static void strang_velocity_error_is_second_order_where_sweep_is_first(void **st
     }
 }
 
+/* <v_x^2> of a noiseless driven p in a tray 0.8 mm longer than its diameter, from 1 s (the
+   transient of tau = 0.052 s is gone) to 5 s, sampled at a prime number of instants per period.
+   Its free oscillation (4.3e-4 m either way) is wider than the gap, so it strikes each end wall
+   once a period (r_pw = 0.2, the walls moving in collisions): a settled orbit with two
+   collisions per period. *walls: wall collisions per simulated second. */
+static double bouncing_p_mean_square(int integrator, double update_fraction, double *walls)
+{
+    gs_sim_def d = noiseless();
+    d.integrator = integrator;
+    d.update_fraction = update_fraction;
+    d.lx = 2 * d.species[GS_SPECIES_P].radius + 8e-4;
+    d.ly = 0.01;
+    gs_sim *sim = lone_particle(&d, GS_SPECIES_P, d.lx / 2, d.ly / 2, 0, 0, 1);
+    assert_non_null(sim);
+    double T = 1 / d.tray_frequency, sum = 0;
+    long n = 0, first = 0;
+    for (long k = 0;; k++) {
+        double t = 1.0 + (k + 0.5) * T / 1009;
+        if (t > 5.0)
+            break;
+        assert_int_equal(gs_sim_advance(sim, t), GS_OK);
+        gs_sim_stats st = gs_sim_stats_get(sim);
+        if (k == 0)
+            first = (long)st.wall_collisions;
+        gs_snapshot snap;
+        gs_sim_snapshot(sim, &snap);
+        sum += snap.vx[0] * snap.vx[0];
+        n++;
+        *walls = (double)((long)st.wall_collisions - first) / (t - 1.0);
+    }
+    gs_sim_free(sim);
+    return sum / (double)n;
+}
+
+/* The order where collisions take part: the p above, driven against the moving end walls. Its
+   velocity at each impact is the one held over the flight, so sweep's, lagging the drive by half
+   an interval, strikes the wall late in the drive's phase at every impact: an error of first
+   order in <v_x^2> (-0.17 % at update_fraction 0.0025 to -17 % at 0.2, halving with the
+   interval). strang's held velocity is the epoch's middle state, whose error changes sign across
+   the epoch; what is left is 35 to 170 times smaller than sweep's up to update_fraction 0.05,
+   within 0.1 % there, and 14 and 25 times smaller at 0.1 and 0.2 (it does not follow one power
+   of h: where the impacts fall in their epochs changes with the interval, and from 0.1 on the
+   orbit gains impacts). Both converge to one limit
+   (update_fraction 0.0005, h = 1.3e-5 s, the reference). */
+static void strang_wall_impacts_converge_where_sweep_errs_at_first_order(void **state)
+{
+    (void)state;
+    double w_sweep, w_strang;
+    double ref_sweep = bouncing_p_mean_square(GS_INTEGRATOR_SWEEP, 0.0005, &w_sweep);
+    double ref = bouncing_p_mean_square(GS_INTEGRATOR_STRANG, 0.0005, &w_strang);
+    printf("update_fraction 0.0005: <v_x^2> sweep %.6e, strang %.6e (%.1f and %.1f wall "
+           "collisions / s)\n",
+           ref_sweep, ref, w_sweep, w_strang);
+    assert_true(fabs(ref_sweep / ref - 1) < 1e-4);
+    assert_true(fabs(w_strang - 24) < 0.5);
+    const double fractions[] = {0.0025, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2};
+    enum { N = 7 };
+    double h[N], err[2][N];
+    for (int f = 0; f < N; f++) {
+        h[f] = fractions[f];
+        err[0][f] = fabs(bouncing_p_mean_square(GS_INTEGRATOR_SWEEP, h[f], &w_sweep) / ref - 1);
+        err[1][f] = fabs(bouncing_p_mean_square(GS_INTEGRATOR_STRANG, h[f], &w_strang) / ref - 1);
+        printf("update_fraction %g: |<v_x^2> / reference - 1| sweep %.3e, strang %.3e (%.1f, "
+               "%.1f wall collisions / s)\n",
+               h[f], err[0][f], err[1][f], w_sweep, w_strang);
+        assert_true(err[1][f] < err[0][f] / 10);
+        if (h[f] <= 0.05)
+            assert_true(err[1][f] < 1e-3 && err[1][f] < err[0][f] / 30);
+    }
+    /* sweep's error: first order over 0.0025 to 0.1 */
+    double order_sweep = log_slope(h, err[0], N - 1);
+    printf("  sweep's order (slope of log error against log h, 0.0025 to 0.1): %.3f\n",
+           order_sweep);
+    assert_true(fabs(order_sweep - 1) < 0.1);
+}
+
 static void noiseless_stopping_distance_is_v0_m_over_gamma(void **state)
 {
     (void)state;
@@ -272,6 +348,7 @@ int main(void)
         cmocka_unit_test(sweep_lone_response_is_as_close_to_the_analytic_amplitude_as_exact),
         cmocka_unit_test(strang_lone_response_is_closer_to_the_analytic_amplitude_than_sweep),
         cmocka_unit_test(strang_velocity_error_is_second_order_where_sweep_is_first),
+        cmocka_unit_test(strang_wall_impacts_converge_where_sweep_errs_at_first_order),
         cmocka_unit_test(noiseless_stopping_distance_is_v0_m_over_gamma),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
