@@ -285,7 +285,7 @@ static double bouncing_p_mean_square(int integrator, double update_fraction, dou
    order in <v_x^2> (-0.17 % at update_fraction 0.0025 to -17 % at 0.2, halving with the
    interval). strang's held velocity is the epoch's middle state, whose error changes sign across
    the epoch; what is left is 35 to 170 times smaller than sweep's up to update_fraction 0.05,
-   within 0.1 % there, and 14 and 25 times smaller at 0.1 and 0.2 (it does not follow one power
+   within 0.1 % there, and 15 and 34 times smaller at 0.1 and 0.2 (it does not follow one power
    of h: where the impacts fall in their epochs changes with the interval, and from 0.1 on the
    orbit gains impacts). Both converge to one limit
    (update_fraction 0.0005, h = 1.3e-5 s, the reference). */
@@ -321,6 +321,68 @@ static void strang_wall_impacts_converge_where_sweep_errs_at_first_order(void **
     assert_true(fabs(order_sweep - 1) < 0.1);
 }
 
+/* Mean square displacement per component of a free p (tray still, nothing to collide with in a
+   10 m tray) over windows of 20 sweep intervals, sampled just after the sweeps, against the
+   Ornstein-Uhlenbeck particle's 2 D (T - tau (1 - e^{-T/tau})), D = s^2 tau: 4 runs of 2500
+   windows, each from the tray's centre. Returns measured / expected and its standard error. */
+static double free_diffusion_ratio(int integrator, double update_fraction, double *error)
+{
+    double sum = 0, sq = 0, expected = 0;
+    long count = 0;
+    for (uint64_t seed = 1; seed <= 4; seed++) {
+        gs_sim_def d = gs_sim_def_default();
+        d.integrator = integrator;
+        d.update_fraction = update_fraction;
+        d.tray_amplitude = 0;
+        d.lx = d.ly = 10;
+        gs_sim *sim = lone_particle(&d, GS_SPECIES_P, 5, 5, 0, 0, seed);
+        assert_non_null(sim);
+        double h = gs_sim_def_sweep_interval(&d), tau = gs_sim_def_tau(&d, GS_SPECIES_P);
+        double T = 20 * h, D = gs_sim_def_bath_variance(&d, GS_SPECIES_P, 0) * tau;
+        expected = 2 * D * (T - tau * -expm1(-T / tau));
+        gs_snapshot snap;
+        assert_int_equal(gs_sim_advance(sim, 1e-6 * h), GS_OK);
+        gs_sim_snapshot(sim, &snap);
+        double x = snap.x[0], y = snap.y[0];
+        for (long w = 1; w <= 2500; w++) {
+            assert_int_equal(gs_sim_advance(sim, ((double)w * 20 + 1e-6) * h), GS_OK);
+            gs_sim_snapshot(sim, &snap);
+            double m =
+                0.5 * ((snap.x[0] - x) * (snap.x[0] - x) + (snap.y[0] - y) * (snap.y[0] - y));
+            sum += m;
+            sq += m * m;
+            count++;
+            x = snap.x[0];
+            y = snap.y[0];
+        }
+        assert_int_equal(gs_sim_stats_get(sim).wall_collisions, 0);
+        gs_sim_free(sim);
+    }
+    double mean = sum / (double)count;
+    *error = sqrt((sq / (double)count - mean * mean) / (double)(count - 1)) / expected;
+    return mean / expected;
+}
+
+/* strang's flights carry the offset from the drive q = sqrt(tanh(x) / x) times as far as the
+   straight flight, x = h / (2 tau), so that a free particle spreads at the exact rate at any
+   interval (the held offsets are a chain of correlation e^{-h/tau}: spread c^2 s^2 coth(x) / h
+   per unit time for flights of c per epoch, 2 s^2 tau for c = q h). */
+static void strang_free_particles_diffuse_at_the_exact_rate_at_any_interval(void **state)
+{
+    (void)state;
+    const double fractions[] = {0.05, 1, 10};
+    for (int f = 0; f < 3; f++) {
+        double e_sweep, e_strang;
+        double r_sweep = free_diffusion_ratio(GS_INTEGRATOR_SWEEP, fractions[f], &e_sweep);
+        double r_strang = free_diffusion_ratio(GS_INTEGRATOR_STRANG, fractions[f], &e_strang);
+        printf("update_fraction %g: mean square displacement / exact: sweep %.4f +- %.4f, "
+               "strang %.4f +- %.4f\n",
+               fractions[f], r_sweep, e_sweep, r_strang, e_strang);
+        assert_true(e_strang < 0.015);
+        assert_true(fabs(r_strang - 1) < 0.04);
+    }
+}
+
 static void noiseless_stopping_distance_is_v0_m_over_gamma(void **state)
 {
     (void)state;
@@ -349,6 +411,7 @@ int main(void)
         cmocka_unit_test(strang_lone_response_is_closer_to_the_analytic_amplitude_than_sweep),
         cmocka_unit_test(strang_velocity_error_is_second_order_where_sweep_is_first),
         cmocka_unit_test(strang_wall_impacts_converge_where_sweep_errs_at_first_order),
+        cmocka_unit_test(strang_free_particles_diffuse_at_the_exact_rate_at_any_interval),
         cmocka_unit_test(noiseless_stopping_distance_is_v0_m_over_gamma),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -105,6 +105,7 @@ typedef struct gs_step_factors {
     double decay;            ///< e^{-d/tau}
     double noise_x, noise_y; ///< standard deviations of the noise added over d
     double relax;            ///< tau (1 - e^{-d/tau}): mean path of a velocity offset
+    double hold;             ///< sqrt(tanh(x) / x), x = d / (2 tau): strang's flight factor
 } gs_step_factors;
 
 /* One cache line, or a few, of its own for each context and each block's offers: the blocks

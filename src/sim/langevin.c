@@ -136,12 +136,15 @@ static const gs_step_factors *step_factors(gs_langevin_ctx *ctx, const gs_specie
         f->noise_x = c->bath_sd_x * root;
         f->noise_y = c->bath_sd_y * root;
         f->relax = c->tau * -em1;
+        double x = 0.5 * d * c->inv_tau;
+        f->hold = x > 0 ? sqrt(tanh(x) / x) : 1;
     } else {
         f->decay = 1;
         double root = sqrt(d);
         f->noise_x = c->euler_sd_x * root;
         f->noise_y = c->euler_sd_y * root;
         f->relax = d;
+        f->hold = 1;
     }
     return f;
 }
@@ -237,8 +240,9 @@ const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT] = {
                               "half an exact Ornstein-Uhlenbeck step with the periodic drive at "
                               "each epoch's start and at its end around the collisional flight, "
                               "the two halves at a sweep fused into one exact step from the last "
-                              "epoch's middle to the next's; mean-path corrections from the "
-                              "epoch's middle; second order in the sweep interval",
+                              "epoch's middle to the next's; positions moved onto the drive's "
+                              "exact mean path, with flights that give a free particle its exact "
+                              "diffusion; second order in the sweep interval",
                               strang_step, 0, 1, 1, 1},
 };
 
@@ -290,12 +294,6 @@ void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
         ctx->factors[s].d = NAN;
 }
 
-/* e^a for the |a| <= h / (2 tau) of a flight inside one epoch */
-static double exp_small(double a)
-{
-    return fabs(a) < 0.05 ? 1 + expm1_neg(-a) : exp(a);
-}
-
 /* The symmetric scheme's first half step, over [0, h/2], from the velocities of the start
    (which stand for t = 0): afterwards every velocity is the state at the first epoch's middle,
    as the fused steps leave it at every later epoch. Each block draws from its own generator in
@@ -324,18 +322,20 @@ void gs_langevin_start(gs_sim *sim)
 
 /* The symmetric scheme's sweep. The velocity v0 a particle holds over its last flight (from t0,
    the later of the epoch's start and its last collision) is the state at the epoch's middle m,
-   changed since only by collisions: the half step still due relaxes its offset from v_p(m) over
-   [m, t]. So the flight's exact mean path has that offset decaying from m,
-   X_p(t) - X_p(t0) + (v0 - v_p(m)) tau e^{(m - t0)/tau} (1 - e^{-(t - t0)/tau}), and the
-   correction is its difference from v0 (t - t0). Over a whole epoch without collision this
-   is O(h^3) (the straight flight at the middle velocity is the midpoint rule); it makes lone
-   paths exact. */
+   changed since only by collisions. The mean path of the drive is exact,
+   X_p(t) - X_p(t0) instead of v_p(m) (t - t0) (the flight at v_p(m) is the midpoint rule: O(h^3)
+   over an epoch). The offset v0 - v_p(m) flies (t - t0) q with q = sqrt(tanh(x) / x),
+   x = h / (2 tau): the held offsets are a chain of correlation e^{-h/tau}, and with flights of
+   q h per epoch its long-time spread is 2 s^2 tau t, the exact diffusion of a free particle,
+   at any interval (q = 1 - x^2/6 + ..., so a deterministic offset's path errs by O(h^3) an
+   epoch, as the splitting does). A flight of the offset decaying from m instead (exact for a
+   noiseless one) would spread a free particle sinh(h/tau) / (h/tau) times too far, 15 times at
+   update_fraction 10. */
 static int strang_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
                         double *dy)
 {
     int species = sim->species[i];
     const gs_species_consts *c = &sim->sc[species];
-    double mid = sim->t_update[i] + 0.5 * sim->epoch_length;
     double t0 = sim->t_update[i], vp_mid = sim->drive_last[i], xp0 = sim->drive_path[i];
     if (sim->t_collide[i] > t0) {
         t0 = sim->t_collide[i];
@@ -346,9 +346,9 @@ static int strang_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t,
     *dx = *dy = 0;
     if (!sim->scheme->mean_path || !c->damped || !(flight > 0))
         return 0;
-    double relax = c->tau * exp_small((mid - t0) * c->inv_tau) * -expm1_neg(flight * c->inv_tau);
-    *dx = sim->drive_path[i] - xp0 + (v0x - vp_mid) * relax - v0x * flight;
-    *dy = v0y * relax - v0y * flight;
+    double excess = (step_factors(ctx, c, species, sim->epoch_length)->hold - 1) * flight;
+    *dx = sim->drive_path[i] - xp0 - vp_mid * flight + (v0x - vp_mid) * excess;
+    *dy = v0y * excess;
     return 1;
 }
 
