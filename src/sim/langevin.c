@@ -137,12 +137,15 @@ static const gs_step_factors *step_factors(gs_langevin_ctx *ctx, const gs_specie
         f->noise_x = c->bath_sd_x * root;
         f->noise_y = c->bath_sd_y * root;
         f->relax = c->tau * -em1;
+        double x = 0.5 * d * c->inv_tau;
+        f->hold = x > 0 ? sqrt(tanh(x) / x) : 1;
     } else {
         f->decay = 1;
         double root = sqrt(d);
         f->noise_x = c->euler_sd_x * root;
         f->noise_y = c->euler_sd_y * root;
         f->relax = d;
+        f->hold = 1;
     }
     return f;
 }
@@ -196,6 +199,20 @@ static void sweep_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     exact_step(sim, ctx, i, d, t);
 }
 
+/* The symmetric scheme's step at a sweep instant t fuses the second half step of the epoch
+   that ends, over [t - h/2, t], with the first half step of the one that begins, over
+   [t, t + h/2]. Two exact Ornstein-Uhlenbeck flows compose into the exact flow over their union
+   (the decays multiply, the noise variances s^2 (1 - e^{-h/tau}) e^{-h/tau} and
+   s^2 (1 - e^{-h/tau}) add up to s^2 (1 - e^{-2h/tau})), so the pair is one exact step over
+   [t - h/2, t + h/2]: from v_p at the last epoch's middle, which drive_last holds, to v_p at the
+   next one's, with one normal per component. drive_path keeps X_p at the sweep instant, where
+   the next mean-path correction starts. */
+static void strang_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t)
+{
+    exact_step(sim, ctx, i, d, t + 0.5 * sim->epoch_length);
+    sim->drive_path[i] = gs_drive_path(sim, sim->species[i], t);
+}
+
 /* The schemes, indexed by gs_integrator. `at_collisions`: the velocity is stepped before each
    collision as well as at the sweeps (the paper's rule: at a sweep, only the particles not
    stepped in the last sweep interval are stepped); `mean_path`: the sweep moves positions
@@ -219,6 +236,15 @@ const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT] = {
                              "interval, positions moved onto the exact mean path of the last "
                              "flight; collisions change velocities only by the collision rule",
                              sweep_step, 0, 1, 1},
+    [GS_INTEGRATOR_STRANG] = {"strang",
+                              "sweep's steps centred on the sweeps (Strang's symmetric splitting): "
+                              "half an exact Ornstein-Uhlenbeck step with the periodic drive at "
+                              "each epoch's start and at its end around the collisional flight, "
+                              "the two halves at a sweep fused into one exact step from the last "
+                              "epoch's middle to the next's; positions moved onto the drive's "
+                              "exact mean path, with flights that give a free particle its exact "
+                              "diffusion; second order in the sweep interval",
+                              strang_step, 0, 1, 1, 1},
 };
 
 const char *gs_integrator_name(gs_integrator integrator)
@@ -269,6 +295,64 @@ void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
         ctx->factors[s].d = NAN;
 }
 
+/* The symmetric scheme's first half step, over [0, h/2], from the velocities of the start
+   (which stand for t = 0): afterwards every velocity is the state at the first epoch's middle,
+   as the fused steps leave it at every later epoch. Each block draws from its own generator in
+   particle order, as the sweeps do, so the start does not depend on the thread count. */
+void gs_langevin_start(gs_sim *sim)
+{
+    if (!sim->scheme->midpoint || !sim->needs_update)
+        return;
+    double half = 0.5 * sim->epoch_length;
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++) {
+        gs_langevin_ctx *ctx = &sim->block_ctx[b];
+        uint32_t lo = (uint32_t)(sim->n * (size_t)b / GS_SWEEP_BLOCKS);
+        uint32_t hi = (uint32_t)(sim->n * (size_t)(b + 1) / GS_SWEEP_BLOCKS);
+        for (uint32_t i = lo; i < hi; i++) {
+            const gs_species_consts *c = &sim->sc[sim->species[i]];
+            if (!c->damped && !c->noisy)
+                continue;
+            exact_step(sim, ctx, i, half, half);
+            sim->drive_path[i] = gs_drive_path(sim, sim->species[i], 0);
+            ctx->updates++;
+        }
+        sim->stats.velocity_updates += ctx->updates;
+        ctx->updates = 0;
+    }
+}
+
+/* The symmetric scheme's sweep. The velocity v0 a particle holds over its last flight (from t0,
+   the later of the epoch's start and its last collision) is the state at the epoch's middle m,
+   changed since only by collisions. The mean path of the drive is exact,
+   X_p(t) - X_p(t0) instead of v_p(m) (t - t0) (the flight at v_p(m) is the midpoint rule: O(h^3)
+   over an epoch). The offset v0 - v_p(m) flies (t - t0) q with q = sqrt(tanh(x) / x),
+   x = h / (2 tau): the held offsets are a chain of correlation e^{-h/tau}, and with flights of
+   q h per epoch its long-time spread is 2 s^2 tau t, the exact diffusion of a free particle,
+   at any interval (q = 1 - x^2/6 + ..., so a deterministic offset's path errs by O(h^3) an
+   epoch, as the splitting does). A flight of the offset decaying from m instead (exact for a
+   noiseless one) would spread a free particle sinh(h/tau) / (h/tau) times too far, 15 times at
+   update_fraction 10. */
+static int strang_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
+                        double *dy)
+{
+    int species = sim->species[i];
+    const gs_species_consts *c = &sim->sc[species];
+    double t0 = sim->t_update[i], vp_mid = sim->drive_last[i], xp0 = sim->drive_path[i];
+    if (sim->t_collide[i] > t0) {
+        t0 = sim->t_collide[i];
+        xp0 = gs_drive_path(sim, species, t0);
+    }
+    double v0x = sim->p[i].vx, v0y = sim->p[i].vy, flight = t - t0;
+    update(sim, ctx, i, t, 1); /* sets drive_path to X_p(t) */
+    *dx = *dy = 0;
+    if (!sim->scheme->mean_path || !c->damped || !(flight > 0))
+        return 0;
+    double excess = (step_factors(ctx, c, species, sim->epoch_length)->hold - 1) * flight;
+    *dx = sim->drive_path[i] - xp0 - vp_mid * flight + (v0x - vp_mid) * excess;
+    *dy = v0y * excess;
+    return 1;
+}
+
 /* A sweep update that also returns, for the schemes with `mean_path`, how far the straight
    flight since the last velocity change missed the exact mean path: starting from v0 at t0,
    the mean displacement over d is X_p(t) - X_p(t0) + (v0 - v_p(t0)) tau (1 - e^{-d/tau}), not
@@ -279,6 +363,8 @@ void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
                       double *dy)
 {
+    if (sim->scheme->midpoint)
+        return strang_sweep(sim, ctx, i, t, dx, dy);
     int species = sim->species[i];
     const gs_species_consts *c = &sim->sc[species];
     double d = t - sim->t_update[i];
