@@ -356,10 +356,12 @@ static int strang_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t,
 /* A sweep update that also returns, for the schemes with `mean_path`, how far the straight
    flight since the last velocity change missed the exact mean path: starting from v0 at t0,
    the mean displacement over d is X_p(t) - X_p(t0) + (v0 - v_p(t0)) tau (1 - e^{-d/tau}), not
-   v0 d. Adding it makes mean paths (stopping distances, drive amplitudes, diffusion) exact
-   whatever the update interval. For `exact` the last change is the last step (a collision
-   steps first); for `sweep` it is the later of the last sweep and the last collision, whose
-   v_p and X_p are evaluated here. Returns 0 when there is nothing to add. */
+   v0 d. Adding it makes the mean paths (stopping distances, drive amplitudes) exact whatever
+   the update interval; the spread about them is not: under `sweep` a free particle diffuses
+   at tau (1 - e^{-2h/tau}) / (2h) of the exact rate (0.64 at update_fraction 1), which
+   `strang`'s correction makes exact (src/sim/README.md). For `exact` the last change is the last
+   step (a collision steps first); for `sweep` it is the later of the last sweep and the last
+   collision, whose v_p and X_p are evaluated here. Returns 0 when there is nothing to add. */
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double t, double *dx,
                       double *dy)
 {
