@@ -96,6 +96,21 @@ $(BUILD)/obj/gen/shader_sources.o: $(BUILD)/gen/shader_sources.c
 
 $(BUILD)/lib/libgs_render.a: $(BUILD)/obj/gen/shader_sources.o
 
+# The commit the binary is built from (the plan's calibration is kept per commit): the recipe
+# runs every time, and replaces the file only when the commit differs.
+$(BUILD)/gen/build_commit.c: FORCE
+	@mkdir -p $(@D)
+	@sh tools/build_commit.sh $@
+
+$(BUILD)/obj/gen/build_commit.o: $(BUILD)/gen/build_commit.c
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(BUILD)/lib/libgs_scene.a: $(BUILD)/obj/gen/build_commit.o
+
+.PHONY: FORCE
+FORCE:
+
 $(BUILD)/granseg: $(OBJ_cli) $(call libs_of,cli)
 	$(CC) $(LDFLAGS_ALL) -o $@ $(OBJ_cli) $(call libs_of,cli) $(LDLIBS_ALL)
 

@@ -41,6 +41,9 @@ void gs_plan_make(const gs_scene *scene, gs_plan *plan);
 /// Total estimated CPU time [s] of one core (constants fitted to full-size runs, see plan.c).
 double gs_plan_cost(const gs_plan *plan);
 
+/// Multiplies every cost of `plan` by `factor` (a host's calibration, granseg/calibration.h).
+void gs_plan_scale(gs_plan *plan, double factor);
+
 /// Prints the plan (`granseg plan`, and the [plan] part of `granseg info`).
 void gs_plan_print(const gs_plan *plan, FILE *out);
 

@@ -24,6 +24,8 @@ typedef struct gs_pool {
     long cores; ///< the cores the processes share, jobs at a time (0: those this process may
                 ///< run on); each is given cores / jobs, at least 1, for `method.threads = 0`
     int quiet;
+    double host_factor; ///< the plan's calibration on this host (granseg/calibration.h; 0: 1):
+                        ///< the ETA before any simulation has finished
 } gs_pool;
 
 /// Counts after gs_pool_run, in distinct simulations.

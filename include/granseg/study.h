@@ -73,6 +73,9 @@ void gs_study_free(gs_study *study);
 /// `estimated cost = X s shared, Y s separately` (%.1e).
 void gs_study_print(const gs_study *study, FILE *out);
 
+/// Multiplies every cost of `study` by `factor` (a host's calibration, granseg/calibration.h).
+void gs_study_scale(gs_study *study, double factor);
+
 /// The distinct simulations ordered by cost, longest first (`order` has n_sims entries).
 void gs_study_order(const gs_study *study, size_t *order);
 

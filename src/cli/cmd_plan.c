@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cli/commands.h"
+#include "granseg/calibration.h"
 #include "granseg/plan.h"
 #include "granseg/study.h"
 #include "granseg/sweep.h"
@@ -16,12 +17,18 @@ const gs_cli_command gs_cli_plan_command = {
     .description =
         "Prints, without running anything, what a preset computes: the measures, layers and\n"
         "sinks its products need, how often each is evaluated, and the estimated cost in\n"
-        "CPU seconds of one core; for a preset with a [sweep], also every member (its\n"
+        "CPU seconds of one core of this host; for a preset with a [sweep], also every member "
+        "(its\n"
         "directory, compacity, overrides and cost) and their total. Of several presets (the\n"
         "figure set, as `granseg paper` runs it): every figure's members and the figures\n"
         "they share a simulation with, the distinct simulations, and the two lines\n"
         "`distinct simulations = S (of M members)` and\n"
-        "`estimated cost = X s shared, Y s separately`.",
+        "`estimated cost = X s shared, Y s separately`. The last line names the host's\n"
+        "calibration: the factor by which this host's CPU differs from the one the cost\n"
+        "model is fitted on, measured once (about a second of a standard system) and cached\n"
+        "per CPU model and commit in $XDG_CACHE_HOME/granseg/calibration.ini (default\n"
+        "~/.cache/granseg/), or in the file GRANSEG_CALIBRATION names; GRANSEG_CALIBRATION=none\n"
+        "gives the reference host's estimates without measuring.",
     .options = NULL,
     .n_options = 0,
     .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",
@@ -33,6 +40,15 @@ const gs_cli_command gs_cli_plan_command = {
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,
 };
 
+/* The estimates are this host's CPU seconds: the cost model times the host's calibration. */
+static gs_status host_calibration(gs_calibration *cal)
+{
+    gs_status s = gs_calibration_get("plan", stderr, cal);
+    if (s)
+        fprintf(stderr, "granseg plan: %s\n", gs_last_error());
+    return s;
+}
+
 int gs_cli_plan(int argc, char **argv)
 {
     gs_cli_args args;
@@ -43,7 +59,14 @@ int gs_cli_plan(int argc, char **argv)
             fprintf(stderr, "granseg plan: %s\n", gs_last_error());
             code = GS_EXIT_USAGE;
         } else {
-            gs_study_print(&study, stdout);
+            gs_calibration cal;
+            if (host_calibration(&cal) == GS_OK) {
+                gs_study_scale(&study, cal.factor);
+                gs_study_print(&study, stdout);
+                gs_calibration_print(&cal, stdout);
+            } else {
+                code = GS_EXIT_USAGE;
+            }
             gs_study_free(&study);
         }
         gs_cli_args_free(&args);
@@ -62,6 +85,9 @@ int gs_cli_plan(int argc, char **argv)
         fprintf(stderr, "granseg plan: %s\n", gs_last_error());
         code = GS_EXIT_USAGE;
     }
+    gs_calibration cal;
+    if (!code && host_calibration(&cal))
+        code = GS_EXIT_USAGE;
     if (!code) {
         if (args.out)
             printf("output %s/\n", args.out);
@@ -71,6 +97,7 @@ int gs_cli_plan(int argc, char **argv)
         if (gs_scene_load(preset, sets, n_sets, &checked) == GS_OK) {
             gs_plan plan;
             gs_plan_make(&checked, &plan);
+            gs_plan_scale(&plan, cal.factor);
             printf("preset %s: N = %ld (n_c %ld, n_p %ld), C = %.6f, duration %.6g s\n",
                    checked.name, checked.sim.n_c + checked.sim.n_p, checked.sim.n_c,
                    checked.sim.n_p, gs_sim_def_compacity(&checked.sim), checked.run.duration);
@@ -87,6 +114,7 @@ int gs_cli_plan(int argc, char **argv)
                    sweep.runs, sweep.runs > 1 ? "s" : "",
                    (const char *[]){"late", "series", "histogram", "none"}[sweep.aggregate]);
             for (size_t i = 0; i < n; i++) {
+                members[i].cost *= cal.factor;
                 total += members[i].cost;
                 printf("%s: C = %.4f, est. %.3g s:", members[i].dir, members[i].compacity,
                        members[i].cost);
@@ -96,6 +124,7 @@ int gs_cli_plan(int argc, char **argv)
             }
             printf("estimated total = %.3g s of one core\n", total);
         }
+        gs_calibration_print(&cal, stdout);
     }
     free(members);
     gs_cli_args_free(&args);

@@ -159,6 +159,14 @@ double gs_plan_cost(const gs_plan *p)
     return p->cost_sim + p->cost_measures + p->cost_images + p->cost_io;
 }
 
+void gs_plan_scale(gs_plan *p, double factor)
+{
+    p->cost_sim *= factor;
+    p->cost_measures *= factor;
+    p->cost_images *= factor;
+    p->cost_io *= factor;
+}
+
 static const char *yes(int b)
 {
     return b ? "yes" : "no";

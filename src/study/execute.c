@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "granseg/calibration.h"
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
 #include "granseg/pool.h"
@@ -317,11 +318,26 @@ static gs_status run_all(const context *c)
 {
     const gs_study_request *r = c->req;
     const gs_study *st = &c->study;
+    /* the ETA's estimates in this host's CPU seconds; only this process calibrates, never a
+       worker, and a calibration that cannot run leaves the reference host's estimates */
+    gs_calibration cal;
+    if (gs_calibration_get(r->command, r->quiet ? NULL : stderr, &cal)) {
+        if (!r->quiet)
+            fprintf(stderr, "granseg %s: %s; the ETA uses the reference host's estimates\n",
+                    r->command, gs_last_error());
+        memset(&cal, 0, sizeof cal);
+        cal.factor = 1;
+        cal.reference = 1;
+    } else if (!r->quiet) {
+        fprintf(stderr, "granseg %s: ", r->command);
+        gs_calibration_print(&cal, stderr);
+    }
     if (!c->batch && !r->quiet)
         fprintf(stderr,
                 "granseg paper: %zu figures, distinct simulations = %zu (of %zu members), "
                 "estimated cost = %.1e s shared, %.1e s separately\n",
-                st->n_figures, st->n_sims, st->n_items, st->cost_shared, st->cost_separate);
+                st->n_figures, st->n_sims, st->n_items, st->cost_shared * cal.factor,
+                st->cost_separate * cal.factor);
     unsigned char *skip = NULL;
     if (c->batch) {
         skip = malloc(st->n_sims ? st->n_sims : 1);
@@ -339,7 +355,8 @@ static gs_status run_all(const context *c)
                     .skip = skip,
                     .jobs = (int)jobs,
                     .cores = r->cores,
-                    .quiet = r->quiet};
+                    .quiet = r->quiet,
+                    .host_factor = cal.factor};
     gs_pool_report rep;
     gs_status ran = gs_pool_run(st, &pool, &rep);
     free(skip);

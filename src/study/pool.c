@@ -203,8 +203,10 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
         s = gs_error(GS_ERR_NOMEM, "%s: cannot allocate the worker table", pool->command);
     if (!s)
         gs_study_order(p, order);
+    /* the plan's estimates in this host's CPU seconds */
+    double host = pool->host_factor > 0 ? pool->host_factor : 1;
     for (size_t k = 0; !s && k < n; k++)
-        cost[k] = p->sims[k].cost;
+        cost[k] = p->sims[k].cost * host;
     /* every stored definition that runs is checked before anything runs */
     for (size_t k = 0; !s && k < n; k++)
         if (!(pool->skip && pool->skip[k]))

@@ -226,6 +226,18 @@ void gs_study_print(const gs_study *p, FILE *out)
             p->cost_separate);
 }
 
+void gs_study_scale(gs_study *p, double factor)
+{
+    for (size_t i = 0; i < p->n_items; i++) {
+        p->items[i].cost *= factor;
+        p->items[i].cost_sim *= factor;
+    }
+    for (size_t k = 0; k < p->n_sims; k++)
+        p->sims[k].cost *= factor;
+    p->cost_shared *= factor;
+    p->cost_separate *= factor;
+}
+
 void gs_study_order(const gs_study *p, size_t *order)
 {
     for (size_t k = 0; k < p->n_sims; k++)
