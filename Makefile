@@ -96,11 +96,11 @@ $(BUILD)/obj/gen/shader_sources.o: $(BUILD)/gen/shader_sources.c
 
 $(BUILD)/lib/libgs_render.a: $(BUILD)/obj/gen/shader_sources.o
 
-# The commit the binary is built from (the plan's calibration is kept per commit): the recipe
+# The commit and flags the binary is built from (the plan's calibration is kept per build): the recipe
 # runs every time, and replaces the file only when the commit differs.
 $(BUILD)/gen/build_commit.c: FORCE
 	@mkdir -p $(@D)
-	@sh tools/build_commit.sh $@
+	@sh tools/build_commit.sh $@ "$(OPT) $(SAN)"
 
 $(BUILD)/obj/gen/build_commit.o: $(BUILD)/gen/build_commit.c
 	@mkdir -p $(@D)

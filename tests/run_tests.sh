@@ -5,6 +5,10 @@ build=${1:-build}
 # Sanitized builds: third-party caches are not leaks of ours (see tests/lsan.supp).
 LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export LSAN_OPTIONS
+# The plan's estimates as the reference host's: no calibration is measured, nothing is written
+# into the user's cache (tests/e2e/plan_calibration.sh sets its own files).
+GRANSEG_CALIBRATION=${GRANSEG_CALIBRATION:-none}
+export GRANSEG_CALIBRATION
 passed=0
 failed=0
 log=$(mktemp)

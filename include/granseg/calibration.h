@@ -1,8 +1,8 @@
 /// The plan's host calibration: how many CPU seconds this host takes for one CPU second of the
 /// plan's cost model. The cost constants (plan.c) are fitted on a reference host; a short run
 /// of a standard system, timed here, gives the factor by which this host differs. The factor is
-/// cached in a small text file, keyed by the CPU model and the binary's commit, and measured
-/// again when either differs or the file is not one of ours.
+/// cached in a small text file, keyed by the CPU model, the binary's commit and its build flags,
+/// and measured again when any differs or the file is not one of ours.
 #ifndef GRANSEG_CALIBRATION_H
 #define GRANSEG_CALIBRATION_H
 
@@ -14,6 +14,9 @@
 /// The commit the binary is built from (tools/build_commit.sh: `git describe --always --dirty`,
 /// "unknown" outside a git checkout).
 const char *gs_build_commit(void);
+
+/// The optimisation and sanitizer flags the binary is built with ("-O2"; "none" without any).
+const char *gs_build_flags(void);
 
 /// The environment variable naming the calibration file instead of the default cache;
 /// its value `none` takes this host as the reference (factor 1, nothing measured).
@@ -29,6 +32,7 @@ typedef struct gs_calibration {
     double planned_cpu;   ///< [s] the cost model's estimate of the same run
     char cpu_model[256];  ///< /proc/cpuinfo's first "model name" ("unknown" without one)
     char commit[64];      ///< gs_build_commit() of the binary that measured it
+    char build[256];      ///< gs_build_flags() of the binary that measured it
     char measured_at[32]; ///< UTC, "YYYY-MM-DDTHH:MM:SSZ"
     char path[4096];      ///< the cache file ("" where there is none)
     char not_cached[512]; ///< why the measurement is not cached ("" when it is)
@@ -44,18 +48,19 @@ void gs_calibration_cpu_model(char *model, size_t size);
 /// $HOME/.cache/granseg/calibration.ini. GS_ERR_UNAVAILABLE when none applies (no HOME).
 gs_status gs_calibration_path(char *path, size_t size);
 
-/// Reads a calibration file and checks that it is whole, consistent and for this CPU model and
-/// commit. GS_ERR_IO when it cannot be opened (ENOENT: errno stays ENOENT), GS_ERR_PARSE
-/// "PATH:LINE: ..." for a file that is not a calibration (or a damaged one), GS_ERR_INVALID
-/// "PATH was measured on CPU ..." or "... by commit ..." for another host or binary.
+/// Reads a calibration file and checks that it is whole, consistent and for this CPU model,
+/// commit and build flags. GS_ERR_IO when it cannot be opened, GS_ERR_PARSE "PATH:LINE: ..."
+/// for a file that is not a calibration (or a damaged one), GS_ERR_INVALID "PATH was measured
+/// on CPU ...", "... by commit ..." or "... by a build with ..." for another host or binary.
 gs_status gs_calibration_read(const char *path, const char *cpu_model, const char *commit,
-                              gs_calibration *cal);
+                              const char *build, gs_calibration *cal);
 
 /// Writes `cal` to `path` atomically (gs_atomic_open), creating its directory.
 gs_status gs_calibration_write(const gs_calibration *cal, const char *path);
 
 /// Runs the standard calibration system (about two CPU seconds on the reference host, one
-/// thread) and fills the factor, the times, the CPU model, the commit and the time stamp.
+/// thread) and fills the factor, the times, the CPU model, the commit, the build flags and the
+/// time stamp.
 gs_status gs_calibration_measure(gs_calibration *cal);
 
 /// The calibration to use: GRANSEG_CALIBRATION=none, else the cache when it is valid for this

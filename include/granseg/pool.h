@@ -45,8 +45,8 @@ gs_status gs_pool_run(const gs_study *study, const gs_pool *pool, gs_pool_report
 /// A task's place in a running pool, for the ETA.
 typedef enum { GS_TASK_PENDING, GS_TASK_RUNNING, GS_TASK_FINISHED } gs_task_state;
 
-/// Seconds until the pool ends: every unfinished task's plan cost (`cost`, CPU s) times
-/// `ratio` (what the finished tasks took against their estimates; 1 before any has finished),
+/// Seconds until the pool ends: every unfinished task's plan cost (`cost`, CPU s of this host)
+/// times `ratio` (what the finished tasks took against their estimates; 1 before any has finished),
 /// less what a running one has had (`elapsed`), shared among `jobs` workers, and never less
 /// than the longest running task's rest.
 double gs_pool_eta(const double *cost, const gs_task_state *state, const double *elapsed, size_t n,

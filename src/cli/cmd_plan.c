@@ -17,18 +17,17 @@ const gs_cli_command gs_cli_plan_command = {
     .description =
         "Prints, without running anything, what a preset computes: the measures, layers and\n"
         "sinks its products need, how often each is evaluated, and the estimated cost in\n"
-        "CPU seconds of one core of this host; for a preset with a [sweep], also every member "
-        "(its\n"
-        "directory, compacity, overrides and cost) and their total. Of several presets (the\n"
-        "figure set, as `granseg paper` runs it): every figure's members and the figures\n"
-        "they share a simulation with, the distinct simulations, and the two lines\n"
-        "`distinct simulations = S (of M members)` and\n"
+        "CPU seconds of one core of this host; for a preset with a [sweep], also every\n"
+        "member (its directory, compacity, overrides and cost) and their total. Of several\n"
+        "presets (the figure set, as `granseg paper` runs it): every figure's members and\n"
+        "the figures they share a simulation with, the distinct simulations, and the two\n"
+        "lines `distinct simulations = S (of M members)` and\n"
         "`estimated cost = X s shared, Y s separately`. The last line names the host's\n"
-        "calibration: the factor by which this host's CPU differs from the one the cost\n"
-        "model is fitted on, measured once (about a second of a standard system) and cached\n"
-        "per CPU model and commit in $XDG_CACHE_HOME/granseg/calibration.ini (default\n"
-        "~/.cache/granseg/), or in the file GRANSEG_CALIBRATION names; GRANSEG_CALIBRATION=none\n"
-        "gives the reference host's estimates without measuring.",
+        "calibration: the factor by which this host's CPU time differs from the cost model's,\n"
+        "measured once (one to two seconds of a standard system) and cached per CPU model\n"
+        "and commit in $XDG_CACHE_HOME/granseg/calibration.ini (default ~/.cache/granseg/),\n"
+        "or in the file that GRANSEG_CALIBRATION names; GRANSEG_CALIBRATION=none gives the\n"
+        "reference host's estimates without measuring.",
     .options = NULL,
     .n_options = 0,
     .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "granseg/atomic_file.h"
@@ -106,9 +107,10 @@ static int parse_number(const char *s, double *out)
     return 1;
 }
 
-enum { K_FORMAT, K_CPU, K_COMMIT, K_FACTOR, K_MEASURED, K_PLANNED, K_AT, K_COUNT };
-static const char *const key_names[K_COUNT] = {
-    "format", "cpu_model", "commit", "factor", "measured_cpu_s", "planned_cpu_s", "measured_at"};
+enum { K_FORMAT, K_CPU, K_COMMIT, K_BUILD, K_FACTOR, K_MEASURED, K_PLANNED, K_AT, K_COUNT };
+static const char *const key_names[K_COUNT] = {"format",        "cpu_model",  "commit",
+                                               "build",         "factor",     "measured_cpu_s",
+                                               "planned_cpu_s", "measured_at"};
 
 /* One "key = value" line into its field; 0 with `why` set when it is not one of ours. */
 static int take_line(char *line, gs_calibration *c, int seen[K_COUNT], char *why, size_t size)
@@ -146,6 +148,9 @@ static int take_line(char *line, gs_calibration *c, int seen[K_COUNT], char *why
     case K_COMMIT:
         ok = (size_t)snprintf(c->commit, sizeof c->commit, "%s", value) < sizeof c->commit;
         break;
+    case K_BUILD:
+        ok = (size_t)snprintf(c->build, sizeof c->build, "%s", value) < sizeof c->build;
+        break;
     case K_FACTOR:
         ok = parse_number(value, &c->factor);
         break;
@@ -166,7 +171,7 @@ static int take_line(char *line, gs_calibration *c, int seen[K_COUNT], char *why
 }
 
 gs_status gs_calibration_read(const char *path, const char *cpu_model, const char *commit,
-                              gs_calibration *cal)
+                              const char *build, gs_calibration *cal)
 {
     memset(cal, 0, sizeof *cal);
     FILE *f = NULL;
@@ -211,6 +216,9 @@ gs_status gs_calibration_read(const char *path, const char *cpu_model, const cha
     if (!s && strcmp(cal->commit, commit) != 0)
         s = gs_error(GS_ERR_INVALID, "%s was measured by commit %s, this binary is %s", path,
                      cal->commit, commit);
+    if (!s && strcmp(cal->build, build) != 0)
+        s = gs_error(GS_ERR_INVALID, "%s was measured by a build with '%s', this binary's is '%s'",
+                     path, cal->build, build);
     if (s)
         return s;
     snprintf(cal->path, sizeof cal->path, "%s", path);
@@ -236,10 +244,11 @@ gs_status gs_calibration_write(const gs_calibration *cal, const char *path)
     fprintf(out,
             "# granseg's plan calibration: CPU seconds on this host per CPU second of the cost\n"
             "# model (factor = measured_cpu_s / planned_cpu_s); measured again when the CPU\n"
-            "# model or the commit differs\n");
+            "# model, the commit or the build differs\n");
     fprintf(out, "format = %s\n", file_format);
     fprintf(out, "cpu_model = %s\n", cal->cpu_model);
     fprintf(out, "commit = %s\n", cal->commit);
+    fprintf(out, "build = %s\n", cal->build);
     fprintf(out, "factor = %.17g\n", cal->factor);
     fprintf(out, "measured_cpu_s = %.17g\n", cal->measured_cpu);
     fprintf(out, "planned_cpu_s = %.17g\n", cal->planned_cpu);
@@ -281,6 +290,7 @@ gs_status gs_calibration_measure(gs_calibration *cal)
     cal->factor = used / plan.cost_sim;
     gs_calibration_cpu_model(cal->cpu_model, sizeof cal->cpu_model);
     snprintf(cal->commit, sizeof cal->commit, "%s", gs_build_commit());
+    snprintf(cal->build, sizeof cal->build, "%s", gs_build_flags());
     time_t now = time(NULL);
     struct tm tm;
     gmtime_r(&now, &tm);
@@ -305,11 +315,11 @@ gs_status gs_calibration_get(const char *command, FILE *messages, gs_calibration
     if (where)
         snprintf(why, sizeof why, "%s", gs_last_error());
     if (!where) {
-        errno = 0;
-        gs_status r = gs_calibration_read(path, model, gs_build_commit(), cal);
-        if (!r)
+        struct stat st;
+        int missing = stat(path, &st) != 0 && errno == ENOENT;
+        if (!missing &&
+            gs_calibration_read(path, model, gs_build_commit(), gs_build_flags(), cal) == GS_OK)
             return GS_OK;
-        int missing = r == GS_ERR_IO && errno == ENOENT;
         if (!missing && messages)
             fprintf(messages, "granseg %s: ignoring the calibration: %s\n", command,
                     gs_last_error());

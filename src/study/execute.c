@@ -328,7 +328,7 @@ static gs_status run_all(const context *c)
         memset(&cal, 0, sizeof cal);
         cal.factor = 1;
         cal.reference = 1;
-    } else if (!r->quiet) {
+    } else if (!r->quiet && !cal.reference) {
         fprintf(stderr, "granseg %s: ", r->command);
         gs_calibration_print(&cal, stderr);
     }

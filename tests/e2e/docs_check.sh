@@ -44,6 +44,9 @@ case $G in */*) G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G") ;; esac
 cd "$(dirname "$0")/../.." || exit 1 # the repository's root
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# the documents show the reference host's estimates (the plan's calibration taken as 1.00)
+GRANSEG_CALIBRATION=none
+export GRANSEG_CALIBRATION
 
 # history markers, as extended regular expressions matched case-insensitively
 markers='stop [0-9]

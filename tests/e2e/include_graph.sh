@@ -33,6 +33,7 @@ cat > "$tmp/headers" <<'HEADERS'
 aggregate study
 atomic_file io
 available_area analysis
+calibration scene
 caption io
 checkpoint io
 clock base
