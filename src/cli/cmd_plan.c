@@ -33,16 +33,19 @@ const gs_cli_command gs_cli_plan_command = {
     .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",
     .out_help = "the directory to report, as `granseg run` or `granseg batch` would use it\n"
                 "(default output/<preset name>); nothing is written",
-    .quiet_help = GS_CLI_QUIET_RESULT_ONLY("plan"),
+    .quiet_help =
+        "no messages about the host's calibration (what is ignored, that it is measured);\n"
+        "the result is printed as without it",
     .min_positional = 1,
     .max_positional = 4096,
     .exit_codes = GS_CLI_EXIT_OK GS_CLI_EXIT_USAGE,
 };
 
-/* The estimates are this host's CPU seconds: the cost model times the host's calibration. */
-static gs_status host_calibration(gs_calibration *cal)
+/* The estimates are this host's CPU seconds: the cost model times the host's calibration. What
+   it ignores and that it measures is said on stderr, unless quiet. */
+static gs_status host_calibration(int quiet, gs_calibration *cal)
 {
-    gs_status s = gs_calibration_get("plan", stderr, cal);
+    gs_status s = gs_calibration_get("plan", quiet ? NULL : stderr, cal);
     if (s)
         fprintf(stderr, "granseg plan: %s\n", gs_last_error());
     return s;
@@ -59,7 +62,7 @@ int gs_cli_plan(int argc, char **argv)
             code = GS_EXIT_USAGE;
         } else {
             gs_calibration cal;
-            if (host_calibration(&cal) == GS_OK) {
+            if (host_calibration(args.quiet, &cal) == GS_OK) {
                 gs_study_scale(&study, cal.factor);
                 gs_study_print(&study, stdout);
                 gs_calibration_print(&cal, stdout);
@@ -85,7 +88,7 @@ int gs_cli_plan(int argc, char **argv)
         code = GS_EXIT_USAGE;
     }
     gs_calibration cal;
-    if (!code && host_calibration(&cal))
+    if (!code && host_calibration(args.quiet, &cal))
         code = GS_EXIT_USAGE;
     if (!code) {
         if (args.out)
