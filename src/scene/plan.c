@@ -1,8 +1,10 @@
 /* The scene plan: from the products a preset asks for, which measures, overlays and sinks run
    and how often. The runner consults only this, so the plan printed by `granseg plan` is what
-   a run does. The cost constants are per-item CPU times fitted to full-size
-   runs (below); the simulation's estimate follows the collision rate, which grows much faster
-   than the particle count with density, so that dense members are not underestimated. */
+   a run does. The cost constants are per-item CPU times fitted to full-size runs (below) on
+   the reference host; `granseg plan` and the pool's ETA scale them to the running host
+   (granseg/calibration.h). The simulation's estimate follows the collision rate, which grows
+   much faster than the particle count with density, so that dense members are not
+   underestimated. */
 #include "granseg/plan.h"
 
 #include <math.h>
