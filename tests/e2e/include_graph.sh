@@ -34,6 +34,7 @@ aggregate study
 claims study
 atomic_file io
 available_area analysis
+calibration scene
 caption io
 checkpoint io
 clock base
