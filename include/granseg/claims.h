@@ -125,6 +125,9 @@ typedef struct gs_claims_request {
     int plan; ///< print the plan of the presets the records read (gs_study_print), nothing else
     long jobs, cores;
     int quiet;
+    char *const *sets; ///< overrides applied to every preset (the CLI allows only the
+                       ///< numerical method: method.integrator, method.update_fraction)
+    size_t n_sets;
 } gs_claims_request;
 
 /// Loads the records, runs the missing simulations of every preset they read through

@@ -1,5 +1,6 @@
 /* granseg claims: the options of the claims' evaluation (gs_claims_execute does it). */
 #include <stdio.h>
+#include <string.h>
 
 #include "cli/commands.h"
 #include "granseg/claims.h"
@@ -23,8 +24,9 @@ static const gs_cli_option claims_options[] = {
 
 const gs_cli_command gs_cli_claims_command = {
     .name = "claims",
-    .synopsis = "[RECORDS.ini] [--store DIR] [--collect] [--tests DIR] [-j N] [--out DIR] "
-                "[--quiet]\n"
+    .synopsis = "[RECORDS.ini] [--store DIR] [--collect] [--tests DIR] [-j N] [--set "
+                "method.KEY=VALUE]\n"
+                "[--out DIR] [--quiet]\n"
                 "[RECORDS.ini] --plan",
     .description =
         "Evaluates the paper's claims: reads the records (default\n"
@@ -34,7 +36,10 @@ const gs_cli_command gs_cli_claims_command = {
         "uncertainty from independent seeds, applies its criterion and writes DIR/claims.md\n"
         "and DIR/claims.csv. A record whose runs are not all stored is 'not evaluated'.",
     GS_CLI_OPTIONS(claims_options),
-    .no_set = "refused: the records name their presets, whose keys the criteria were written for",
+    .set_help = "only method.integrator and method.update_fraction: evaluates every record with\n"
+                "that numerical method (the figure-level trade of the integrators); any other\n"
+                "key is refused, since the records name their presets, whose keys the criteria\n"
+                "were written for",
     .out_help = "where claims.md, claims.csv and data/ go (default output/claims)",
     .quiet_help = GS_CLI_QUIET_NO_PROGRESS,
     .min_positional = 0,
@@ -51,6 +56,18 @@ int gs_cli_claims(int argc, char **argv)
                                                                    : "presets/claims/claims.ini",
                              .out_dir = args.out,
                              .quiet = args.quiet};
+    for (size_t i = 0; !code && i < args.n_sets; i++)
+        if (strncmp(args.sets[i], "method.integrator=", 18) != 0 &&
+            strncmp(args.sets[i], "method.update_fraction=", 23) != 0) {
+            fprintf(stderr,
+                    "granseg claims: --set %s: only method.integrator and "
+                    "method.update_fraction may change: the records name their presets, whose "
+                    "keys the criteria were written for\n",
+                    args.sets[i]);
+            code = GS_EXIT_USAGE;
+        }
+    req.sets = args.sets;
+    req.n_sets = args.n_sets;
     if (!code)
         gs_cli_catch_stop_signals(gs_pool_request_stop);
     for (size_t i = 0; !code && i < args.n_matches; i++) {

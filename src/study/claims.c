@@ -603,7 +603,7 @@ static void format_number(char *out, size_t size, double v, const char *fmt)
         snprintf(out, size, fmt, v);
 }
 
-static gs_status write_tables(const context *cx, const char *out_dir)
+static gs_status write_tables(const context *cx, const char *out_dir, const gs_claims_request *req)
 {
     char path[PATH_MAX];
     gs_atomic_file *f;
@@ -640,6 +640,14 @@ static gs_status write_tables(const context *cx, const char *out_dir)
         (s = gs_atomic_open(path, &f)))
         return s;
     o = gs_atomic_stream(f);
+    /* a table evaluated at another numerical method says so above its rows, so that it is
+       never taken for the presets' own */
+    if (req->n_sets) {
+        fprintf(o, "Every preset evaluated with");
+        for (size_t i = 0; i < req->n_sets; i++)
+            fprintf(o, "%s `%s`", i ? "," : "", req->sets[i]);
+        fprintf(o, ".\n\n");
+    }
     static const char *const kinds[] = {"reproduced", "partly",        "differs",
                                         "undecided",  "not evaluated", "not checked"};
     fprintf(o, "| id | the paper | where | number | criterion | verdict | size, duration, seeds "
@@ -716,7 +724,7 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
                 presets[np++] = p;
         }
     if (!s && np) {
-        s = gs_study_load(presets, np, NULL, 0, &cx.study);
+        s = gs_study_load(presets, np, req->sets, req->n_sets, &cx.study);
         cx.have_study = !s;
         *bad_request = s != GS_OK;
     }
@@ -741,6 +749,8 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
         gs_study_request sr = {.command = "paper", /* its workers run `granseg paper ... --sim K` */
                                .presets = presets,
                                .n_presets = np,
+                               .sets = req->sets,
+                               .n_sets = req->n_sets,
                                .store = store,
                                .out_dir = paper,
                                .action = GS_STUDY_RUN,
@@ -777,7 +787,7 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
     if (s == GS_ERR_PARSE)
         *bad_request = 1;
     if (!s)
-        s = write_tables(&cx, out_dir);
+        s = write_tables(&cx, out_dir, req);
     if (!s && !req->quiet)
         fprintf(stderr, "granseg claims: wrote %s/claims.md and %s/claims.csv (%zu records)\n",
                 out_dir, out_dir, claims.n);

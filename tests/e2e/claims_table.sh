@@ -262,4 +262,23 @@ set -e
 [ "$code" -eq 2 ] || fail "a missing column exited $code: $msg"
 echo "$msg" | grep -q "bad2.ini:.*\[T11\] a.measure: 'msw' is not a series.csv column" ||
     fail "missing column message: $msg"
+# the numerical method may change for every record (the integrators' figure-level trade), and
+# the table says so above its rows; a key of the physics may not
+set +e
+msg=$("$GRANSEG" claims "$T/records.ini" --store "$T/empty3" --out "$T/bad3" --collect \
+    --set restitution.cc=1 --quiet 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "--set restitution.cc exited $code: $msg"
+echo "$msg" | grep -q "only method.integrator and method.update_fraction may change" ||
+    fail "--set refusal message: $msg"
+[ ! -e "$T/bad3/claims.csv" ] || fail "a refused --set left a table"
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/sweep" --collect \
+    --set method.integrator=sweep --set method.update_fraction=0.05 --quiet
+head -1 "$T/sweep/claims.md" | grep -qx 'Every preset evaluated with `method.integrator=sweep`, `method.update_fraction=0.05`.' ||
+    fail "the method line: $(head -1 "$T/sweep/claims.md")"
+# the store's runs are at the presets' method: at another, a record that reads runs is not
+# evaluated
+grep '^"T2",' "$T/sweep/claims.csv" | grep -q '"not evaluated"' ||
+    fail "T2 at another method read the stored runs: $(grep '^"T2",' "$T/sweep/claims.csv")"
 echo "claims_table: ok"
