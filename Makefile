@@ -64,7 +64,7 @@ BENCH_SRC := $(wildcard tests/bench/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/bench/%.c=$(BUILD)/bench/%)
 SHADERS   := $(wildcard shaders/*.vert shaders/*.frag)
 
-.PHONY: all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full gallery-claims \
+.PHONY: FORCE all build deps demo test bench sanitize stress install clean format tests-build benches-build gallery gallery-full gallery-claims \
         keys paper paper-quick fuzz fuzz-build fuzz-regressions fuzz-targets
 
 # The user-facing targets build in a nested make, which reads pkg-config's flags after the
@@ -95,6 +95,22 @@ $(BUILD)/obj/gen/shader_sources.o: $(BUILD)/gen/shader_sources.c
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
 $(BUILD)/lib/libgs_render.a: $(BUILD)/obj/gen/shader_sources.o
+
+# The commit the program is built from, which the reports' provenance names: rewritten only
+# when `git describe` changes, so that an unchanged tree rebuilds nothing.
+$(BUILD)/gen/commit.c: FORCE
+	@mkdir -p $(@D)
+	@c=$$(git describe --always --dirty 2>/dev/null || echo unknown); \
+	  printf 'const char gs_build_commit[] = "%s";\n' "$$c" > $@.new; \
+	  if cmp -s $@.new $@; then rm -f $@.new; else mv $@.new $@; fi
+
+$(BUILD)/obj/gen/commit.o: $(BUILD)/gen/commit.c
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(BUILD)/lib/libgs_study.a: $(BUILD)/obj/gen/commit.o
+
+FORCE:
 
 $(BUILD)/granseg: $(OBJ_cli) $(call libs_of,cli)
 	$(CC) $(LDFLAGS_ALL) -o $@ $(OBJ_cli) $(call libs_of,cli) $(LDLIBS_ALL)

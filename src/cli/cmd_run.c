@@ -4,8 +4,11 @@
 #include <string.h>
 
 #include "cli/commands.h"
+#include "granseg/clock.h"
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
+#include "granseg/plan.h"
+#include "granseg/report.h"
 #include "granseg/scene.h"
 
 enum { RUN_SEED, RUN_RESUME, RUN_FORCE };
@@ -101,6 +104,7 @@ int gs_cli_load_preset(const char *command, const char *preset, const gs_cli_arg
 
 int gs_cli_run(int argc, char **argv)
 {
+    double wall0 = gs_wall_seconds();
     /* handlers first, so that a signal during start-up still ends in a checkpoint */
     gs_cli_catch_stop_signals(gs_scene_request_stop);
     gs_cli_args args;
@@ -189,8 +193,21 @@ int gs_cli_run(int argc, char **argv)
         fprintf(stderr, "\ngranseg run: %s\n", gs_last_error());
         return GS_EXIT_FAILED;
     }
+    /* the page, last: its provenance holds the whole command's cost beside the plan's */
+    gs_provenance prov;
+    gs_provenance_measure("run", gs_wall_seconds() - wall0, &prov);
+    gs_plan plan;
+    gs_plan_make(&scene, &plan);
+    prov.estimate_s = gs_plan_cost(&plan);
+    s = gs_provenance_write(out_dir, &prov);
+    if (!s)
+        s = gs_report_write(out_dir);
+    if (s) {
+        fprintf(stderr, "granseg run: %s\n", gs_last_error());
+        return GS_EXIT_FAILED;
+    }
     if (!quiet)
-        fprintf(stderr, "granseg run: wrote %s/\n", out_dir);
+        fprintf(stderr, "granseg run: wrote %s/ (the page: %s/index.html)\n", out_dir, out_dir);
     return GS_EXIT_OK;
 }
 

@@ -5,8 +5,10 @@
 #include <string.h>
 
 #include "cli/commands.h"
+#include "granseg/clock.h"
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
+#include "granseg/report.h"
 #include "granseg/tradeoff.h"
 
 enum { T_KNOB, T_SEEDS, T_DURATION, T_TOL, T_MEASURES, T_SAMPLE_INTERVAL };
@@ -58,6 +60,7 @@ const gs_cli_command gs_cli_tradeoff_command = {
 
 int gs_cli_tradeoff(int argc, char **argv)
 {
+    double wall0 = gs_wall_seconds();
     gs_tradeoff_def def = gs_tradeoff_def_default();
     gs_cli_args args;
     int rc = gs_cli_parse(&gs_cli_tradeoff_command, argc, argv, &args);
@@ -149,6 +152,12 @@ int gs_cli_tradeoff(int argc, char **argv)
     if (!s)
         s = gs_tradeoff_plot(&res, path);
     gs_tradeoff_result_free(&res);
+    gs_provenance prov;
+    gs_provenance_measure("tradeoff", gs_wall_seconds() - wall0, &prov);
+    if (!s)
+        s = gs_provenance_write(out, &prov);
+    if (!s)
+        s = gs_report_write(out);
     if (s) {
         fprintf(stderr, "granseg tradeoff: %s: %s\n", gs_status_name(s), gs_last_error());
         rc = GS_EXIT_FAILED;

@@ -29,6 +29,10 @@ extern const gs_cli_command gs_cli_thumbnail_command;
 extern const gs_cli_command gs_cli_keys_command;
 extern const gs_cli_command gs_cli_paper_command;
 
+/* granseg report (cmd_report.c) */
+int gs_cli_report(int argc, char **argv);
+extern const gs_cli_command gs_cli_report_command;
+
 /* Exit-code lines that several commands share. */
 #define GS_CLI_EXIT_OK "0    success\n"
 #define GS_CLI_EXIT_FAILED                                                                         \

@@ -30,6 +30,8 @@ const gs_cli_entry gs_cli_commands[] = {
      gs_cli_thumbnail},
     {&gs_cli_keys_command, "list every preset key, or print the key reference (--markdown)",
      gs_cli_keys},
+    {&gs_cli_report_command, "write a finished directory's index.html again, running nothing",
+     gs_cli_report},
 };
 const size_t gs_cli_command_count = sizeof gs_cli_commands / sizeof gs_cli_commands[0];
 

@@ -983,8 +983,8 @@ static int is_numbered(const char *name, const char *prefix, const char *suffix,
 static int is_product_file(const char *name)
 {
     static const char *const names[] = {
-        "params.ini", "series.csv", "series.csv.part", "traj.xyz",         "checkpoint.bin",
-        "final.bin",  ".done",      "figure.png",      "voronoi_hist.csv",
+        "params.ini", "series.csv", "series.csv.part",  "traj.xyz",   "checkpoint.bin", "final.bin",
+        ".done",      "figure.png", "voronoi_hist.csv", "index.html", "provenance.ini",
     };
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(name, names[i]) == 0)

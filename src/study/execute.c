@@ -11,9 +11,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "granseg/clock.h"
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
 #include "granseg/pool.h"
+#include "granseg/report.h"
 #include "granseg/sim.h"
 #include "granseg/slurm.h"
 #include "granseg/study.h"
@@ -354,6 +356,23 @@ static gs_status run_all(const context *c)
     return s ? s : ran ? gs_error(ran, "%s", why) : GS_OK;
 }
 
+/* The directory's provenance and its pages, after its figures are drawn: the cost of the
+   whole command (the workers' too) beside the plan's estimate of the simulations it ran; a draw
+   runs none, so it has no estimate. */
+static gs_status write_report(const context *c, double wall0)
+{
+    gs_provenance p;
+    gs_provenance_measure(c->batch ? "batch" : "paper", gs_wall_seconds() - wall0, &p);
+    if (c->req->action != GS_STUDY_DRAW)
+        p.estimate_s = c->study.cost_shared;
+    gs_status s = gs_provenance_write(c->out_given, &p);
+    if (!s)
+        s = gs_report_write(c->out_given);
+    if (!s && !c->req->quiet)
+        fprintf(stderr, "granseg %s: the page: %s/index.html\n", c->req->command, c->out_given);
+    return s;
+}
+
 static void list_members(const context *c)
 {
     const gs_study_figure *fig = &c->study.figures[0];
@@ -367,6 +386,7 @@ static void list_members(const context *c)
 
 gs_status gs_study_execute(const gs_study_request *req, int *bad_request)
 {
+    double wall0 = gs_wall_seconds();
     *bad_request = 0;
     /* static: a study with its scenes is large */
     static context c;
@@ -391,9 +411,13 @@ gs_status gs_study_execute(const gs_study_request *req, int *bad_request)
             break;
         case GS_STUDY_DRAW:
             s = draw(&c);
+            if (!s)
+                s = write_report(&c, wall0);
             break;
         default:
             s = run_all(&c);
+            if (!s)
+                s = write_report(&c, wall0);
         }
     }
     context_free(&c);
