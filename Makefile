@@ -17,6 +17,10 @@ DEPS := pc:gsl:libgsl-dev pc:inih:libinih-dev pc:qhull_r:libqhull-dev pc:libpng:
         pc:libswscale:libswscale-dev pc:osmesa:libosmesa6-dev pc:cairo:libcairo2-dev \
         pc:plplot:libplplot-dev pc:cmocka:libcmocka-dev pc:nettle:nettle-dev pc:zlib:zlib1g-dev \
         deb:plplot-driver-cairo:plplot-driver-cairo cmd:pkg-config:pkg-config cmd:clang:clang
+# What the tests need beyond the build: the browser that opens the HTML reports
+# (tests/e2e/report_browser.sh) and the Python that drives it.
+TEST_DEPS := cmd:chromium:chromium cmd:python3:python3
+TEST_DEPS_STAMP := build/.test-deps-ok
 PKG_MODULES := $(foreach d,$(filter pc:%,$(DEPS)),$(word 2,$(subst :, ,$(d))))
 # One stamp for every BUILD directory: the nested makes of test, sanitize and fuzz-build do
 # not check again.
@@ -74,12 +78,19 @@ all: $(DEPS_STAMP)
 
 build: $(BUILD)/granseg
 
+# `make deps` checks the build's packages and the tests'; `make` and `make demo` need only the
+# build's, `make test` both.
 deps:
+	@sh tools/check_deps.sh $(DEPS) $(TEST_DEPS)
+	@mkdir -p $(dir $(DEPS_STAMP)) && touch $(DEPS_STAMP) $(TEST_DEPS_STAMP)
+
+$(DEPS_STAMP):
 	@sh tools/check_deps.sh $(DEPS)
 	@mkdir -p $(dir $(DEPS_STAMP)) && touch $(DEPS_STAMP)
 
-$(DEPS_STAMP):
-	@$(MAKE) --no-print-directory deps
+$(TEST_DEPS_STAMP):
+	@sh tools/check_deps.sh $(TEST_DEPS)
+	@mkdir -p $(dir $(TEST_DEPS_STAMP)) && touch $(TEST_DEPS_STAMP)
 
 $(BUILD)/obj/%.o: src/%.c
 	@mkdir -p $(@D)
@@ -129,7 +140,7 @@ benches-build: $(BUILD)/granseg $(BENCH_BIN)
 
 # The plain suite also replays the fuzz targets' kept inputs and fuzzes each for FUZZ_CI_SECONDS
 # (the sanitized suite leaves that to it: the targets carry ASan and UBSan already).
-test: $(DEPS_STAMP)
+test: $(DEPS_STAMP) $(TEST_DEPS_STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) tests-build
 	@if [ -z "$(SAN)" ]; then $(MAKE) --no-print-directory fuzz-build; fi
 	@GRANSEG_FUZZ="$(if $(SAN),,$(FUZZ_BUILD) $(FUZZ_CI_SECONDS) $(FUZZ_TARGETS))" \
@@ -149,6 +160,7 @@ stress: $(DEPS_STAMP)
 
 demo: all
 	$(BUILD)/granseg run presets/demo.ini --out output/demo
+	@echo "The demo's page: $(CURDIR)/output/demo/index.html"
 
 # The whole figure set (granseg paper): every distinct simulation once, in output/runs/, then
 # the 15 figures in output/paper/figNN/. Full size: about 4e4 CPU seconds (`granseg plan

@@ -363,12 +363,16 @@ static kind kind_of(const char *dir)
 }
 
 /* The title of a page: a figure's words, else the preset's name or the directory's. */
-static void page_title(const char *dir, kind k, char *out, size_t size)
+static void page_title(const char *dir_given, kind k, char *out, size_t size)
 {
+    /* "dir/.." is named by the directory it is */
+    char dir[PATH_MAX];
+    if (!realpath(dir_given, dir))
+        snprintf(dir, sizeof dir, "%s", dir_given);
     const char *base = strrchr(dir, '/');
     base = base && base[1] ? base + 1 : dir;
     char trimmed[256];
-    snprintf(trimmed, sizeof trimmed, "%s", base);
+    snprintf(trimmed, sizeof trimmed, "%.255s", base);
     const char *fig = gs_report_figure_title(figure_number_of(trimmed));
     if (fig) {
         snprintf(out, size, "%s", fig);

@@ -43,6 +43,7 @@ figure io
 fits analysis
 fs_util io
 histogram analysis
+html io
 image base
 image_scale io
 manifest io
@@ -57,6 +58,7 @@ png_writer io
 pool study
 preset scene
 render render
+report study
 scene scene
 sim sim
 slurm study

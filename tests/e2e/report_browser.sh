@@ -1,0 +1,97 @@
+#!/bin/sh
+# The HTML reports in a real browser: a short demo run, `paper` over figures 1, 2 and 5 of
+# presets/quick/ (a run with a movie, a batch of snapshot members with movies, a batch with an
+# aggregate and its members) and a batch of figure 5 drawn from the same store, each opened in
+# headless Chromium by tests/support/report_check.py, which fails a page unless every image and
+# video loaded and decoded, no console error or failed request occurred, every link resolves to
+# a file inside the directory and its screenshot is not blank. The figure set is checked from a
+# copy in another directory (relative links only). `granseg report DIR` writes every page again
+# byte for byte. Three defective copies of the demo's directory must fail, each with its reason:
+# a missing image, a broken link, a console error (and a fourth, a request off the local disk).
+# The screenshots are kept in $(dirname $GRANSEG)/report-browser/ (REPORT_SHOTS overrides).
+set -u
+G=${GRANSEG:-build/granseg}
+CHROMIUM=${CHROMIUM:-chromium}
+shots=${REPORT_SHOTS:-$(dirname "$G")/report-browser}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+command -v "$CHROMIUM" >/dev/null 2>&1 ||
+  fail "no $CHROMIUM: the browser test needs the Debian package chromium (make deps installs it)"
+command -v python3 >/dev/null 2>&1 || fail "no python3 (make deps installs it)"
+check=tests/support/report_check.py
+rm -rf "$shots" && mkdir -p "$shots" || fail "cannot create $shots"
+
+# The demo, two simulated seconds.
+"$G" run presets/demo.ini --set run.duration=2 --set output.figure_times=0.04,1,2 --quiet \
+  --out "$tmp/demo" || fail "demo run"
+for key in kind command commit date cpu cpu_s wall_s estimate_s; do
+  grep -q "^$key = ." "$tmp/demo/provenance.ini" || fail "provenance.ini has no $key"
+done
+grep -q '^command = granseg run presets/demo.ini ' "$tmp/demo/provenance.ini" ||
+  fail "provenance.ini does not hold the command line: $(grep command "$tmp/demo/provenance.ini")"
+grep -q '<video controls' "$tmp/demo/index.html" || fail "the demo's page has no <video>"
+grep -q 'src="figure.png" alt="[^"]' "$tmp/demo/index.html" || fail "the figure has no alt text"
+grep -q 'http' "$tmp/demo/index.html" && fail "the demo's page names a remote address"
+
+# The figure set: figures 1, 2 and 5 of presets/quick/, then a batch of figure 5 from its store.
+"$G" paper --presets presets/quick --figures 1,2,5 --store "$tmp/runs" --out "$tmp/paper" \
+  --quiet || fail "paper --figures 1,2,5"
+"$G" batch presets/quick/fig05_msw_vs_c.ini --store "$tmp/runs" --out "$tmp/batch" --quiet ||
+  fail "batch fig05"
+for f in "$tmp/paper/index.html" "$tmp/paper/fig01/index.html" "$tmp/paper/fig02/index.html" \
+  "$tmp/paper/fig05/index.html" "$tmp/paper/fig05/m000/index.html" "$tmp/batch/index.html"; do
+  [ -s "$f" ] || fail "no $f"
+done
+grep -q '^kind = paper' "$tmp/paper/provenance.ini" || fail "the paper's provenance"
+grep -q 'Figure 5: late mean stripe width against compacity' "$tmp/paper/index.html" ||
+  fail "the front page does not name figure 5 in words"
+
+# Every page written again from the files alone: the same bytes.
+find "$tmp/demo" "$tmp/paper" "$tmp/batch" -name index.html | sort > "$tmp/pages"
+mkdir "$tmp/before"
+while read -r p; do cp "$p" "$tmp/before/$(echo "$p" | tr / _)"; done < "$tmp/pages"
+for d in demo paper batch; do "$G" report "$tmp/$d" --quiet || fail "granseg report $d"; done
+while read -r p; do
+  cmp -s "$p" "$tmp/before/$(echo "$p" | tr / _)" || fail "granseg report changed $p"
+done < "$tmp/pages"
+echo "ok: granseg report writes $(wc -l < "$tmp/pages") pages again byte for byte"
+
+# The browser, on the demo, the batch and a copy of the figure set elsewhere.
+mkdir -p "$tmp/elsewhere" && cp -r "$tmp/paper" "$tmp/elsewhere/paper" ||
+  fail "cannot copy the figure set"
+for d in demo batch elsewhere/paper; do
+  name=$(basename "$d")
+  python3 "$check" "$CHROMIUM" "$tmp/$d" "$shots/$name" > "$tmp/check.txt" 2>&1
+  rc=$?
+  cat "$tmp/check.txt"
+  [ "$rc" -eq 0 ] || fail "the browser found faults in $d's pages"
+done
+
+# Defective copies of the demo's directory: each must fail, for its reason.
+defect() {
+  rm -rf "$tmp/bad" && cp -r "$tmp/demo" "$tmp/bad" || fail "cannot copy the demo"
+}
+expect() {
+  python3 "$check" "$CHROMIUM" "$tmp/bad" "$tmp/bad-shots" > "$tmp/bad.txt" 2>&1
+  rc=$?
+  if [ "$rc" -eq 0 ] || ! grep -q "$1" "$tmp/bad.txt"; then
+    cat "$tmp/bad.txt"
+    fail "$2: exit $rc without '$1'"
+  fi
+  echo "ok: $2 fails: $(grep -m1 "$1" "$tmp/bad.txt")"
+}
+defect && rm "$tmp/bad/figure.png"
+expect "image figure.png did not load" "a missing image"
+defect && sed -i 's|<h1>|<p><a href="plot_missing.csv">data</a></p><h1>|' "$tmp/bad/index.html"
+expect "link plot_missing.csv names no file" "a broken link"
+defect && sed -i 's|</body>|<script>console.error("granseg-defect")</script></body>|' \
+  "$tmp/bad/index.html"
+expect "console error: granseg-defect" "a console error"
+defect && sed -i 's|<h1>|<img src="http://127.0.0.1:9/x.png" alt="remote"><h1>|' \
+  "$tmp/bad/index.html"
+expect "image http://127.0.0.1:9/x.png is not a relative link" "a remote image"
+defect && cp "$tmp/demo/params.ini" "$tmp/bad/movie.mp4"
+expect "video movie.mp4 has no decoded first frame" "a movie that does not decode"
+echo "screenshots: $shots"
+echo "PASS"
