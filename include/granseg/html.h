@@ -1,5 +1,5 @@
-/// Static HTML pages: a page written whole or not at all (gs_atomic_open), its text escaped, its
-/// links relative and percent-encoded, and nothing fetched from the network: the style sheet is
+/// Static HTML pages: a page written whole or not at all (gs_write_file_atomic), its text escaped,
+/// its links relative and percent-encoded, and nothing fetched from the network: the style sheet is
 /// inline, the fonts are the reader's own. The page composer (granseg/report.h) decides what a
 /// page says; this module only writes correct markup.
 #ifndef GRANSEG_HTML_H
@@ -12,15 +12,16 @@
 
 typedef struct gs_html gs_html;
 
-/// Starts the page at `path` (its temporary beside it): the doctype, <head> with `title` and
-/// the inline style, and <body>.
+/// Starts the page at `path` (built in memory; gs_html_close writes it): the doctype, <head>
+/// with `title` and the inline style, and <body>.
 gs_status gs_html_open(const char *path, const char *title, gs_html **out);
 
-/// Ends <body> and renames the page into place; GS_ERR_IO names the file when a write failed.
+/// Ends <body> and writes the page atomically, unless `path` holds its bytes already (then
+/// nothing is touched); GS_ERR_IO names the file when a write failed.
 /// Frees `page`.
 gs_status gs_html_close(gs_html *page);
 
-/// Removes the unfinished page and frees it (NULL is accepted).
+/// Drops the unfinished page, writing nothing, and frees it (NULL is accepted).
 void gs_html_abort(gs_html *page);
 
 /// Markup, written as it is.

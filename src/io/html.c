@@ -6,8 +6,13 @@
 
 #include "granseg/atomic_file.h"
 
+/* The page is built in memory and written at the end only when its bytes differ from the file
+   already there: writing a directory's pages again touches no file (nor the directory) whose
+   page is unchanged. */
 struct gs_html {
-    gs_atomic_file *file;
+    char *path;
+    char *text;
+    size_t size;
     FILE *out;
 };
 
@@ -71,14 +76,12 @@ gs_status gs_html_open(const char *path, const char *title, gs_html **out)
 {
     *out = NULL;
     gs_html *page = calloc(1, sizeof *page);
+    if (page && !(page->path = strdup(path)))
+        free(page), page = NULL;
+    if (page && !(page->out = open_memstream(&page->text, &page->size)))
+        free(page->path), free(page), page = NULL;
     if (!page)
         return gs_error(GS_ERR_NOMEM, "cannot allocate the page %s", path);
-    gs_status s = gs_atomic_open(path, &page->file);
-    if (s) {
-        free(page);
-        return s;
-    }
-    page->out = gs_atomic_stream(page->file);
     fputs("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
           "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>",
           page->out);
@@ -88,10 +91,34 @@ gs_status gs_html_open(const char *path, const char *title, gs_html **out)
     return GS_OK;
 }
 
+/* Whether `path` holds exactly these bytes. */
+static int same_file(const char *path, const char *text, size_t size)
+{
+    FILE *in = fopen(path, "rb");
+    if (!in)
+        return 0;
+    int same = 1;
+    char buf[8192];
+    size_t at = 0, got;
+    while (same && (got = fread(buf, 1, sizeof buf, in)) > 0) {
+        same = at + got <= size && memcmp(buf, text + at, got) == 0;
+        at += got;
+    }
+    same = same && !ferror(in) && at == size;
+    fclose(in);
+    return same;
+}
+
 gs_status gs_html_close(gs_html *page)
 {
     fputs("</body>\n</html>\n", page->out);
-    gs_status s = gs_atomic_commit(page->file);
+    gs_status s = GS_OK;
+    if (fclose(page->out) != 0)
+        s = gs_error(GS_ERR_NOMEM, "cannot build the page %s", page->path);
+    else if (!same_file(page->path, page->text, page->size))
+        s = gs_write_file_atomic(page->path, page->text, page->size);
+    free(page->text);
+    free(page->path);
     free(page);
     return s;
 }
@@ -100,7 +127,9 @@ void gs_html_abort(gs_html *page)
 {
     if (!page)
         return;
-    gs_atomic_abort(page->file);
+    fclose(page->out);
+    free(page->text);
+    free(page->path);
     free(page);
 }
 

@@ -20,6 +20,7 @@
 #include "granseg/path.h"
 #include "granseg/plot.h"
 #include "granseg/preset.h"
+#include "granseg/report.h"
 
 typedef struct member_data {
     int finished;
@@ -280,12 +281,16 @@ static gs_status model_fits(const gs_aggregate_target *opt, const gs_sweep *sw,
                 continue;
             double *x = xy + 2 * FIT_POINTS * *n_fits, *y = x + FIT_POINTS;
             fit_curve(&cv[c], model, &sg, &sq, x, y);
+            /* each fit's parameter named as a reader says it: the compacity, on the default
+               x axis, is C */
+            const char *xn = sw->x_label[0] ? "x" : "C";
             if (model == 0)
-                snprintf(labels[*n_fits], sizeof labels[0], "sigmoid, mid %.3f +- %.3f, rms %.2g",
-                         sg.c_mid, sg.c_mid_err, sg.rms);
+                snprintf(labels[*n_fits], sizeof labels[0],
+                         "sigmoid midpoint %s = %.3f +- %.3f (rms %.2g)", xn, sg.c_mid,
+                         sg.c_mid_err, sg.rms);
             else
-                snprintf(labels[*n_fits], sizeof labels[0], "sqrt from %.3f, rms %.2g", sq.c_t,
-                         sq.rms);
+                snprintf(labels[*n_fits], sizeof labels[0], "square root from %s = %.3f (rms %.2g)",
+                         xn, sq.c_t, sq.rms);
             fits[*n_fits] = (gs_plot_curve){
                 .label = labels[*n_fits], .n = FIT_POINTS, .x = x, .y = y, .line = 1};
             (*n_fits)++;
@@ -689,6 +694,13 @@ gs_status gs_aggregate_write(const gs_aggregate_target *opt, const gs_sweep *sw,
        fig05/ and a batch's fig05_msw_vs_c/ are the same figure */
     char title[256];
     gs_preset_name_of(opt->preset ? opt->preset : opt->out_dir, title, sizeof title);
+    /* a figure of the paper (figNN_*) is titled in words, with its number */
+    if (strncmp(title, "fig", 3) == 0 && title[3] >= '0' && title[3] <= '9' && title[4] >= '0' &&
+        title[4] <= '9' && (title[5] == '_' || title[5] == 0)) {
+        const char *words = gs_report_figure_title(10 * (title[3] - '0') + (title[4] - '0'));
+        if (words)
+            snprintf(title, sizeof title, "%s", words);
+    }
     if (!s && finished == 0)
         s = gs_error(GS_ERR_INVALID, "aggregate: none of the %zu members in %s has finished", n,
                      opt->out_dir);

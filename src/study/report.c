@@ -436,11 +436,15 @@ static void provenance_section(gs_html *h, const char *dir)
         return;
     }
     if (from[0]) {
-        gs_html_raw(h, "<p>This directory is part of ");
+        /* the set's page holds it: a member's page stays the same bytes when the set's command
+           runs again */
         char up[PATH_MAX];
-        snprintf(up, sizeof up, "%s/index.html", from);
+        snprintf(up, sizeof up, "%s/index.html#provenance", from);
+        gs_html_raw(h, "<p>This directory is part of ");
         gs_html_link(h, up, strcmp(p.kind, "paper") == 0 ? "a figure set" : "a batch");
-        gs_html_raw(h, "; the command that made it:</p>\n");
+        gs_html_raw(h, ", whose page gives the command that made it, its commit, date and CPU "
+                       "time.</p>\n");
+        return;
     }
     char cpu[64], wall[64], est[64], ratio[64] = "";
     format_seconds(p.cpu_s, cpu, sizeof cpu);
@@ -869,7 +873,12 @@ static gs_status batch_page(const char *dir, const char *page_path)
         size_t len = strlen(n);
         snprintf(column, sizeof column, "%.*s", len > 11 ? (int)(len - 11) : 0,
                  len > 11 ? n + 7 : "");
-        snprintf(alt, sizeof alt, "The batch's figure: %s", measure_words(column));
+        if (column[0])
+            snprintf(alt, sizeof alt, "The batch's figure: %s", measure_words(column));
+        else
+            snprintf(alt, sizeof alt,
+                     "The members' figures, one row per member (the table below "
+                     "gives each member's compacity)");
         image_with_sources(h, dir, n, alt);
         figures++;
     }

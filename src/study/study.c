@@ -14,6 +14,7 @@
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
 #include "granseg/plan.h"
+#include "granseg/png_writer.h"
 #include "granseg/store.h"
 #include "granseg/study.h"
 
@@ -323,6 +324,49 @@ static gs_status draw_member(const gs_study_item *it, const char *store, const c
     return s;
 }
 
+/* A sweep that aggregates nothing but whose members draw figures (figure 2: snapshots at three
+   compacities) gets them as one image at the top of its directory, figure.png: the members'
+   figures one under the other, in member order, so that the figure reads as the paper draws
+   it. Members without a figure, or of another size than the first, leave it out. */
+static gs_status stack_member_figures(const gs_study_figure *f, const char *dir)
+{
+    gs_image *rows = calloc(f->n_members ? f->n_members : 1, sizeof *rows);
+    if (!rows)
+        return gs_error(GS_ERR_NOMEM, "%s: cannot allocate the figure", dir);
+    size_t n = 0;
+    gs_status s = GS_OK;
+    for (size_t mi = 0; !s && mi < f->n_members; mi++) {
+        char path[PATH_MAX];
+        s = gs_path_format(path, sizeof path, "%s/%s/figure.png", dir, f->members[mi].dir);
+        if (s || !exists(path)) {
+            n = 0;
+            break;
+        }
+        s = gs_png_read(path, &rows[n]);
+        if (!s && (rows[n].width != rows[0].width || rows[n].height != rows[0].height))
+            s = gs_error(GS_ERR_INVALID, "%s: %d x %d px, the first member's figure %d x %d", path,
+                         rows[n].width, rows[n].height, rows[0].width, rows[0].height);
+        n += !s;
+    }
+    if (!s && n > 1) {
+        gs_image all = {0};
+        size_t row_bytes = 4 * (size_t)rows[0].width * (size_t)rows[0].height;
+        s = gs_image_resize(&all, rows[0].width, rows[0].height * (int)n);
+        for (size_t i = 0; !s && i < n; i++)
+            memcpy(all.pixels + i * row_bytes, rows[i].pixels, row_bytes);
+        char path[PATH_MAX];
+        if (!s)
+            s = gs_path_join(path, sizeof path, dir, "figure.png");
+        if (!s)
+            s = gs_png_write(path, &all, GS_PNG_SMALL);
+        gs_image_free(&all);
+    }
+    for (size_t i = 0; i < f->n_members; i++)
+        gs_image_free(&rows[i]);
+    free(rows);
+    return s;
+}
+
 gs_status gs_study_draw_batch(const gs_study *p, size_t fi, const gs_aggregate_target *opt,
                               long sim)
 {
@@ -350,6 +394,8 @@ gs_status gs_study_draw_batch(const gs_study *p, size_t fi, const gs_aggregate_t
     }
     if (!s && sim < 0 && f->sweep.aggregate != GS_AGGREGATE_NONE)
         s = gs_aggregate_write(opt, &f->sweep, f->members, f->n_members);
+    else if (!s && sim < 0)
+        s = stack_member_figures(f, opt->out_dir);
     return s;
 }
 
@@ -372,6 +418,8 @@ gs_status gs_study_draw(const gs_study *p, const char *store, const char *out_di
         if (!s && !f->is_run && f->sweep.aggregate != GS_AGGREGATE_NONE) {
             gs_aggregate_target opt = {.preset = f->preset, .out_dir = dir, .quiet = quiet};
             s = gs_aggregate_write(&opt, &f->sweep, f->members, f->n_members);
+        } else if (!s && !f->is_run) {
+            s = stack_member_figures(f, dir);
         }
         if (s) {
             char why[1500];

@@ -35,11 +35,14 @@ sample.msw_interval = 0.05, 0.1
 INI
 cd "$tmp"
 P=presets/fig05_t.ini
-# the files of two directories, byte for byte, but the PDFs (their creation date) and, where
-# the directories' names differ, the PNGs (the figure's title is the name)
+# the files of two directories, byte for byte, but the PDFs (their creation date), the
+# provenance and the pages that show it (each command's own date, command line and CPU time)
+# and, where the directories' names differ, the PNGs (the figure's title is the name)
 same() { # a b [png]
-  (cd "$1" && find . -type f ! -name '*.pdf' ${3:+! -name '*.png'} | sort) > list.a
-  (cd "$2" && find . -type f ! -name '*.pdf' ${3:+! -name '*.png'} | sort) > list.b
+  (cd "$1" && find . -type f ! -name '*.pdf' ! -name provenance.ini ! -name index.html \
+    ${3:+! -name '*.png'} | sort) > list.a
+  (cd "$2" && find . -type f ! -name '*.pdf' ! -name provenance.ini ! -name index.html \
+    ${3:+! -name '*.png'} | sort) > list.b
   cmp -s list.a list.b || { diff list.a list.b; fail "$2: other files than $1"; }
   [ "$(wc -l < list.a)" -ge 20 ] || fail "$1: only $(wc -l < list.a) files"
   while read -r f; do cmp "$1/$f" "$2/$f" || fail "$2/$f differs from $1/$f"; done < list.a

@@ -27,7 +27,7 @@ for c in $commands; do
   [ -s "$tmp/err.txt" ] && no "$c --help writes to stderr: $(cat "$tmp/err.txt")"
   head -n 1 "$tmp/help.txt" | grep -q "^usage: granseg $c " || no "$c --help: $(head -n 1 "$tmp/help.txt")"
   own=$(table_options "$c")
-  [ "$c" = plan ] || [ -n "$own" ] || no "$c: no option table found in src/cli"
+  [ "$c" = plan ] || [ "$c" = report ] || [ -n "$own" ] || no "$c: no option table found in src/cli"
   for o in $own --set --out --quiet --help -h; do
     grep -qE -- "(^|[ ,])$o([ ,=]|$)" "$tmp/help.txt" || no "$c --help does not describe $o"
   done

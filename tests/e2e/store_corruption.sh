@@ -49,10 +49,13 @@ done
 grep -q '^granseg manifest 1$' "$obs/.done" || fail ".done holds no manifest"
 cp -a S pristine
 
-# every file of two directories but the PDFs (their creation date), byte for byte
+# every file of two directories but the PDFs (their creation date), the provenance and the
+# pages that show it (each command's own date, command line and CPU time), byte for byte
 same() { # a b
-  (cd "$1" && find . -type f ! -name '*.pdf' ! -name '.granseg.lock' | sort) > list.a
-  (cd "$2" && find . -type f ! -name '*.pdf' ! -name '.granseg.lock' | sort) > list.b
+  (cd "$1" && find . -type f ! -name '*.pdf' ! -name '.granseg.lock' ! -name provenance.ini \
+    ! -name index.html | sort) > list.a
+  (cd "$2" && find . -type f ! -name '*.pdf' ! -name '.granseg.lock' ! -name provenance.ini \
+    ! -name index.html | sort) > list.b
   cmp -s list.a list.b || { diff list.a list.b; return 1; }
   while read -r g; do cmp -s "$1/$g" "$2/$g" || { echo "$2/$g differs from $1/$g"; return 1; }; done < list.a
 }
