@@ -62,7 +62,7 @@ void gs_html_table_close(gs_html *page);
 /// Writes `text` escaped to `out` (for callers that build markup in memory).
 void gs_html_escape(FILE *out, const char *text);
 
-/// Writes relative path `href` percent-encoded (every byte but A-Z a-z 0-9 - . _ ~ /) to `out`.
+/// Writes relative path `href` percent-encoded (every byte but A-Z a-z 0-9 - . _ ~ / #) to `out`.
 void gs_html_encode_href(FILE *out, const char *href);
 
 #endif

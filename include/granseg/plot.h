@@ -47,6 +47,9 @@ typedef struct gs_plot_def {
     double text_scale; ///< height of the curves' point texts (PLplot's scale)
     double text_raise; ///< a point text's height above its point, in y axis units (decades
                        ///< on a logarithmic axis)
+    double y_scale;    ///< the drawn y values are the curves' times this (0 or 1: as they are),
+                       ///< so that an axis reads in a reader's unit (1e3: m drawn in mm); the
+                       ///< CSV keeps the curves' own values
 } gs_plot_def;
 
 /// Where the legend goes: an inside corner that no curve passes through, else outside the

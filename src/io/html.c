@@ -65,7 +65,7 @@ void gs_html_encode_href(FILE *out, const char *href)
 {
     for (const unsigned char *c = (const unsigned char *)href; *c; c++) {
         if ((*c >= 'A' && *c <= 'Z') || (*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') ||
-            strchr("-._~/", *c))
+            strchr("-._~/#", *c))
             fputc(*c, out);
         else
             fprintf(out, "%%%02X", *c);

@@ -79,9 +79,23 @@ gs_status gs_plot_series_file(const char *series_csv, const char *dir, const cha
         if (!want)
             continue;
         gs_plot_def def = gs_plot_def_default();
-        def.title = title;
+        /* the title in words: the axis's quantity without its unit, against time, and the
+           run's name ("Mean stripe width against time: demo") */
+        const char *label = column_label(name) ? column_label(name) : name;
+        const char *unit = strstr(label, " [");
+        char words[320];
+        int len = unit ? (int)(unit - label) : (int)strlen(label);
+        snprintf(words, sizeof words, "%c%.*s against time: %s",
+                 label[0] >= 'a' && label[0] <= 'z' ? label[0] - 'a' + 'A' : label[0], len - 1,
+                 label + 1, title);
+        def.title = words;
         def.x_label = "t [s]";
-        def.y_label = column_label(name) ? column_label(name) : name;
+        def.y_label = label;
+        /* the stripe width is drawn in mm, the unit a reader thinks in; the CSV keeps metres */
+        if (strcmp(name, "msw") == 0) {
+            def.y_label = "mean stripe width [mm]";
+            def.y_scale = 1e3;
+        }
         gs_plot_curve cv = {.label = name, .n = tab.n_rows, .x = t, .y = tab.columns[c], .line = 1};
         char stem[PATH_MAX];
         s = gs_path_format(stem, sizeof stem, "%s/plot_%s", dir, name);

@@ -244,12 +244,13 @@ static int to_log(const gs_plot_def *def, const gs_plot_curve *c, size_t nc, log
         int ends = c[k].lo && c[k].hi;
         double *x = v, *y = v + c[k].n, *lo = v + 2 * c[k].n, *hi = v + 3 * c[k].n;
         v += 4 * c[k].n;
+        double f = def->y_scale > 0 ? def->y_scale : 1;
         for (size_t i = 0; i < c[k].n; i++) {
             double e = c[k].err && isfinite(c[k].err[i]) ? c[k].err[i] : 0;
             x[i] = axis_value(c[k].x[i], def->log_x);
-            y[i] = axis_value(c[k].y[i], def->log_y);
-            lo[i] = axis_value(ends ? c[k].lo[i] : c[k].y[i] - e, def->log_y);
-            hi[i] = axis_value(ends ? c[k].hi[i] : c[k].y[i] + e, def->log_y);
+            y[i] = axis_value(f * c[k].y[i], def->log_y);
+            lo[i] = axis_value(f * (ends ? c[k].lo[i] : c[k].y[i] - e), def->log_y);
+            hi[i] = axis_value(f * (ends ? c[k].hi[i] : c[k].y[i] + e), def->log_y);
             /* an error bar whose lower end falls at or below 0 reaches the axis's bottom */
             if (!isfinite(lo[i]) && isfinite(y[i]))
                 lo[i] = -INFINITY;
@@ -497,6 +498,15 @@ static int pdf_whole(const unsigned char *b, size_t n)
     return memmem(b + n - tail, tail, "startxref", 9) != NULL;
 }
 
+/* An SVG that cairo finished: its root element and the closing tag at the end. */
+static int svg_whole(const unsigned char *b, size_t n)
+{
+    while (n > 0 && (b[n - 1] == '\n' || b[n - 1] == '\r' || b[n - 1] == ' '))
+        n--;
+    return n >= 16 && memmem(b, n < 512 ? n : 512, "<svg", 4) != NULL &&
+           memcmp(b + n - 6, "</svg>", 6) == 0;
+}
+
 /* cairo writes the time of writing into every PDF's information dictionary (cairo 1.16 takes
    no SOURCE_DATE_EPOCH, and PLplot's pdfcairo driver no metadata): the entry becomes blanks of
    its length, so that the offsets in the cross-reference table hold and equal plots are equal
@@ -540,7 +550,7 @@ static const char *short_write_reason(int fd, off_t size)
    or an error naming `path` and why it is not whole. */
 static gs_status check_plot_file(const char *device, const char *tmp, const char *path)
 {
-    int pdf = strcmp(device, "pdfcairo") == 0;
+    int pdf = strcmp(device, "pdfcairo") == 0, svg = strcmp(device, "svgcairo") == 0;
     int fd = open(tmp, O_RDWR | O_CLOEXEC);
     struct stat st;
     if (fd < 0 || fstat(fd, &st) != 0) {
@@ -563,11 +573,13 @@ static gs_status check_plot_file(const char *device, const char *tmp, const char
         s = gs_error(GS_ERR_NOMEM, "cannot read back %s: %zu bytes", tmp, n);
     else if (got != n)
         s = gs_error(GS_ERR_IO, "cannot read back %s: %s", tmp, strerror(errno ? errno : EIO));
-    else if (!(pdf ? pdf_whole(b, n) : png_whole(b, n))) {
+    else if (!(pdf ? pdf_whole(b, n) : svg ? svg_whole(b, n) : png_whole(b, n))) {
         const char *why = short_write_reason(fd, st.st_size);
         s = gs_error(GS_ERR_IO, "cannot write %s: %s (PLplot's %s driver left %zu bytes, %s)", path,
                      why ? why : "the plot is cut short", device, n,
-                     pdf ? "no %%EOF at their end" : "no IEND chunk at their end");
+                     pdf   ? "no %%EOF at their end"
+                     : svg ? "no </svg> at their end"
+                           : "no IEND chunk at their end");
     } else if (pdf) {
         size_t len = 0;
         long at = blank_creation_date(b, n, &len);
@@ -657,7 +669,7 @@ static gs_status panel_of(const gs_plot_def *def, const gs_plot_curve *curves, s
 {
     *lc = (log_copy){0};
     *out = (panel){.def = def, .curves = curves, .n_curves = n_curves, .message = message};
-    if (!def->log_x && !def->log_y)
+    if (!def->log_x && !def->log_y && !(def->y_scale > 0 && def->y_scale != 1))
         return GS_OK;
     if (!to_log(def, curves, n_curves, lc))
         return gs_error(GS_ERR_NOMEM, "plot: cannot allocate the logarithmic copy of %s", name);
@@ -701,6 +713,11 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
         s = gs_path_format(path, sizeof path, "%s.pdf", stem);
     if (!s)
         s = render_to(&pg, def->width, def->height, "pdfcairo", path);
+    /* the SVG is what a report page embeds: sharp at any zoom, the PNG's styles */
+    if (!s)
+        s = gs_path_format(path, sizeof path, "%s.svg", stem);
+    if (!s)
+        s = render_to(&pg, def->width, def->height, "svgcairo", path);
     log_copy_free(&lc);
     return s;
 }

@@ -949,15 +949,16 @@ static int is_movie(const char *name)
     return 0;
 }
 
-/* "plot_COLUMN.png", ".pdf" or ".csv": the plots of a series' columns (gs_plot_series_file),
-   whose names are lower-case words. */
+/* "plot_COLUMN.png", ".pdf", ".svg" or ".csv": the plots of a series' columns
+   (gs_plot_series_file), whose names are lower-case words. */
 static int is_plot(const char *name)
 {
     if (strncmp(name, "plot_", 5) != 0)
         return 0;
     const char *dot = strrchr(name, '.');
     if (!dot || dot == name + 5 ||
-        (strcmp(dot, ".png") != 0 && strcmp(dot, ".pdf") != 0 && strcmp(dot, ".csv") != 0))
+        (strcmp(dot, ".png") != 0 && strcmp(dot, ".pdf") != 0 && strcmp(dot, ".svg") != 0 &&
+         strcmp(dot, ".csv") != 0))
         return 0;
     for (const char *c = name + 5; c < dot; c++)
         if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') || *c == '_'))

@@ -211,10 +211,23 @@ static gs_status figure_stem(const char *out_dir, const char *measure, char *pat
 static const char *default_y_label(const char *measure)
 {
     if (strcmp(measure, "msw") == 0)
-        return "late-time mean stripe width [m]";
+        return "late-time mean stripe width [m]"; /* drawn in mm (reader_units) */
     if (strcmp(measure, "available_area") == 0)
         return "late-time area available to p's [fraction]";
     return measure;
+}
+
+/* A length in metres is drawn in millimetres, the unit a reader of the paper thinks in: the
+   axis label's "[m]" becomes "[mm]" (into `out`) and the plot scales its drawn values by 1e3;
+   the CSVs keep metres. Other labels are kept as they are. */
+static const char *reader_units(const char *label, gs_plot_def *def, char *out, size_t size)
+{
+    size_t n = strlen(label);
+    if (n < 4 || strcmp(label + n - 4, " [m]") != 0)
+        return label;
+    snprintf(out, size, "%.*s [mm]", (int)(n - 4), label);
+    def->y_scale = 1e3;
+    return out;
 }
 
 enum { FIT_POINTS = 200, FIT_MODELS = 2 };
@@ -426,7 +439,9 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
         def.x_label = sw->x_label[0]
                           ? sw->x_label
                           : (strcasecmp(sw->x, "compacity") == 0 ? "compacity C [1]" : sw->x);
-        def.y_label = sw->y_label[0] ? sw->y_label : default_y_label(sw->measure);
+        char y_mm[320];
+        def.y_label = reader_units(sw->y_label[0] ? sw->y_label : default_y_label(sw->measure),
+                                   &def, y_mm, sizeof y_mm);
         s = figure_stem(opt->out_dir, sw->measure, path, sizeof path);
         if (!s)
             s = gs_plot_write(&def, cv, n_curves + n_fits, path);
@@ -483,7 +498,8 @@ static gs_status aggregate_series(const gs_aggregate_target *opt, const gs_sweep
     def.log_x = sw->log_x;
     def.log_y = sw->log_y;
     def.x_label = "t [s]";
-    def.y_label = sw->y_label[0] ? sw->y_label : sw->measure;
+    char y_mm[320];
+    def.y_label = reader_units(sw->y_label[0] ? sw->y_label : sw->measure, &def, y_mm, sizeof y_mm);
     char path[PATH_MAX];
     if (!s)
         s = figure_stem(opt->out_dir, sw->measure, path, sizeof path);

@@ -44,8 +44,28 @@ for f in "$tmp/paper/index.html" "$tmp/paper/fig01/index.html" "$tmp/paper/fig02
   [ -s "$f" ] || fail "no $f"
 done
 grep -q '^kind = paper' "$tmp/paper/provenance.ini" || fail "the paper's provenance"
+# figure 2's three members' figures as one image at the top: three times a member's height
+size() { python3 -c 'import sys; d = open(sys.argv[1], "rb").read(24); print(int.from_bytes(d[16:20], "big"), int.from_bytes(d[20:24], "big"))' "$1"; }
+set -- $(size "$tmp/paper/fig02/m000/figure.png") $(size "$tmp/paper/fig02/figure.png")
+[ "$#" -eq 4 ] && [ "$3" -eq "$1" ] && [ "$4" -eq $((3 * $2)) ] ||
+  fail "fig02/figure.png is not the three members' figures stacked: $*"
 grep -q 'Figure 5: late mean stripe width against compacity' "$tmp/paper/index.html" ||
   fail "the front page does not name figure 5 in words"
+
+# A claims table beside the figures (claims.csv, quoted cells with commas and quotes): the front
+# page shows each statement, granseg's number with its uncertainty and the verdict; without the
+# file it shows no such table.
+grep -q 'id="claims"' "$tmp/paper/index.html" && fail "a claims table without claims.csv"
+cat > "$tmp/paper/claims.csv" <<'CSV'
+id,quote,number,uncertainty,criterion,verdict,size
+fig05_sigmoid,"MSW(C) is a sigmoid, with no kink ""at all""",0.621,0.004,"rms(sqrt) > 1.5 rms(sigmoid)",reproduced,8
+CSV
+"$G" report "$tmp/paper" --quiet || fail "granseg report with claims.csv"
+grep -q '<td>MSW(C) is a sigmoid, with no kink &quot;at all&quot;</td>' "$tmp/paper/index.html" ||
+  fail "the claim's statement is not on the front page"
+grep -q '<td class="n">0.621 ± 0.004</td>' "$tmp/paper/index.html" ||
+  grep -q '<td>0.621 ± 0.004</td>' "$tmp/paper/index.html" || fail "the claim's number"
+grep -q '<td>reproduced</td>' "$tmp/paper/index.html" || fail "the claim's verdict"
 
 # Every page written again from the files alone: the same bytes.
 find "$tmp/demo" "$tmp/paper" "$tmp/batch" -name index.html | sort > "$tmp/pages"
