@@ -1012,9 +1012,26 @@ static gs_status tradeoff_page(const char *dir, const char *page_path)
     if (read_table(dir, "tradeoff.csv", &t)) {
         gs_html_heading(h, 2, "table", "Error against cost");
         gs_html_table_open(h, "tradeoff.csv", (const char *const *)t.rows[0], t.n_cells[0]);
+        /* numbers to four figures (the CSV keeps every digit), NaN as "-" */
         for (size_t r = 1; r < t.n_rows; r++) {
             size_t n = t.n_cells[r] < t.n_cells[0] ? t.n_cells[r] : t.n_cells[0];
-            gs_html_table_row(h, (const char *const *)t.rows[r], NULL, n);
+            char(*shown)[48] = calloc(n ? n : 1, sizeof *shown);
+            const char **cells = calloc(n ? n : 1, sizeof *cells);
+            for (size_t c = 0; shown && cells && c < n; c++) {
+                char *end;
+                const char *v = t.rows[r][c];
+                double x = strtod(v, &end);
+                if (*v && *end == 0 && isnan(x))
+                    cells[c] = "-";
+                else if (*v && *end == 0 && snprintf(shown[c], sizeof shown[c], "%.4g", x) > 0)
+                    cells[c] = shown[c];
+                else
+                    cells[c] = v;
+            }
+            if (shown && cells)
+                gs_html_table_row(h, cells, NULL, n);
+            free(shown);
+            free(cells);
         }
         gs_html_table_close(h);
         table_free(&t);
