@@ -1,13 +1,14 @@
 #!/bin/sh
 # The HTML reports in a real browser: a short demo run, `paper` over figures 1, 2 and 5 of
 # presets/quick/ (a run with a movie, a batch of snapshot members with movies, a batch with an
-# aggregate and its members) and a batch of figure 5 drawn from the same store, each opened in
-# headless Chromium by tests/support/report_check.py, which fails a page unless every image and
-# video loaded and decoded, no console error or failed request occurred, every link resolves to
-# a file inside the directory and its screenshot is not blank. The figure set is checked from a
-# copy in another directory (relative links only). `granseg report DIR` writes every page again
-# byte for byte. Three defective copies of the demo's directory must fail, each with its reason:
-# a missing image, a broken link, a console error (and a fourth, a request off the local disk).
+# aggregate and its members), a batch of figure 5 drawn from the same store and a small
+# trade-off, each opened in headless Chromium by tests/support/report_check.py, which fails a
+# page unless every image and video loaded and decoded, no console error or failed request
+# occurred, every link resolves to a file inside the directory and its screenshot is not
+# blank. The figure set is checked from a copy in another directory (relative links only).
+# `granseg report DIR` writes every page again byte for byte. Defective copies of the demo's
+# directory must fail, each with its reason: a missing image, a broken link, a console error,
+# a remote image, a movie that does not decode.
 # The screenshots are kept in $(dirname $GRANSEG)/report-browser/ (REPORT_SHOTS overrides).
 set -u
 G=${GRANSEG:-build/granseg}
@@ -67,11 +68,26 @@ grep -q '<td class="n">0.621 ± 0.004</td>' "$tmp/paper/index.html" ||
   grep -q '<td>0.621 ± 0.004</td>' "$tmp/paper/index.html" || fail "the claim's number"
 grep -q '<td>reproduced</td>' "$tmp/paper/index.html" || fail "the claim's verdict"
 
+# A trade-off: its plot and its table in four figures, the CSV keeping every digit.
+cat > "$tmp/small.ini" <<INI
+base = $(pwd)/presets/standard.ini
+[system]
+lx = 0.03
+ly = 0.015
+n_c = 44
+n_p = 244
+INI
+"$G" tradeoff "$tmp/small.ini" --seeds 1 --duration 0.2 --quiet --out "$tmp/tradeoff" \
+  --measures temp_c,temp_p --knob "method.update_fraction=0.01*,0.05" > /dev/null ||
+  fail "tradeoff"
+grep -q '<td>method.update_fraction</td><td class="n">0.05</td>' "$tmp/tradeoff/index.html" ||
+  fail "the trade-off's page has no row of update_fraction 0.05"
+
 # Every page written again from the files alone: the same bytes.
-find "$tmp/demo" "$tmp/paper" "$tmp/batch" -name index.html | sort > "$tmp/pages"
+find "$tmp/demo" "$tmp/paper" "$tmp/batch" "$tmp/tradeoff" -name index.html | sort > "$tmp/pages"
 mkdir "$tmp/before"
 while read -r p; do cp "$p" "$tmp/before/$(echo "$p" | tr / _)"; done < "$tmp/pages"
-for d in demo paper batch; do "$G" report "$tmp/$d" --quiet || fail "granseg report $d"; done
+for d in demo paper batch tradeoff; do "$G" report "$tmp/$d" --quiet || fail "granseg report $d"; done
 while read -r p; do
   cmp -s "$p" "$tmp/before/$(echo "$p" | tr / _)" || fail "granseg report changed $p"
 done < "$tmp/pages"
@@ -80,7 +96,7 @@ echo "ok: granseg report writes $(wc -l < "$tmp/pages") pages again byte for byt
 # The browser, on the demo, the batch and a copy of the figure set elsewhere.
 mkdir -p "$tmp/elsewhere" && cp -r "$tmp/paper" "$tmp/elsewhere/paper" ||
   fail "cannot copy the figure set"
-for d in demo batch elsewhere/paper; do
+for d in demo batch tradeoff elsewhere/paper; do
   name=$(basename "$d")
   python3 "$check" "$CHROMIUM" "$tmp/$d" "$shots/$name" > "$tmp/check.txt" 2>&1
   rc=$?
