@@ -4,7 +4,7 @@
 # complete row and a complete frame; no movie, figure or plot is left looking finished; a PNG
 # frame that does not fit says why instead of libpng's "Write Error". Over several disk sizes,
 # a run's plots and a batch's figure (PLplot, which reports no write error of its own) are each
-# whole (a PNG ending in its IEND chunk, a PDF in %%EOF) or absent, and the exit is 0 only when
+# whole (a PNG ending in its IEND chunk, a PDF in %%EOF, an SVG in </svg>) or absent, and the exit is 0 only when
 # all are whole; a movie that does not fit (FFV1, VP9) is removed and its message names it.
 set -eu
 G=$(realpath "${GRANSEG:-build/granseg}")
@@ -34,10 +34,12 @@ limited() { # runs "$@" under the file-size limit when no tmpfs could be mounted
 }
 whole_png() { [ "$(tail -c 12 "$1" | od -An -tx1 | tr -d ' \n')" = 0000000049454e44ae426082 ]; }
 whole_pdf() { tail -c 8 "$1" | grep -q '%%EOF'; }
+whole_svg() { tail -c 8 "$1" | grep -q '</svg>'; }
 # every plot file in $1 whole; no temporary left
 plots_whole() {
   for f in "$1"/plot_*.png "$1"/figure_*.png; do [ ! -f "$f" ] || whole_png "$f" || fail "$f is cut short"; done
   for f in "$1"/plot_*.pdf "$1"/figure_*.pdf; do [ ! -f "$f" ] || whole_pdf "$f" || fail "$f is cut short"; done
+  for f in "$1"/plot_*.svg "$1"/figure_*.svg; do [ ! -f "$f" ] || whole_svg "$f" || fail "$f is cut short"; done
   ! ls "$1" | grep -q '\.tmp\.' || fail "a temporary is left in $1: $(ls "$1")"
 }
 fresh_disk
@@ -78,7 +80,7 @@ for f in "$disk"/png/frames/*.png; do
 done
 # Plots over several disk sizes: exit 0 with every plot whole, or exit 1 naming the file and the
 # reason with every plot whole or absent.
-for size in 12 16 20 28 40 52 60 80; do
+for size in 12 16 20 28 40 52 60 80 100 120 160; do
   fresh_disk "$size"
   rc=0
   limited "$G" run tests/data/small.ini --out "$disk/p" --quiet --set run.duration=0.2 --set run.trajectory_interval=0 \
@@ -86,7 +88,7 @@ for size in 12 16 20 28 40 52 60 80; do
     2>"$tmp/plot.log" || rc=$?
   plots_whole "$disk/p"
   if [ "$rc" -eq 0 ]; then
-    for f in png pdf csv; do [ -f "$disk/p/plot_msw.$f" ] || fail "$size kB: exit 0 without plot_msw.$f"; done
+    for f in png pdf svg csv; do [ -f "$disk/p/plot_msw.$f" ] || fail "$size kB: exit 0 without plot_msw.$f"; done
   else
     [ "$rc" -eq 1 ] || fail "plots, $size kB: exit $rc: $(cat "$tmp/plot.log")"
     grep -Eq "$disk/p/[^ :]+: $reason" "$tmp/plot.log" || fail "plots, $size kB: $(cat "$tmp/plot.log")"
@@ -109,14 +111,14 @@ system.n_p = 300:400:100
 runs = 1
 INI
 "$G" batch "$tmp/s.ini" --out "$tmp/b" --store "$tmp/store" -j 1 --quiet
-for size in 40 52 60 72 80 100 140; do
+for size in 40 52 60 72 80 100 140 200 260; do
   fresh_disk "$size"
   rc=0
   limited "$G" batch "$tmp/s.ini" --out "$disk/b" --store "$tmp/store" -j 1 --quiet \
     2>"$tmp/batch.log" || rc=$?
   plots_whole "$disk/b"
   if [ "$rc" -eq 0 ]; then
-    for f in png pdf; do [ -f "$disk/b/figure_msw.$f" ] || fail "$size kB: exit 0 without figure_msw.$f"; done
+    for f in png pdf svg; do [ -f "$disk/b/figure_msw.$f" ] || fail "$size kB: exit 0 without figure_msw.$f"; done
   else
     grep -Eq "$disk/b/[^ :]+: $reason" "$tmp/batch.log" || fail "batch, $size kB: $(cat "$tmp/batch.log")"
   fi
