@@ -1,8 +1,8 @@
 #!/bin/sh
-# The HTML reports in a real browser: a short demo run, `paper` over figures 1, 2 and 5 of
-# presets/quick/ (a run with a movie, a batch of snapshot members with movies, a batch with an
-# aggregate and its members), a batch of figure 5 drawn from the same store and a small
-# trade-off, each opened in headless Chromium by tests/support/report_check.py, which fails a
+# The HTML reports in a real browser: a short demo run (an MP4 movie), a run with a WebM movie,
+# `paper` over figures 1, 2 and 5 of presets/quick/ (a run with a movie, a batch of snapshot
+# members with movies, a batch with an aggregate and its members), a batch of figure 5 drawn
+# from the same store and a small trade-off, each opened in headless Chromium by tests/support/report_check.py, which fails a
 # page unless every image and video loaded and decoded, no console error or failed request
 # occurred, every link resolves to a file inside the directory and its screenshot is not
 # blank. The figure set is checked from a copy in another directory (relative links only).
@@ -34,6 +34,14 @@ grep -q '^command = granseg run presets/demo.ini ' "$tmp/demo/provenance.ini" ||
 grep -q '<video controls' "$tmp/demo/index.html" || fail "the demo's page has no <video>"
 grep -q 'src="figure.png" alt="[^"]' "$tmp/demo/index.html" || fail "the figure has no alt text"
 grep -q 'http' "$tmp/demo/index.html" && fail "the demo's page names a remote address"
+
+# A WebM movie (VP9) plays as the MP4 does.
+"$G" run tests/data/small.ini --set output.products=movie,figure --set output.figure_times=0.5 \
+  --set video.codec=vp9 --set run.duration=0.5 --set render.width=200 \
+  --set render.frame_interval=0.05 --set run.checkpoint_interval=0 --quiet --out "$tmp/webm" ||
+  fail "the VP9 run"
+grep -q '<source src="movie.webm" type="video/webm">' "$tmp/webm/index.html" ||
+  fail "the WebM run's page has no WebM <video>"
 
 # The figure set: figures 1, 2 and 5 of presets/quick/, then a batch of figure 5 from its store.
 "$G" paper --presets presets/quick --figures 1,2,5 --store "$tmp/runs" --out "$tmp/paper" \
@@ -96,7 +104,7 @@ echo "ok: granseg report writes $(wc -l < "$tmp/pages") pages again byte for byt
 # The browser, on the demo, the batch and a copy of the figure set elsewhere.
 mkdir -p "$tmp/elsewhere" && cp -r "$tmp/paper" "$tmp/elsewhere/paper" ||
   fail "cannot copy the figure set"
-for d in demo batch tradeoff elsewhere/paper; do
+for d in demo webm batch tradeoff elsewhere/paper; do
   name=$(basename "$d")
   python3 "$check" "$CHROMIUM" "$tmp/$d" "$shots/$name" > "$tmp/check.txt" 2>&1
   rc=$?
