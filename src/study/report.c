@@ -592,6 +592,20 @@ static const char *measure_words(const char *column)
 
 /* ---- a run ---- */
 
+/* The unit of a series column (src/scene/README.md lists them), or "" when unknown. */
+static const char *column_unit(const char *name)
+{
+    static const char *const units[][2] = {
+        {"collisions", "count"}, {"ke_", "J"},       {"pressure", "N/m"},    {"msw", "m"},
+        {"available_area", "1"}, {"temp_", "J"},     {"rho_cells", "count"}, {"rho_", "1"},
+        {"c_x_walls", "1"},      {"c_y_walls", "1"},
+    };
+    for (size_t i = 0; i < sizeof units / sizeof units[0]; i++)
+        if (strncmp(name, units[i][0], strlen(units[i][0])) == 0)
+            return units[i][1];
+    return "";
+}
+
 static void run_summary(gs_html *h, const char *params)
 {
     if (!params)
@@ -622,8 +636,8 @@ static void series_section(gs_html *h, const char *dir)
                  "series.csv: %zu rows from t = %.4g s to %.4g s; the late mean is over the second "
                  "half of the rows",
                  t.n_rows, time[0], time[t.n_rows - 1]);
-        const char *head[] = {"column", "first", "last", "late mean", "min", "max"};
-        gs_html_table_open(h, caption, head, 6);
+        const char *head[] = {"column", "unit", "first", "last", "late mean", "min", "max"};
+        gs_html_table_open(h, caption, head, 7);
         for (size_t c = 0; c < t.n_columns; c++) {
             if (strcmp(t.names[c], "t") == 0)
                 continue;
@@ -651,8 +665,10 @@ static void series_section(gs_html *h, const char *dir)
                 else
                     snprintf(cells[k], sizeof cells[k], "-");
             }
-            const char *row[] = {t.names[c], cells[0], cells[1], cells[2], cells[3], cells[4]};
-            gs_html_table_row(h, row, NULL, 6);
+            const char *row[] = {
+                t.names[c], column_unit(t.names[c]), cells[0], cells[1], cells[2], cells[3],
+                cells[4]};
+            gs_html_table_row(h, row, NULL, 7);
         }
         gs_html_table_close(h);
     }
