@@ -378,6 +378,15 @@ static void page_title(const char *dir_given, kind k, char *out, size_t size)
         snprintf(out, size, "%s", fig);
         return;
     }
+    char up[PATH_MAX];
+    if (k == KIND_RUN && gs_path_join(up, sizeof up, dir, "..") == GS_OK &&
+        kind_of(up) == KIND_BATCH) {
+        /* a member: named by its batch */
+        char batch[400];
+        page_title(up, KIND_BATCH, batch, sizeof batch);
+        snprintf(out, size, "%.300s, member %.60s", batch, trimmed);
+        return;
+    }
     if (k == KIND_RUN) {
         char *params = read_text(dir, "params.ini");
         char name[256];
@@ -385,7 +394,20 @@ static void page_title(const char *dir_given, kind k, char *out, size_t size)
         free(params);
         snprintf(out, size, "Run %s", name);
     } else if (k == KIND_BATCH) {
-        snprintf(out, size, "Batch %s", trimmed);
+        /* the preset's name, as its members record it */
+        char first[PATH_MAX], name[256];
+        char *params = gs_path_join(first, sizeof first, dir, "m000") == GS_OK
+                           ? read_text(first, "params.ini")
+                           : NULL;
+        preset_name(params, trimmed, name, sizeof name);
+        free(params);
+        char num[6];
+        snprintf(num, sizeof num, "%.5s", name);
+        const char *words = name[5] == '_' ? gs_report_figure_title(figure_number_of(num)) : NULL;
+        if (words)
+            snprintf(out, size, "%s", words);
+        else
+            snprintf(out, size, "Batch %s", name);
     } else if (k == KIND_PAPER) {
         snprintf(out, size, "The figure set %s", trimmed);
     } else {
