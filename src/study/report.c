@@ -392,7 +392,15 @@ static void page_title(const char *dir_given, kind k, char *out, size_t size)
         char name[256];
         preset_name(params, trimmed, name, sizeof name);
         free(params);
-        snprintf(out, size, "Run %s", name);
+        char num[6];
+        snprintf(num, sizeof num, "%.5s", name);
+        const char *words = strlen(name) > 5 && name[5] == '_'
+                                ? gs_report_figure_title(figure_number_of(num))
+                                : NULL;
+        if (words)
+            snprintf(out, size, "%s", words);
+        else
+            snprintf(out, size, "Run %s", name);
     } else if (k == KIND_BATCH) {
         /* the preset's name, as its members record it */
         char first[PATH_MAX], name[256];
@@ -403,7 +411,9 @@ static void page_title(const char *dir_given, kind k, char *out, size_t size)
         free(params);
         char num[6];
         snprintf(num, sizeof num, "%.5s", name);
-        const char *words = name[5] == '_' ? gs_report_figure_title(figure_number_of(num)) : NULL;
+        const char *words = strlen(name) > 5 && name[5] == '_'
+                                ? gs_report_figure_title(figure_number_of(num))
+                                : NULL;
         if (words)
             snprintf(out, size, "%s", words);
         else
