@@ -297,13 +297,17 @@ static gs_status model_fits(const gs_aggregate_target *opt, const gs_sweep *sw,
             /* each fit's parameter named as a reader says it: the compacity, on the default
                x axis, is C */
             const char *xn = sw->x_label[0] ? "x" : "C";
+            /* the rms in the axis's unit: a stripe width in mm (reader_units) */
+            int mm = strcmp(sw->measure, "msw") == 0;
+            double rms = (model == 0 ? sg.rms : sq.rms) * (mm ? 1e3 : 1);
             if (model == 0)
                 snprintf(labels[*n_fits], sizeof labels[0],
-                         "sigmoid midpoint %s = %.3f +- %.3f (rms %.2g)", xn, sg.c_mid,
-                         sg.c_mid_err, sg.rms);
+                         "sigmoid midpoint %s = %.3f +- %.3f (rms %.2g%s)", xn, sg.c_mid,
+                         sg.c_mid_err, rms, mm ? " mm" : "");
             else
-                snprintf(labels[*n_fits], sizeof labels[0], "square root from %s = %.3f (rms %.2g)",
-                         xn, sq.c_t, sq.rms);
+                snprintf(labels[*n_fits], sizeof labels[0],
+                         "square root from %s = %.3f (rms %.2g%s)", xn, sq.c_t, rms,
+                         mm ? " mm" : "");
             fits[*n_fits] = (gs_plot_curve){
                 .label = labels[*n_fits], .n = FIT_POINTS, .x = x, .y = y, .line = 1};
             (*n_fits)++;
