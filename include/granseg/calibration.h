@@ -9,14 +9,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "granseg/build_info.h"
 #include "granseg/status.h"
-
-/// The commit the binary is built from (tools/build_commit.sh: `git describe --always --dirty`,
-/// "unknown" outside a git checkout).
-const char *gs_build_commit(void);
-
-/// The optimisation and sanitizer flags the binary is built with ("-O2"; "none" without any).
-const char *gs_build_flags(void);
 
 /// The environment variable naming the calibration file instead of the default cache;
 /// its value `none` takes this host as the reference (factor 1, nothing measured).

@@ -20,6 +20,7 @@
 #include "granseg/path.h"
 #include "granseg/plot.h"
 #include "granseg/preset.h"
+#include "granseg/report.h"
 
 typedef struct member_data {
     int finished;
@@ -216,10 +217,23 @@ static gs_status figure_stem(const char *out_dir, const char *measure, char *pat
 static const char *default_y_label(const char *measure)
 {
     if (strcmp(measure, "msw") == 0)
-        return "late-time mean stripe width [m]";
+        return "late-time mean stripe width [m]"; /* drawn in mm (reader_units) */
     if (strcmp(measure, "available_area") == 0)
         return "late-time area available to p's [fraction]";
     return measure;
+}
+
+/* A length in metres is drawn in millimetres, the unit a reader of the paper thinks in: the
+   axis label's "[m]" becomes "[mm]" (into `out`) and the plot scales its drawn values by 1e3;
+   the CSVs keep metres. Other labels are kept as they are. */
+static const char *reader_units(const char *label, gs_plot_def *def, char *out, size_t size)
+{
+    size_t n = strlen(label);
+    if (n < 4 || strcmp(label + n - 4, " [m]") != 0)
+        return label;
+    snprintf(out, size, "%.*s [mm]", (int)(n - 4), label);
+    def->y_scale = 1e3;
+    return out;
 }
 
 enum { FIT_POINTS = 200, FIT_MODELS = 2 };
@@ -286,12 +300,20 @@ static gs_status model_fits(const gs_aggregate_target *opt, const gs_sweep *sw,
                 continue;
             double *x = xy + 2 * FIT_POINTS * *n_fits, *y = x + FIT_POINTS;
             fit_curve(&cv[c], model, &sg, &sq, x, y);
+            /* each fit's parameter named as a reader says it: the compacity, on the default
+               x axis, is C */
+            const char *xn = sw->x_label[0] ? "x" : "C";
+            /* the rms in the axis's unit: a stripe width in mm (reader_units) */
+            int mm = strcmp(sw->measure, "msw") == 0;
+            double rms = (model == 0 ? sg.rms : sq.rms) * (mm ? 1e3 : 1);
             if (model == 0)
-                snprintf(labels[*n_fits], sizeof labels[0], "sigmoid, mid %.3f +- %.3f, rms %.2g",
-                         sg.c_mid, sg.c_mid_err, sg.rms);
+                snprintf(labels[*n_fits], sizeof labels[0],
+                         "sigmoid midpoint %s = %.3f +- %.3f (rms %.2g%s)", xn, sg.c_mid,
+                         sg.c_mid_err, rms, mm ? " mm" : "");
             else
-                snprintf(labels[*n_fits], sizeof labels[0], "sqrt from %.3f, rms %.2g", sq.c_t,
-                         sq.rms);
+                snprintf(labels[*n_fits], sizeof labels[0],
+                         "square root from %s = %.3f (rms %.2g%s)", xn, sq.c_t, rms,
+                         mm ? " mm" : "");
             fits[*n_fits] = (gs_plot_curve){
                 .label = labels[*n_fits], .n = FIT_POINTS, .x = x, .y = y, .line = 1};
             (*n_fits)++;
@@ -427,7 +449,9 @@ static gs_status aggregate_late(const gs_aggregate_target *opt, const gs_sweep *
         def.x_label = sw->x_label[0]
                           ? sw->x_label
                           : (strcasecmp(sw->x, "compacity") == 0 ? "compacity C [1]" : sw->x);
-        def.y_label = sw->y_label[0] ? sw->y_label : default_y_label(sw->measure);
+        char y_mm[320];
+        def.y_label = reader_units(sw->y_label[0] ? sw->y_label : default_y_label(sw->measure),
+                                   &def, y_mm, sizeof y_mm);
         s = figure_stem(opt->out_dir, sw->measure, path, sizeof path);
         if (!s)
             s = gs_plot_write(&def, cv, n_curves + n_fits, path);
@@ -484,7 +508,8 @@ static gs_status aggregate_series(const gs_aggregate_target *opt, const gs_sweep
     def.log_x = sw->log_x;
     def.log_y = sw->log_y;
     def.x_label = "t [s]";
-    def.y_label = sw->y_label[0] ? sw->y_label : sw->measure;
+    char y_mm[320];
+    def.y_label = reader_units(sw->y_label[0] ? sw->y_label : sw->measure, &def, y_mm, sizeof y_mm);
     char path[PATH_MAX];
     if (!s)
         s = figure_stem(opt->out_dir, sw->measure, path, sizeof path);
@@ -695,6 +720,13 @@ gs_status gs_aggregate_write(const gs_aggregate_target *opt, const gs_sweep *sw,
        fig05/ and a batch's fig05_msw_vs_c/ are the same figure */
     char title[256];
     gs_preset_name_of(opt->preset ? opt->preset : opt->out_dir, title, sizeof title);
+    /* a figure of the paper (figNN_*) is titled in words, with its number */
+    if (strncmp(title, "fig", 3) == 0 && title[3] >= '0' && title[3] <= '9' && title[4] >= '0' &&
+        title[4] <= '9' && (title[5] == '_' || title[5] == 0)) {
+        const char *words = gs_report_figure_title(10 * (title[3] - '0') + (title[4] - '0'));
+        if (words)
+            snprintf(title, sizeof title, "%s", words);
+    }
     if (!s && finished == 0)
         s = gs_error(GS_ERR_INVALID, "aggregate: none of the %zu members in %s has finished", n,
                      opt->out_dir);

@@ -35,6 +35,7 @@ claims study
 atomic_file io
 available_area analysis
 calibration scene
+build_info scene
 caption io
 checkpoint io
 clock base
@@ -47,6 +48,7 @@ figure io
 fits analysis
 fs_util io
 histogram analysis
+html io
 image base
 image_scale io
 manifest io
@@ -61,6 +63,7 @@ png_writer io
 pool study
 preset scene
 render render
+report study
 scene scene
 sim sim
 slurm study
