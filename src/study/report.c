@@ -1,6 +1,7 @@
 /* The pages of a finished directory (granseg/report.h). Every page is composed from the files
    the directory holds, read in sorted order, so that writing it twice gives the same bytes; no
    page names the time it was written, only the provenance the command recorded. */
+#include <ctype.h>
 #include <dirent.h>
 #include <limits.h>
 #include <math.h>
@@ -986,6 +987,62 @@ static void claims_section(gs_html *h, const char *dir)
     table_free(&t);
 }
 
+/* The figure number of a figure directory's name ("fig05_msw_vs_c": 5), 0 for another. */
+static int figure_number(const char *name)
+{
+    if (strncmp(name, "fig", 3) != 0 || !isdigit((unsigned char)name[3]))
+        return 0;
+    return atoi(name + 3);
+}
+
+/* Whether a claim's place names figure n ("Sec. IV, Fig. 5"; "Figs. 10 and 12" does not
+   count, each record names one figure). */
+static int place_names_figure(const char *place, int n)
+{
+    for (const char *p = strstr(place, "Fig. "); p; p = strstr(p + 1, "Fig. ")) {
+        const char *d = p + 5;
+        if (atoi(d) == n && isdigit((unsigned char)*d)) {
+            while (isdigit((unsigned char)*d))
+                d++;
+            if (!isdigit((unsigned char)*d))
+                return 1;
+        }
+    }
+    return 0;
+}
+
+/* Under a figure's card, the verdict of each claim about that figure, with granseg's number:
+   what a reader looks for first, beside the picture. */
+static void card_claims(gs_html *h, const table *t, int figure)
+{
+    if (!t || !figure)
+        return;
+    int c_id = table_column(t, "id"), c_place = table_column(t, "place"),
+        c_num = table_column(t, "number"), c_unc = table_column(t, "uncertainty"),
+        c_verdict = table_column(t, "verdict"), c_quote = table_column(t, "quote");
+    int open = 0;
+    for (size_t r = 1; r < t->n_rows; r++) {
+        if (!place_names_figure(table_cell(t, r, c_place), figure))
+            continue;
+        if (!open)
+            gs_html_raw(h, "<ul class=\"claims\">");
+        open = 1;
+        const char *unc = table_cell(t, r, c_unc), *num = table_cell(t, r, c_num);
+        gs_html_raw(h, "<li><b>");
+        gs_html_text(h, table_cell(t, r, c_verdict));
+        gs_html_raw(h, "</b> ");
+        gs_html_textf(h, "(%s", table_cell(t, r, c_id));
+        if (num[0] && strcmp(num, "-") != 0)
+            gs_html_textf(h, ": %s%s%s", num, unc[0] && strcmp(unc, "-") != 0 ? " ± " : "",
+                          unc[0] && strcmp(unc, "-") != 0 ? unc : "");
+        gs_html_text(h, ") ");
+        gs_html_text(h, table_cell(t, r, c_quote));
+        gs_html_raw(h, "</li>");
+    }
+    if (open)
+        gs_html_raw(h, "</ul>");
+}
+
 static gs_status paper_page(const char *dir, const char *page_path)
 {
     names l;
@@ -1009,6 +1066,8 @@ static gs_status paper_page(const char *dir, const char *page_path)
         names_free(&l);
         return s;
     }
+    table claims;
+    int have_claims = is_file(dir, "claims.csv") && read_table(dir, "claims.csv", &claims);
     gs_html_heading(h, 1, NULL, "The paper's figures, reproduced by granseg");
     gs_html_raw(h, "<p>");
     gs_html_text(h, "Ehrhardt, Stephenson and Reis, \"Segregation mechanisms in a numerical model "
@@ -1030,9 +1089,13 @@ static gs_status paper_page(const char *dir, const char *page_path)
             gs_html_image(h, thumb, ftitle, 0, href, NULL);
         gs_html_raw(h, "<p>");
         gs_html_link(h, href, ftitle);
-        gs_html_raw(h, "</p></div>\n");
+        gs_html_raw(h, "</p>");
+        card_claims(h, have_claims ? &claims : NULL, figure_number(l.v[i]));
+        gs_html_raw(h, "</div>\n");
     }
     gs_html_raw(h, "</div>\n");
+    if (have_claims)
+        table_free(&claims);
     claims_section(h, dir);
     provenance_section(h, dir);
     files_section(h, dir);
