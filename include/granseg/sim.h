@@ -62,7 +62,7 @@ typedef struct gs_sim_def {
     int integrator;                      ///< gs_integrator
     double update_fraction;              ///< t_minupdate / min(tau)
     double tc;                           ///< tc-model time t_tcolmin [s]; 0 disables the tc model
-    double skin;     ///< neighbour-list skin as a fraction of the smallest radius
+    double skin;     ///< neighbour-list skin / smallest radius; 0: from the system (resolve)
     long threads;    ///< threads for the end of each update interval (0: one per core this
                      ///< process may run on, gs_sim_cores_available); results do not depend
                      ///< on it

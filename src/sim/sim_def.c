@@ -44,7 +44,7 @@ gs_sim_def gs_sim_def_default(void)
         .integrator = GS_INTEGRATOR_EXACT,
         .update_fraction = 0.01,
         .tc = 5e-5,
-        .skin = 0.8,
+        .skin = 0,
         .threads = 1,
         .init_method = GS_INIT_PAPER,
         .velocity_rms = -1.0,
@@ -101,8 +101,8 @@ const gs_param gs_sim_params[] = {
     {"method", "update_fraction", GS_PARAM_DOUBLE, F(update_fraction), 1e-6, 10, NULL,
      "t_minupdate / min(tau)"},
     {"method", "tc", GS_PARAM_DOUBLE, F(tc), 0, 1, NULL, "tc-model time [s] (0: off)"},
-    {"method", "skin", GS_PARAM_DOUBLE, F(skin), 1e-3, 10, NULL,
-     "neighbour-list skin / smallest radius"},
+    {"method", "skin", GS_PARAM_DOUBLE, F(skin), 0, 10, NULL,
+     "neighbour-list skin / smallest radius (0: from the density and the mean free path)"},
     {"method", "threads", GS_PARAM_INT, F(threads), 0, 64, NULL,
      "threads for the update sweep and predictions (0: one per core the process may run on; "
      "in granseg batch and paper, the process's share of --cores); the results are the same "
@@ -213,6 +213,33 @@ static gs_status check_placement(const gs_sim_def *d, const char *const names[2]
     return GS_OK;
 }
 
+/* Auto skins stay within what the key itself takes. */
+#define SKIN_MIN 1e-3
+#define SKIN_MAX 10.0
+
+/* The neighbour-list skin of [method] skin = 0, in units of the smallest radius, from the
+   mean contact distance sigma = 2 <R> and the Enskog mean free path of hard disks,
+   lambda = 1 / (2 sqrt 2 rho sigma g(sigma)), with Henderson's contact value
+   g = (1 - 7 C / 16) / (1 - C)^2: skin = sigma min(1.5, 1.5 (lambda / sigma)^(1/4)).
+   A wider skin trades re-lists (one per flight of half a skin) for neighbours (each one timed
+   at every prediction, growing as (sigma + skin)^2). In a gas a disk flies lambda between
+   collisions and the best skin reaches its ceiling of 1.5 sigma, where the growing rows cost
+   more than the re-lists saved; in a dense fluid a caged disk travels a small part of its
+   flight path, re-lists far less often than its flights would suggest, and the best skin
+   shrinks only slowly with lambda (tests/bench/README.md gives the scan the rule follows). */
+static double skin_from_system(const gs_sim_def *d, double rmin)
+{
+    double n = (double)(d->n_c + d->n_p);
+    double rmean = ((double)d->n_c * d->species[GS_SPECIES_C].radius +
+                    (double)d->n_p * d->species[GS_SPECIES_P].radius) /
+                   n;
+    double sigma = 2 * rmean, rho = n / (d->lx * d->ly), c = d->compacity;
+    double g = (1 - 7 * c / 16) / ((1 - c) * (1 - c));
+    double lambda = 1 / (2 * M_SQRT2 * rho * sigma * g);
+    double skin = sigma * fmin(1.5, 1.5 * pow(lambda / sigma, 0.25)) / rmin;
+    return fmin(SKIN_MAX, fmax(SKIN_MIN, skin));
+}
+
 /* Densest packing of the disks, a generous bound: a compacity beyond it cannot be placed. */
 #define GS_MAX_COMPACITY 0.9069
 
@@ -272,6 +299,18 @@ gs_status gs_sim_def_resolve(gs_sim_def *d)
                         d->update_fraction);
     if (d->end_wall_amplitude < 0)
         d->end_wall_amplitude = d->tray_amplitude / 10.0;
+    if (d->skin > 0 && d->skin < SKIN_MIN)
+        return gs_error(GS_ERR_INVALID,
+                        "[method] skin = %g: give 0 (from the system) or at least %g of the "
+                        "smallest radius",
+                        d->skin, SKIN_MIN);
+    if (d->skin == 0) {
+        double rmin = INFINITY;
+        for (int k = 0; k < GS_SPECIES_COUNT; k++)
+            if ((k == GS_SPECIES_C ? d->n_c : d->n_p) > 0)
+                rmin = fmin(rmin, d->species[k].radius);
+        d->skin = skin_from_system(d, rmin);
+    }
     if (d->init_method == GS_INIT_FILE && d->init_file[0] == '\0')
         return gs_error(GS_ERR_INVALID, "[init] method = file needs [init] file");
     return GS_OK;

@@ -45,8 +45,6 @@ static void elastic(double phi, long n, double target_collisions)
     d.tray_amplitude = 0;
     d.tc = 0;
     d.velocity_rms = 1;
-    /* dense elastic disks collide often between re-lists: a wider skin pays here */
-    d.skin = knob("GRANSEG_BENCH_SKIN", 1.5, 1e-3, 10);
     d.init_method = GS_INIT_PAPER;
     if (gs_sim_def_resolve(&d)) {
         fprintf(stderr, "%s\n", gs_last_error());
@@ -74,10 +72,10 @@ static void elastic(double phi, long n, double target_collisions)
     double coll = (double)(s1.pair_collisions - s0.pair_collisions);
     printf("| elastic disks N=%ld, 50:50, ratio 1.4, phi=%.2f | %.3g collisions | %.2f M "
            "collisions/CPU-s | %.2f events/collision, %.3g rebuilds/collision, %.2g wall "
-           "collisions/collision |\n",
+           "collisions/collision, skin %.3g R_min |\n",
            n, phi, coll, coll / cpu / 1e6, (double)(s1.events - s0.events) / coll,
            (double)(s1.list_rebuilds - s0.list_rebuilds) / coll,
-           (double)(s1.wall_collisions - s0.wall_collisions) / coll);
+           (double)(s1.wall_collisions - s0.wall_collisions) / coll, d.skin);
     gs_sim_free(sim);
 }
 
@@ -90,7 +88,6 @@ static void standard(const char *name, double lx, double ly, long nc, long np, i
     d.n_c = nc;
     d.n_p = np;
     d.integrator = integrator;
-    d.skin = knob("GRANSEG_BENCH_SKIN", d.skin, 1e-3, 10);
     d.tray_amplitude = knob("GRANSEG_BENCH_TRAY_AMPLITUDE", d.tray_amplitude, 0, 1);
     d.threads = (long)knob("GRANSEG_BENCH_THREADS", (double)d.threads, 0, 64);
     if (gs_sim_def_resolve(&d)) {
