@@ -24,7 +24,7 @@ static inline int earlier(gs_calendar_slot a, gs_calendar_slot b)
 static inline void place(gs_calendar *cal, uint32_t slot, gs_calendar_slot entry)
 {
     cal->heap[slot] = entry;
-    cal->pos[entry.particle] = (int32_t)slot;
+    cal->link[entry.particle].pos = (int32_t)slot;
 }
 
 static void sift_up(gs_calendar *cal, uint32_t slot)
@@ -68,7 +68,7 @@ static void heap_reposition(gs_calendar *cal, uint32_t slot)
 
 static void heap_push(gs_calendar *cal, double time, uint32_t i)
 {
-    cal->bucket[i] = IN_HEAP;
+    cal->link[i].bucket = IN_HEAP;
     uint32_t slot = cal->heap_size++;
     place(cal, slot, (gs_calendar_slot){time, i});
     sift_up(cal, slot);
@@ -76,7 +76,7 @@ static void heap_push(gs_calendar *cal, double time, uint32_t i)
 
 static void heap_remove(gs_calendar *cal, uint32_t i)
 {
-    uint32_t slot = (uint32_t)cal->pos[i];
+    uint32_t slot = (uint32_t)cal->link[i].pos;
     gs_calendar_slot last = cal->heap[--cal->heap_size];
     if (slot == cal->heap_size)
         return;
@@ -86,23 +86,22 @@ static void heap_remove(gs_calendar *cal, uint32_t i)
 
 static void list_push(gs_calendar *cal, uint32_t k, uint32_t i)
 {
-    cal->bucket[i] = (int32_t)k;
-    cal->prev[i] = -1;
-    cal->next[i] = cal->head[k];
-    if (cal->head[k] >= 0)
-        cal->prev[cal->head[k]] = (int32_t)i;
+    int32_t first = cal->head[k];
+    cal->link[i] = (gs_calendar_link){.next = first, .prev = -1, .bucket = (int32_t)k};
+    if (first >= 0)
+        cal->link[first].prev = (int32_t)i;
     cal->head[k] = (int32_t)i;
 }
 
 static void list_remove(gs_calendar *cal, uint32_t i)
 {
-    uint32_t k = (uint32_t)cal->bucket[i];
-    if (cal->prev[i] >= 0)
-        cal->next[cal->prev[i]] = cal->next[i];
+    gs_calendar_link l = cal->link[i];
+    if (l.prev >= 0)
+        cal->link[l.prev].next = l.next;
     else
-        cal->head[k] = cal->next[i];
-    if (cal->next[i] >= 0)
-        cal->prev[cal->next[i]] = cal->prev[i];
+        cal->head[l.bucket] = l.next;
+    if (l.next >= 0)
+        cal->link[l.next].prev = l.prev;
 }
 
 /* The bucket of time t; never one already passed, so a late rounding cannot lose an event
@@ -139,15 +138,12 @@ gs_status gs_calendar_init(gs_calendar *cal, size_t n)
     cal->buckets_max = buckets;
     cal->buckets = buckets;
     cal->heap = malloc(sizeof *cal->heap * m);
-    cal->pos = malloc(sizeof *cal->pos * m);
-    cal->bucket = malloc(sizeof *cal->bucket * m);
-    cal->next = malloc(sizeof *cal->next * m);
-    cal->prev = malloc(sizeof *cal->prev * m);
+    cal->link = malloc(sizeof *cal->link * m);
     cal->head = malloc(sizeof *cal->head * buckets);
-    if (!cal->heap || !cal->pos || !cal->bucket || !cal->next || !cal->prev || !cal->head)
+    if (!cal->heap || !cal->link || !cal->head)
         return gs_error(GS_ERR_NOMEM, "cannot allocate the event calendar");
     for (size_t i = 0; i < m; i++)
-        cal->bucket[i] = ABSENT;
+        cal->link[i] = (gs_calendar_link){.next = -1, .prev = -1, .bucket = ABSENT, .pos = -1};
     for (uint32_t k = 0; k < buckets; k++)
         cal->head[k] = -1;
     cal->n = n;
@@ -159,26 +155,24 @@ gs_status gs_calendar_init(gs_calendar *cal, size_t n)
 void gs_calendar_free(gs_calendar *cal)
 {
     free(cal->heap);
-    free(cal->pos);
-    free(cal->bucket);
-    free(cal->next);
-    free(cal->prev);
+    free(cal->link);
     free(cal->head);
     cal->heap = NULL;
-    cal->pos = cal->bucket = cal->next = cal->prev = cal->head = NULL;
+    cal->link = NULL;
+    cal->head = NULL;
 }
 
 void gs_calendar_remove(gs_calendar *cal, const gs_event *ev, uint32_t i)
 {
     (void)ev;
-    int32_t b = cal->bucket[i];
+    int32_t b = cal->link[i].bucket;
     if (b == ABSENT)
         return;
     if (b == IN_HEAP)
         heap_remove(cal, i);
     else
         list_remove(cal, i);
-    cal->bucket[i] = ABSENT;
+    cal->link[i].bucket = ABSENT;
     cal->size--;
 }
 
@@ -190,9 +184,10 @@ void gs_calendar_set(gs_calendar *cal, const gs_event *ev, uint32_t i)
         return;
     }
     double t = ev[i].time;
-    if (cal->bucket[i] == IN_HEAP && bucket_of(cal, t) == cal->current) {
-        cal->heap[cal->pos[i]].time = t;
-        heap_reposition(cal, (uint32_t)cal->pos[i]);
+    if (cal->link[i].bucket == IN_HEAP && bucket_of(cal, t) == cal->current) {
+        uint32_t slot = (uint32_t)cal->link[i].pos;
+        cal->heap[slot].time = t;
+        heap_reposition(cal, slot);
         return;
     }
     gs_calendar_remove(cal, ev, i);
@@ -210,7 +205,7 @@ uint32_t gs_calendar_first(gs_calendar *cal, const gs_event *ev)
         cal->head[cal->current] = -1;
         /* a bucket's events become the heap; pushed one by one they are still few */
         while (i >= 0) {
-            int32_t next = cal->next[i];
+            int32_t next = cal->link[i].next;
             heap_push(cal, ev[i].time, (uint32_t)i);
             i = next;
         }
@@ -225,7 +220,7 @@ static void reset(gs_calendar *cal, double horizon, uint32_t buckets)
     for (uint32_t k = 0; k < used; k++)
         cal->head[k] = -1;
     for (size_t i = 0; i < cal->n; i++)
-        cal->bucket[i] = ABSENT;
+        cal->link[i].bucket = ABSENT;
     cal->buckets = buckets;
     cal->size = cal->heap_size = cal->current = 0;
     cal->inv_width = horizon > 0 && isfinite(horizon) ? (double)cal->buckets / horizon : 0;
@@ -262,7 +257,7 @@ size_t gs_calendar_entries(const gs_calendar *cal, gs_calendar_slot *out)
 {
     size_t count = 0;
     for (size_t i = 0; i < cal->n; i++)
-        if (cal->bucket[i] != ABSENT)
+        if (cal->link[i].bucket != ABSENT)
             out[count++] = (gs_calendar_slot){0, (uint32_t)i};
     return count;
 }
@@ -276,7 +271,7 @@ int gs_calendar_restore(gs_calendar *cal, const gs_event *ev, const gs_calendar_
     cal->current = bucket_of(cal, now);
     for (size_t k = 0; k < count; k++) {
         uint32_t i = entries[k].particle;
-        if (i >= cal->n || cal->bucket[i] != ABSENT || ev[i].kind == GS_EVENT_NONE)
+        if (i >= cal->n || cal->link[i].bucket != ABSENT || ev[i].kind == GS_EVENT_NONE)
             return 0;
         insert(cal, ev[i].time, i);
     }

@@ -33,6 +33,14 @@ typedef struct gs_calendar_slot {
     uint32_t particle;
 } gs_calendar_slot;
 
+/* A particle's place in the calendar, in one 16-byte record: an insertion, a removal and a
+   move into the heap each touch one line of it per particle, where four arrays cost four. */
+typedef struct gs_calendar_link {
+    int32_t next, prev; ///< list links within the bucket
+    int32_t bucket;     ///< its bucket, -2 in the heap, -1 absent
+    int32_t pos;        ///< heap slot while in the heap
+} gs_calendar_link;
+
 typedef struct gs_calendar {
     size_t n;               ///< particles
     uint32_t buckets;       ///< buckets over the epoch, in use
@@ -40,10 +48,8 @@ typedef struct gs_calendar {
     uint32_t current;       ///< the bucket whose events are in the heap
     double inv_width;       ///< buckets per second of epoch
     int32_t *head;          ///< first particle of each bucket's list, -1 when empty
-    int32_t *next, *prev;   ///< list links per particle
-    int32_t *bucket;        ///< per particle: its bucket, -2 in the heap, -1 absent
+    gs_calendar_link *link; ///< per particle
     gs_calendar_slot *heap; ///< binary min-heap of the current bucket
-    int32_t *pos;           ///< heap slot per particle while in the heap
     uint32_t heap_size;
     uint32_t size; ///< events in the calendar
 } gs_calendar;
