@@ -203,6 +203,7 @@ static gs_status after_change(gs_sim *sim, uint32_t i, double now)
 
 static gs_status collide_pair(gs_sim *sim, uint32_t i, uint32_t j, double now)
 {
+    gs_predict_prefetch(sim, j); /* j's prediction comes last, its neighbours' lines first */
     gs_langevin_update(sim, i, now);
     gs_langevin_update(sim, j, now);
     double dx = sim->p[i].x - sim->p[j].x, dy = sim->p[i].y - sim->p[j].y;

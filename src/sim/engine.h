@@ -280,6 +280,7 @@ double gs_drive_path(const gs_sim *sim, int species, double local_time);
 
 /* predict.c */
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now);
+void gs_predict_prefetch(const gs_sim *sim, uint32_t i);
 void gs_predict_particle(gs_sim *sim, uint32_t i, double now);
 void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, double now);
 gs_status gs_predict_merge(gs_sim *sim, gs_offers *offers, int blocks);

@@ -226,12 +226,16 @@ static void cells_around(const gs_neighbors *nb, uint32_t i, int *x0, int *x1, i
     *y1 = cy + 1 < nb->ncy ? cy + 1 : cy;
 }
 
-/* Members of the nine cells around i's, i included: the room gather_around needs. */
-static uint32_t candidates_around(const gs_neighbors *nb, uint32_t i)
+/* Members of the nine cells around i's, i included: the room gather_around needs. While nine
+   full cells fit in `bound`, that bound is the answer, and a re-list reads each cell's count
+   once, in the gather itself. */
+static size_t candidates_around(const gs_neighbors *nb, uint32_t i, size_t bound)
 {
+    if (9 * (size_t)nb->cell_cap <= bound)
+        return 9 * (size_t)nb->cell_cap;
     int x0, x1, y0, y1;
     cells_around(nb, i, &x0, &x1, &y0, &y1);
-    uint32_t candidates = 0;
+    size_t candidates = 0;
     for (int gy = y0; gy <= y1; gy++)
         for (int gx = x0; gx <= x1; gx++)
             candidates += nb->cell_count[gx + nb->ncx * gy];
@@ -290,7 +294,7 @@ static gs_status update_partners(gs_neighbors *nb, size_t n, uint32_t i, const u
 gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, double x, double y)
 {
     /* on the stack in all but crowds far beyond what a skin holds */
-    enum { ON_STACK = 256 };
+    enum { ON_STACK = 512 };
     uint32_t old_count = nb->count[i];
     uint32_t old[ON_STACK], near[ON_STACK];
     uint32_t *kept = old_count <= ON_STACK ? old : malloc(sizeof(uint32_t) * old_count);
@@ -303,7 +307,7 @@ gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, d
         s = cell_insert(nb, i, cell_index(nb, x, y));
     }
     if (!s) {
-        uint32_t room = candidates_around(nb, i);
+        size_t room = candidates_around(nb, i, ON_STACK);
         found = room <= ON_STACK ? near : malloc(sizeof(uint32_t) * room);
         if (!found)
             s = gs_error(GS_ERR_NOMEM, "cannot re-list particle %u", i);

@@ -121,16 +121,28 @@ static void predict_relist(const gs_sim *sim, uint32_t i, double now, gs_event *
     }
 }
 
+/* Asks for the lines of i's neighbours at once: in a large system they come from beyond the
+   core's own cache, and fetched one by one as a prediction reaches them each would stall it
+   in turn. */
+void gs_predict_prefetch(const gs_sim *sim, uint32_t i)
+{
+    uint32_t count;
+    const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
+    for (uint32_t k = 0; k < count; k++)
+        __builtin_prefetch(&sim->p[nbr[k]]);
+}
+
 /* The earliest event of i from `now` within the epoch, whatever its partners hold. The re-list
    and wall times come first: they bound the pair search, which then rejects most neighbours
    early. */
 static gs_event earliest_event(const gs_sim *sim, uint32_t i, double now)
 {
     gs_event best = {.time = sim->epoch_length, .kind = GS_EVENT_NONE};
-    predict_relist(sim, i, now, &best);
-    predict_walls(sim, i, now, &best);
     uint32_t count;
     const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
+    gs_predict_prefetch(sim, i);
+    predict_relist(sim, i, now, &best);
+    predict_walls(sim, i, now, &best);
     for (uint32_t k = 0; k < count; k++) {
         uint32_t j = nbr[k];
         double t = now + pair_delay(sim, i, j, now, best.time - now);

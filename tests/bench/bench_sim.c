@@ -25,7 +25,7 @@ static double knob(const char *name, double dflt, double lo, double hi)
     return v;
 }
 
-static void elastic(double phi, long n, double target_collisions)
+static void elastic(double phi, long n, double target_collisions, double skin)
 {
     gs_sim_def d = gs_sim_def_default();
     double rs = 1.0, rl = 1.4;
@@ -45,6 +45,7 @@ static void elastic(double phi, long n, double target_collisions)
     d.tray_amplitude = 0;
     d.tc = 0;
     d.velocity_rms = 1;
+    d.skin = skin; /* 0: the rule of [method] skin = 0 */
     d.init_method = GS_INIT_PAPER;
     if (gs_sim_def_resolve(&d)) {
         fprintf(stderr, "%s\n", gs_last_error());
@@ -135,13 +136,14 @@ static double number_arg(int argc, char **argv, int *a, double lo, double hi)
 /* --quick: shorter runs; --case NAME (elastic, quarter, full): one case only, for profiling.
    --phi F, --n N and --collisions C set the elastic case's packing fraction, disk count and
    measured collisions (default 0.70, 10000, 1e7), so that it can be run beside a peer code on
-   the same system. */
+   the same system; --skin S its neighbour-list skin in units of the smallest radius (default
+   0: the skin the system's density gives, as for any preset). */
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     int quick = 0;
     const char *only = NULL;
-    double phi = 0.70, n = 10000, collisions = 0;
+    double phi = 0.70, n = 10000, collisions = 0, skin = 0;
     for (int a = 1; a < argc; a++) {
         if (strcmp(argv[a], "--quick") == 0)
             quick = 1;
@@ -155,9 +157,11 @@ int main(int argc, char **argv)
             n = number_arg(argc, argv, &a, 2, 1e7);
         else if (strcmp(argv[a], "--collisions") == 0)
             collisions = number_arg(argc, argv, &a, 1, 1e12);
+        else if (strcmp(argv[a], "--skin") == 0)
+            skin = number_arg(argc, argv, &a, 0, 10);
         else {
             fprintf(stderr, "usage: bench_sim [--quick] [--case elastic|quarter|full] [--phi F] "
-                            "[--n N] [--collisions C]\n");
+                            "[--n N] [--collisions C] [--skin S]\n");
             return 2;
         }
     }
@@ -165,7 +169,7 @@ int main(int argc, char **argv)
         collisions = quick ? 1e6 : 1e7;
     printf("| case | work | speed | |\n|---|---|---|---|\n");
     if (!only || strcmp(only, "elastic") == 0)
-        elastic(phi, 2 * (long)(n / 2), collisions);
+        elastic(phi, 2 * (long)(n / 2), collisions, skin);
     for (int integrator = 0; integrator < 2; integrator++) {
         if (!only || strcmp(only, "quarter") == 0)
             standard("quarter", 0.09, 0.045, 400, 2200, integrator, quick ? 0.2 : 1.0);
