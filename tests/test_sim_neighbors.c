@@ -77,11 +77,45 @@ static void lists_stay_sorted_symmetric_and_exact(void **state)
     gs_sim_free(sim);
 }
 
+/* [method] skin = 0 resolves to the rule of src/sim/README.md: in a gas of one species the
+   ceiling 1.5 contact distances, 3 radii exactly; a smaller skin the denser the tray, as the
+   mean free path falls; an explicit skin kept, one below 1e-3 refused; and the lists built
+   with the resolved skin in units of the smallest radius. */
+static void skin_follows_the_mean_free_path(void **state)
+{
+    (void)state;
+    gs_sim_def gas = standard_box(0.09, 0.045, 0, 10);
+    assert_int_equal(gs_sim_def_resolve(&gas), GS_OK);
+    assert_true(fabs(gas.skin - 3.0) < 1e-12);
+    double previous = INFINITY;
+    for (long np = 300; np <= 2700; np += 800) {
+        gs_sim_def d = standard_box(0.09, 0.045, 400, np);
+        assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+        assert_true(d.skin < previous);
+        assert_true(d.skin > 1.0 && d.skin < 3.6);
+        previous = d.skin;
+        gs_sim_def again = d;
+        assert_int_equal(gs_sim_def_resolve(&again), GS_OK);
+        assert_true(again.skin == d.skin);
+    }
+    gs_sim_def fixed = standard_box(0.09, 0.045, 400, 2200);
+    fixed.skin = 0.8;
+    assert_int_equal(gs_sim_def_resolve(&fixed), GS_OK);
+    assert_true(fixed.skin == 0.8);
+    fixed.skin = 5e-4;
+    assert_int_equal(gs_sim_def_resolve(&fixed), GS_ERR_INVALID);
+    gs_sim *sim = quarter_tray();
+    assert_true(sim->nb.skin == sim->def.skin * sim->radius_min);
+    assert_true(sim->def.skin > 1.0);
+    gs_sim_free(sim);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lists_stay_sorted_symmetric_and_exact),
+        cmocka_unit_test(skin_follows_the_mean_free_path),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -10,7 +10,7 @@
 # environment (tests/bench/README.md lists every knob): GRANSEG_BENCH_WORK (default
 #   /tmp/granseg-edmd), GRANSEG_BENCH_CORE (default 1, the core both run on), GRANSEG_BENCH_PHIS
 #   (default "0.30 0.70"), GRANSEG_BENCH_N (default 10000), GRANSEG_BENCH_BINARY (default
-#   build/bench/bench_sim); bench_sim's own knobs (GRANSEG_BENCH_SKIN, ...) reach it unchanged
+#   build/bench/bench_sim); the elastic case takes the skin its system gives (`method.skin = 0`)
 #
 # The system: N elastic hard disks, half of diameter ratio 1.4 to the other half, equal masses,
 # at packing fraction phi, no drive, no noise, no gravity, no thermostat. EDMD's box is
