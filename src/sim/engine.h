@@ -33,6 +33,14 @@ typedef struct gs_calendar_slot {
     uint32_t particle;
 } gs_calendar_slot;
 
+/* A particle's place in the calendar, in one 16-byte record: an insertion, a removal and a
+   move into the heap each touch one line of it per particle, where four arrays cost four. */
+typedef struct gs_calendar_link {
+    int32_t next, prev; ///< list links within the bucket
+    int32_t bucket;     ///< its bucket, -2 in the heap, -1 absent
+    int32_t pos;        ///< heap slot while in the heap
+} gs_calendar_link;
+
 typedef struct gs_calendar {
     size_t n;               ///< particles
     uint32_t buckets;       ///< buckets over the epoch, in use
@@ -40,10 +48,8 @@ typedef struct gs_calendar {
     uint32_t current;       ///< the bucket whose events are in the heap
     double inv_width;       ///< buckets per second of epoch
     int32_t *head;          ///< first particle of each bucket's list, -1 when empty
-    int32_t *next, *prev;   ///< list links per particle
-    int32_t *bucket;        ///< per particle: its bucket, -2 in the heap, -1 absent
+    gs_calendar_link *link; ///< per particle
     gs_calendar_slot *heap; ///< binary min-heap of the current bucket
-    int32_t *pos;           ///< heap slot per particle while in the heap
     uint32_t heap_size;
     uint32_t size; ///< events in the calendar
 } gs_calendar;
@@ -277,6 +283,7 @@ double gs_drive_path(const gs_sim *sim, int species, double local_time);
 
 /* predict.c */
 double gs_predict_pair(const gs_sim *sim, uint32_t i, uint32_t j, double now);
+void gs_predict_prefetch(const gs_sim *sim, uint32_t i);
 void gs_predict_particle(gs_sim *sim, uint32_t i, double now);
 void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, double now);
 gs_status gs_predict_merge(gs_sim *sim, gs_offers *offers, int blocks);
