@@ -891,17 +891,26 @@ static void member_figures(gs_html *h, const char *dir, const names *l)
 
 static gs_status write_dir(const char *dir);
 
+/* The pages of a directory's members or figures, written before its own page links them. */
+static gs_status write_subpages(const char *dir, const names *l)
+{
+    gs_status s = GS_OK;
+    for (size_t i = 0; !s && i < l->n; i++)
+        if (has_page(dir, l->v[i])) {
+            char sub[PATH_MAX];
+            s = gs_path_join(sub, sizeof sub, dir, l->v[i]);
+            if (!s)
+                s = write_dir(sub);
+        }
+    return s;
+}
+
 static gs_status batch_page(const char *dir, const char *page_path)
 {
     names l;
     gs_status s = list_dir(dir, &l);
-    for (size_t i = 0; !s && i < l.n; i++)
-        if (has_page(dir, l.v[i])) {
-            char sub[PATH_MAX];
-            s = gs_path_join(sub, sizeof sub, dir, l.v[i]);
-            if (!s)
-                s = write_dir(sub);
-        }
+    if (!s)
+        s = write_subpages(dir, &l);
     char title[512];
     page_title(dir, KIND_BATCH, title, sizeof title);
     gs_html *h = NULL;
@@ -1047,13 +1056,8 @@ static gs_status paper_page(const char *dir, const char *page_path)
 {
     names l;
     gs_status s = list_dir(dir, &l);
-    for (size_t i = 0; !s && i < l.n; i++)
-        if (has_page(dir, l.v[i])) {
-            char sub[PATH_MAX];
-            s = gs_path_join(sub, sizeof sub, dir, l.v[i]);
-            if (!s)
-                s = write_dir(sub);
-        }
+    if (!s)
+        s = write_subpages(dir, &l);
     char title[512];
     page_title(dir, KIND_PAPER, title, sizeof title);
     gs_provenance p;
