@@ -959,6 +959,21 @@ static int thumbnail_of(const char *dir, const char *fig, char *out, size_t size
     if (gs_path_join(sub, sizeof sub, dir, fig) || list_dir(sub, &l))
         return 0;
     int found = 0;
+    /* a directory of several figures (a histogram batch: figure_histogram.png and
+       figure_peaks.png) shows the one its name or its figure's title echoes (figure 8, "Voronoi
+       density peaks", the peaks), by the first four letters of the word after "figure_" */
+    for (size_t i = 0; i < l.n && !found; i++) {
+        const char *v = l.v[i];
+        if (has_prefix(v, "figure_") && has_suffix(v, ".png") && strlen(v) >= 7 + 4 + 4 &&
+            is_file(sub, v)) {
+            char word[5];
+            memcpy(word, v + 7, 4);
+            word[4] = '\0';
+            const char *title = gs_report_figure_title(figure_number_of(fig));
+            if (strstr(fig, word) || (title && strstr(title, word)))
+                found = snprintf(out, size, "%s/%s", fig, v) > 0;
+        }
+    }
     for (size_t i = 0; i < l.n && !found; i++)
         if (has_prefix(l.v[i], "figure") && has_suffix(l.v[i], ".png") && is_file(sub, l.v[i]))
             found = snprintf(out, size, "%s/%s", fig, l.v[i]) > 0;
@@ -994,14 +1009,6 @@ static void claims_section(gs_html *h, const char *dir)
     }
     gs_html_table_close(h);
     table_free(&t);
-}
-
-/* The figure number of a figure directory's name ("fig05_msw_vs_c": 5), 0 for another. */
-static int figure_number(const char *name)
-{
-    if (strncmp(name, "fig", 3) != 0 || !isdigit((unsigned char)name[3]))
-        return 0;
-    return atoi(name + 3);
 }
 
 /* Whether a claim's place names figure n ("Sec. IV, Fig. 5"; "Figs. 10 and 12" does not
@@ -1094,7 +1101,7 @@ static gs_status paper_page(const char *dir, const char *page_path)
         gs_html_raw(h, "<p>");
         gs_html_link(h, href, ftitle);
         gs_html_raw(h, "</p>");
-        card_claims(h, have_claims ? &claims : NULL, figure_number(l.v[i]));
+        card_claims(h, have_claims ? &claims : NULL, figure_number_of(l.v[i]));
         gs_html_raw(h, "</div>\n");
     }
     gs_html_raw(h, "</div>\n");

@@ -92,10 +92,10 @@ grep -q '<td>method.update_fraction</td><td class="n">0.05</td>' "$tmp/tradeoff/
   fail "the trade-off's page has no row of update_fraction 0.05"
 
 # Every page written again from the files alone: the same bytes.
-find "$tmp/demo" "$tmp/paper" "$tmp/batch" "$tmp/tradeoff" -name index.html | sort > "$tmp/pages"
+find "$tmp/demo" "$tmp/webm" "$tmp/paper" "$tmp/batch" "$tmp/tradeoff" -name index.html | sort > "$tmp/pages"
 mkdir "$tmp/before"
 while read -r p; do cp "$p" "$tmp/before/$(echo "$p" | tr / _)"; done < "$tmp/pages"
-for d in demo paper batch tradeoff; do "$G" report "$tmp/$d" --quiet || fail "granseg report $d"; done
+for d in demo webm paper batch tradeoff; do "$G" report "$tmp/$d" --quiet || fail "granseg report $d"; done
 while read -r p; do
   cmp -s "$p" "$tmp/before/$(echo "$p" | tr / _)" || fail "granseg report changed $p"
 done < "$tmp/pages"
