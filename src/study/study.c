@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/caption.h"
 #include "granseg/fs_util.h"
 #include "granseg/path.h"
 #include "granseg/plan.h"
@@ -339,7 +340,30 @@ static gs_status draw_member(const gs_study_item *it, const char *store, const c
 /* A sweep that aggregates nothing but whose members draw figures (figure 2: snapshots at three
    compacities) gets them as one image at the top of its directory, figure.png: the members'
    figures one under the other, in member order, so that the figure reads as the paper draws
-   it. Members without a figure, or of another size than the first, leave it out. */
+   it, each row named by its member's compacity at its right end. Members without a figure, or
+   of another size than the first, leave it out. */
+/* "C = 0.446" on a plate at the lower right of each of the n rows of `all`, row_height px
+   each: the figure's rows differ by their compacity, which the members' own figures do not
+   say. Black on white reads the same in either byte order of the pixels. */
+static gs_status label_rows(gs_image *all, const gs_study_figure *f, size_t n, int row_height)
+{
+    cairo_surface_t *surf = cairo_image_surface_create_for_data(
+        all->pixels, CAIRO_FORMAT_ARGB32, all->width, all->height, all->width * 4);
+    cairo_t *cr = cairo_create(surf);
+    double size = row_height / 12.0 + 4;
+    for (size_t i = 0; i < n; i++) {
+        char text[48];
+        snprintf(text, sizeof text, "C = %.3f", f->members[i].compacity);
+        cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+        cairo_set_font_size(cr, size);
+        cairo_text_extents_t e;
+        cairo_text_extents(cr, text, &e);
+        gs_caption_show(cr, all->width - e.x_advance - 0.6 * size,
+                        (double)(i + 1) * row_height - 0.4 * size, text, size, GS_CAPTION_BOLD);
+    }
+    return gs_caption_finish(cr, surf);
+}
+
 static gs_status stack_member_figures(const gs_study_figure *f, const char *dir)
 {
     gs_image *rows = calloc(f->n_members ? f->n_members : 1, sizeof *rows);
@@ -366,6 +390,8 @@ static gs_status stack_member_figures(const gs_study_figure *f, const char *dir)
         s = gs_image_resize(&all, rows[0].width, rows[0].height * (int)n);
         for (size_t i = 0; !s && i < n; i++)
             memcpy(all.pixels + i * row_bytes, rows[i].pixels, row_bytes);
+        if (!s)
+            s = label_rows(&all, f, n, rows[0].height);
         char path[PATH_MAX];
         if (!s)
             s = gs_path_join(path, sizeof path, dir, "figure.png");

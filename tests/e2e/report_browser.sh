@@ -58,6 +58,23 @@ size() { python3 -c 'import sys; d = open(sys.argv[1], "rb").read(24); print(int
 set -- $(size "$tmp/paper/fig02/m000/figure.png") $(size "$tmp/paper/fig02/figure.png")
 [ "$#" -eq 4 ] && [ "$3" -eq "$1" ] && [ "$4" -eq $((3 * $2)) ] ||
   fail "fig02/figure.png is not the three members' figures stacked: $*"
+# each row named by its compacity at its lower right, where the member's own figure is white
+python3 - "$tmp/paper/fig02/m000/figure.png" "$tmp/paper/fig02/figure.png" <<'PY' ||
+import sys
+sys.path.insert(0, "tests/support")
+from report_check import png_pixels
+def dark(path, row):
+    w, h, ch, rows = png_pixels(open(path, "rb").read())
+    hh = h // (3 if row is not None else 1)
+    y0 = (row or 0) * hh
+    return sum(1 for y in range(y0 + hh - hh // 8, y0 + hh) for x in range(w - w // 4, w)
+               if sum(rows[y][x * ch:x * ch + 3]) < 200)
+member = dark(sys.argv[1], None)
+rows = [dark(sys.argv[2], r) for r in range(3)]
+print("dark pixels at the lower right: member", member, "stacked rows", rows)
+sys.exit(0 if member == 0 and all(n > 50 for n in rows) else 1)
+PY
+  fail "fig02/figure.png's rows are not labelled with their compacities"
 grep -q 'Figure 5: late mean stripe width against compacity' "$tmp/paper/index.html" ||
   fail "the front page does not name figure 5 in words"
 
