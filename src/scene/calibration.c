@@ -31,7 +31,7 @@ static char *const calibration_keys[] = {
     "method.update_fraction=0.01",
     "method.threads=1",
     "run.seed=1",
-    "run.duration=" GS_CALIBRATION_SPAN_TEXT,
+    ("run.duration=" GS_CALIBRATION_SPAN_TEXT), /* one element: the parentheses say so */
     "output.products=series",
 };
 

@@ -224,18 +224,18 @@ const gs_integrator_scheme gs_integrator_schemes[GS_INTEGRATOR_COUNT] = {
                              "and at a sweep when not stepped in the last sweep interval; the "
                              "step is Euler-Maruyama over the time since its last step, the tray "
                              "velocity taken at the start",
-                             paper_step, 1, 0, 0},
+                             paper_step, 1, 0, 0, 0},
     [GS_INTEGRATOR_EXACT] = {"exact",
                              "the paper's rule of when to step, with the exact Ornstein-Uhlenbeck "
                              "step and periodic drive over the time since the last step, and "
                              "positions moved onto the exact mean path at sweeps",
-                             exact_step, 1, 1, 1},
+                             exact_step, 1, 1, 1, 0},
     [GS_INTEGRATOR_SWEEP] = {"sweep",
                              "every particle stepped at every sweep instant and only then: the "
                              "exact Ornstein-Uhlenbeck step with the periodic drive over the sweep "
                              "interval, positions moved onto the exact mean path of the last "
                              "flight; collisions change velocities only by the collision rule",
-                             sweep_step, 0, 1, 1},
+                             sweep_step, 0, 1, 1, 0},
     [GS_INTEGRATOR_STRANG] = {"strang",
                               "sweep's steps centred on the sweeps (Strang's symmetric splitting): "
                               "half an exact Ornstein-Uhlenbeck step with the periodic drive at "

@@ -148,11 +148,11 @@ static gs_status member_number(const char *dir, const gs_member *m, const char *
     } else if (!slash) {
         s = gs_claim_series_number(src->kind, t, a, tab.n_rows, src->t, out);
     } else if (strcmp(src->kind, "late") == 0) {
-        double x, y;
+        double x = NAN, y = NAN;
         s = gs_claim_series_number("late", t, a, tab.n_rows, 0, &x);
         if (!s)
             s = gs_claim_series_number("late", t, b, tab.n_rows, 0, &y);
-        *out = x / y;
+        *out = s ? NAN : x / y;
     } else {
         double *r = malloc((tab.n_rows + 1) * sizeof *r);
         if (!r) {
