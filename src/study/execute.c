@@ -31,6 +31,7 @@ typedef struct context {
     size_t n_presets;
     char store[PATH_MAX], out[PATH_MAX], presets_dir[PATH_MAX], preset[PATH_MAX], exe[PATH_MAX];
     char out_given[PATH_MAX]; /* the directory as the user named it: messages, titles */
+    double cost_started;      /* the plan's cost of the simulations the pool started [CPU s] */
     char **argv;              /* the workers' command line */
     size_t argc;
 } context;
@@ -316,7 +317,7 @@ static gs_status draw(const context *c)
 
 /* The pool, then the figures. A batch skips the simulations whose members are all finished in
    DIR, and draws its figure from whatever finished, failed simulations or not. */
-static gs_status run_all(const context *c)
+static gs_status run_all(context *c)
 {
     const gs_study_request *r = c->req;
     const gs_study *st = &c->study;
@@ -361,6 +362,7 @@ static gs_status run_all(const context *c)
                     .host_factor = cal.factor};
     gs_pool_report rep;
     gs_status ran = gs_pool_run(st, &pool, &rep);
+    c->cost_started = rep.cost_started;
     free(skip);
     if (ran == GS_ERR_INTERRUPTED || (ran && !c->batch))
         return ran;
@@ -374,14 +376,14 @@ static gs_status run_all(const context *c)
 }
 
 /* The directory's provenance and its pages, after its figures are drawn: the cost of the
-   whole command (the workers' too) beside the plan's estimate of the simulations it ran; a draw
-   runs none, so it has no estimate. */
+   whole command (the workers' too) beside the plan's estimate of the simulations it started
+   (those the store already held cost it nothing); a draw runs none, so it has no estimate. */
 static gs_status write_report(const context *c, double wall0)
 {
     gs_provenance p;
     gs_provenance_measure(c->batch ? "batch" : "paper", gs_wall_seconds() - wall0, &p);
     if (c->req->action != GS_STUDY_DRAW)
-        p.estimate_s = c->study.cost_shared;
+        p.estimate_s = c->cost_started;
     gs_status s = gs_provenance_write(c->out_given, &p);
     if (!s)
         s = gs_report_write(c->out_given);

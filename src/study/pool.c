@@ -234,6 +234,7 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
             int slot = 0;
             while (pids[slot])
                 slot++;
+            rep->cost_started += p->sims[k].cost * pool->host_factor;
             gs_status ss = spawn(p, k, pool, share, &pids[slot]);
             if (ss) {
                 char what[1100];

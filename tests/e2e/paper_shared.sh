@@ -116,7 +116,8 @@ done
 same_csv sep_long long
 
 # an edited definition is refused, naming the file and the key
-run=$(dirname "$(grep -l '^n_p = 250$' runs/*/params.ini | head -n 1)")
+# (seed 1: figure 3's run; seed 2 is figure 5's alone, which figure 3 does not read)
+run=$(dirname "$(grep -l '^n_p = 250$' runs/*/params.ini | xargs grep -l '^seed = 1$' | head -n 1)")
 cp "$run/params.ini" saved.ini
 sed -i 's/^cp = 0.20000000000000001$/cp = 0.25/' "$run/params.ini"
 rc=0
