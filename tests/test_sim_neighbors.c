@@ -85,11 +85,13 @@ static void skin_follows_the_mean_free_path(void **state)
 {
     (void)state;
     gs_sim_def gas = standard_box(0.09, 0.045, 0, 10);
+    gas.skin = 0;
     assert_int_equal(gs_sim_def_resolve(&gas), GS_OK);
     assert_true(fabs(gas.skin - 3.0) < 1e-12);
     double previous = INFINITY;
     for (long np = 300; np <= 2700; np += 800) {
         gs_sim_def d = standard_box(0.09, 0.045, 400, np);
+        d.skin = 0;
         assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
         assert_true(d.skin < previous);
         assert_true(d.skin > 1.0 && d.skin < 3.6);
@@ -106,7 +108,7 @@ static void skin_follows_the_mean_free_path(void **state)
     assert_int_equal(gs_sim_def_resolve(&fixed), GS_ERR_INVALID);
     gs_sim *sim = quarter_tray();
     assert_true(sim->nb.skin == sim->def.skin * sim->radius_min);
-    assert_true(sim->def.skin > 1.0);
+    assert_true(sim->def.skin > 0);
     gs_sim_free(sim);
 }
 

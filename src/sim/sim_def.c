@@ -51,7 +51,7 @@ gs_sim_def gs_sim_def_default(void)
         .integrator = GS_INTEGRATOR_EXACT,
         .update_fraction = 0.01,
         .tc = 5e-5,
-        .skin = 0,
+        .skin = 0.8,
         .threads = 1,
         .init_method = GS_INIT_PAPER,
         .velocity_rms = -1.0,
