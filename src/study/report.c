@@ -364,6 +364,20 @@ static kind kind_of(const char *dir)
 }
 
 /* The title of a page: a figure's words, else the preset's name or the directory's. */
+/* A run's or batch's title from its preset's name: a figure preset ("fig05_msw_vs_c") by the
+   figure's title in words, any other as "Run NAME" or "Batch NAME". */
+static void named_title(const char *name, const char *what, char *out, size_t size)
+{
+    char num[6];
+    snprintf(num, sizeof num, "%.5s", name);
+    const char *words =
+        strlen(name) > 5 && name[5] == '_' ? gs_report_figure_title(figure_number_of(num)) : NULL;
+    if (words)
+        snprintf(out, size, "%s", words);
+    else
+        snprintf(out, size, "%s %s", what, name);
+}
+
 static void page_title(const char *dir_given, kind k, char *out, size_t size)
 {
     /* "dir/.." is named by the directory it is */
@@ -393,15 +407,7 @@ static void page_title(const char *dir_given, kind k, char *out, size_t size)
         char name[256];
         preset_name(params, trimmed, name, sizeof name);
         free(params);
-        char num[6];
-        snprintf(num, sizeof num, "%.5s", name);
-        const char *words = strlen(name) > 5 && name[5] == '_'
-                                ? gs_report_figure_title(figure_number_of(num))
-                                : NULL;
-        if (words)
-            snprintf(out, size, "%s", words);
-        else
-            snprintf(out, size, "Run %s", name);
+        named_title(name, "Run", out, size);
     } else if (k == KIND_BATCH) {
         /* the preset's name, as its members record it */
         char first[PATH_MAX], name[256];
@@ -410,15 +416,7 @@ static void page_title(const char *dir_given, kind k, char *out, size_t size)
                            : NULL;
         preset_name(params, trimmed, name, sizeof name);
         free(params);
-        char num[6];
-        snprintf(num, sizeof num, "%.5s", name);
-        const char *words = strlen(name) > 5 && name[5] == '_'
-                                ? gs_report_figure_title(figure_number_of(num))
-                                : NULL;
-        if (words)
-            snprintf(out, size, "%s", words);
-        else
-            snprintf(out, size, "Batch %s", name);
+        named_title(name, "Batch", out, size);
     } else if (k == KIND_PAPER) {
         snprintf(out, size, "The figure set %s", trimmed);
     } else {
