@@ -24,10 +24,10 @@ static const gs_cli_option claims_options[] = {
 
 const gs_cli_command gs_cli_claims_command = {
     .name = "claims",
-    .synopsis = "[RECORDS.ini] [--store DIR] [--collect] [--tests DIR] [-j N] [--set "
-                "method.KEY=VALUE]\n"
-                "[--out DIR] [--quiet]\n"
-                "[RECORDS.ini] --plan",
+    .synopsis =
+        "[RECORDS.ini] [--store DIR] [--collect] [--tests DIR] [-j N] [--out DIR] [--quiet]\n"
+        "[RECORDS.ini] ... --set method.KEY=VALUE...\n"
+        "[RECORDS.ini] --plan",
     .description =
         "Evaluates the paper's claims: reads the records (default\n"
         "presets/claims/claims.ini), runs every simulation of the presets they read that the\n"
@@ -36,10 +36,11 @@ const gs_cli_command gs_cli_claims_command = {
         "uncertainty from independent seeds, applies its criterion and writes DIR/claims.md\n"
         "and DIR/claims.csv. A record whose runs are not all stored is 'not evaluated'.",
     GS_CLI_OPTIONS(claims_options),
-    .set_help = "only method.integrator and method.update_fraction: evaluates every record with\n"
-                "that numerical method (the figure-level trade of the integrators); any other\n"
-                "key is refused, since the records name their presets, whose keys the criteria\n"
-                "were written for",
+    .set_help = "only method.integrator, method.update_fraction and method.noise_reading: "
+                "evaluates every record with that numerical method (the figure-level trade of "
+                "the integrators) or that reading of the noise (a preset that sweeps the key "
+                "keeps its sweep); any other key is refused, since the records name their "
+                "presets, whose keys the criteria were written for",
     .out_help = "where claims.md, claims.csv and data/ go (default output/claims)",
     .quiet_help = GS_CLI_QUIET_NO_PROGRESS,
     .min_positional = 0,
@@ -47,6 +48,19 @@ const gs_cli_command gs_cli_claims_command = {
     .exit_codes = GS_CLI_EXIT_OK
     "1    a file could not be read or written\n" GS_CLI_EXIT_USAGE GS_CLI_EXIT_STUDY_INTERRUPTED,
 };
+
+/* The keys a claims table may be evaluated at: the numerical method and the reading of the
+   noise, choices the paper leaves to the implementation; the physics the criteria were
+   written for stays the presets'. */
+static int claims_may_set(const char *assignment)
+{
+    static const char *const keys[] = {
+        "method.integrator=", "method.update_fraction=", "method.noise_reading="};
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
+        if (strncmp(assignment, keys[k], strlen(keys[k])) == 0)
+            return 1;
+    return 0;
+}
 
 int gs_cli_claims(int argc, char **argv)
 {
@@ -57,11 +71,10 @@ int gs_cli_claims(int argc, char **argv)
                              .out_dir = args.out,
                              .quiet = args.quiet};
     for (size_t i = 0; !code && i < args.n_sets; i++)
-        if (strncmp(args.sets[i], "method.integrator=", 18) != 0 &&
-            strncmp(args.sets[i], "method.update_fraction=", 23) != 0) {
+        if (!claims_may_set(args.sets[i])) {
             fprintf(stderr,
-                    "granseg claims: --set %s: only method.integrator and "
-                    "method.update_fraction may change: the records name their presets, whose "
+                    "granseg claims: --set %s: only method.integrator, method.update_fraction "
+                    "and method.noise_reading may change: the records name their presets, whose "
                     "keys the criteria were written for\n",
                     args.sets[i]);
             code = GS_EXIT_USAGE;

@@ -270,13 +270,20 @@ msg=$("$GRANSEG" claims "$T/records.ini" --store "$T/empty3" --out "$T/bad3" --c
 code=$?
 set -e
 [ "$code" -eq 2 ] || fail "--set restitution.cc exited $code: $msg"
-echo "$msg" | grep -q "only method.integrator and method.update_fraction may change" ||
+echo "$msg" | grep -q "only method.integrator, method.update_fraction and method.noise_reading may change" ||
     fail "--set refusal message: $msg"
 [ ! -e "$T/bad3/claims.csv" ] || fail "a refused --set left a table"
 "$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/sweep" --collect \
     --set method.integrator=sweep --set method.update_fraction=0.05 --quiet
 head -1 "$T/sweep/claims.md" | grep -qx 'Every preset evaluated with `method.integrator=sweep`, `method.update_fraction=0.05`.' ||
     fail "the method line: $(head -1 "$T/sweep/claims.md")"
+# the reading of the noise may change too, named above the rows as the method is
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/vector" --collect \
+    --set method.noise_reading=vector --quiet
+head -1 "$T/vector/claims.md" | grep -qx 'Every preset evaluated with `method.noise_reading=vector`.' ||
+    fail "the noise-reading line: $(head -1 "$T/vector/claims.md")"
+grep '^"T2",' "$T/vector/claims.csv" | grep -q '"not evaluated"' ||
+    fail "T2 in the other noise reading read the stored runs: $(grep '^"T2",' "$T/vector/claims.csv")"
 # the store's runs are at the presets' method: at another, a record that reads runs is not
 # evaluated
 grep '^"T2",' "$T/sweep/claims.csv" | grep -q '"not evaluated"' ||
