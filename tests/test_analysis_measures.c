@@ -345,8 +345,11 @@ static void bad_definitions_and_snapshots_are_rejected(void **state)
     gs_msw_def m = gs_msw_def_default();
     m.pixel = 0;
     assert_int_equal(gs_measure_set_create(&d, &m, &set), GS_ERR_INVALID);
-    d.measures = 1u << 7;
-    assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_ERR_INVALID);
+    /* the measures of the MSW mask check its definition too */
+    d.measures = GS_MEASURE_DOMAIN_SHAPE;
+    assert_int_equal(gs_measure_set_create(&d, &m, &set), GS_ERR_INVALID);
+    d.measures = GS_MEASURE_MASK_PERSISTENCE;
+    assert_int_equal(gs_measure_set_create(&d, &m, &set), GS_ERR_INVALID);
     d.measures = 1u << GS_MEASURE_COUNT;
     assert_int_equal(gs_measure_set_create(&d, NULL, &set), GS_ERR_INVALID);
     d = gs_sample_def_default();

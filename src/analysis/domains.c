@@ -43,19 +43,35 @@ static gs_status reserve(gs_domains_workspace *ws, size_t np)
     return GS_OK;
 }
 
-/* Marks the domain that holds mask pixel `start` and returns its number of pixels. Each pixel
+/* A domain's pixels and the sums of their column and row indices and of their squares, about
+   the pixel the fill starts from: each sum is an integer, which a double holds exactly while it
+   is under 2^53 (any grid under 9000 pixels a side; the full tray's is 240 x 120), so the
+   variances below lose nothing to cancellation. */
+typedef struct moments {
+    size_t pixels;
+    double si, sj, sii, sjj;
+} moments;
+
+/* Marks the domain that holds mask pixel `start` and returns its pixels' moments. Each pixel
    enters the stack once (it is marked when pushed), so the stack never holds more than the
    grid. */
-static size_t fill(gs_domains_workspace *ws, const gs_scalar_field *f, size_t start)
+static moments fill(gs_domains_workspace *ws, const gs_scalar_field *f, size_t start)
 {
     long nx = (long)f->nx, ny = (long)f->ny;
-    size_t top = 0, pixels = 0;
+    long i0 = (long)(start % f->nx), j0 = (long)(start / f->nx);
+    size_t top = 0;
+    moments m = {0};
     ws->stack[top++] = start;
     ws->seen[start] = 1;
     while (top) {
         size_t p = ws->stack[--top];
-        pixels++;
         long i = (long)(p % f->nx), j = (long)(p / f->nx);
+        double u = (double)(i - i0), v = (double)(j - j0);
+        m.pixels++;
+        m.si += u;
+        m.sj += v;
+        m.sii += u * u;
+        m.sjj += v * v;
         for (long dj = -1; dj <= 1; dj++)
             for (long di = -1; di <= 1; di++) {
                 long a = i + di, b = j + dj;
@@ -68,7 +84,16 @@ static size_t fill(gs_domains_workspace *ws, const gs_scalar_field *f, size_t st
                 }
             }
     }
-    return pixels;
+    return m;
+}
+
+/* The second central moment along one axis of a domain's pixel squares, per unit area, in
+   pixels squared: the variance of the pixel centres plus a pixel's own 1/12, so that one pixel,
+   or an a x b block, has its exact continuous moments. */
+static double variance(double n, double s, double ss)
+{
+    double mean = s / n;
+    return fmax(0, ss / n - mean * mean) + 1.0 / 12.0;
 }
 
 gs_status gs_domains_compute(gs_domains_workspace *ws, const gs_scalar_field *field,
@@ -89,19 +114,45 @@ gs_status gs_domains_compute(gs_domains_workspace *ws, const gs_scalar_field *fi
         return s;
     memset(ws->seen, 0, np);
     size_t count = 0, total = 0, largest = 0;
+    /* log_ratio: sum over domains of pixels x ln sqrt(I_yy / I_xx); ixx, iyy: sums of the
+       domains' moments [pixels x m^2] */
+    double log_ratio = 0, ixx = 0, iyy = 0;
+    double dx2 = field->dx * field->dx, dy2 = field->dy * field->dy;
     for (size_t p = 0; p < np; p++) {
         if (!field->mask[p] || ws->seen[p])
             continue;
-        size_t n = fill(ws, field, p);
+        moments m = fill(ws, field, p);
+        size_t n = m.pixels;
+        double a = (double)n;
+        double vx = dx2 * variance(a, m.si, m.sii), vy = dy2 * variance(a, m.sj, m.sjj);
+        log_ratio += a * 0.5 * log(vy / vx);
+        ixx += a * vx;
+        iyy += a * vy;
         count++;
         total += n;
         largest = n > largest ? n : largest;
     }
     double pixel_area = field->dx * field->dy;
+    out->anisotropy = count ? exp(log_ratio / (double)total) : NAN;
+    out->anisotropy_sum = count ? sqrt(iyy / ixx) : NAN;
     out->count = count;
     out->area_total = (double)total * pixel_area;
     out->area_largest = (double)largest * pixel_area;
     out->area_mean = count ? out->area_total / (double)count : NAN;
     out->largest_fraction = count ? (double)largest / (double)total : NAN;
+    return GS_OK;
+}
+
+gs_status gs_mask_persistence(const uint8_t *previous, const uint8_t *current, size_t n,
+                              double *out)
+{
+    if (!previous || !current || !out)
+        return gs_error(GS_ERR_INVALID, "mask persistence: no mask or result");
+    size_t kept = 0, now = 0;
+    for (size_t p = 0; p < n; p++) {
+        now += current[p] != 0;
+        kept += current[p] && previous[p];
+    }
+    *out = now ? (double)kept / (double)now : NAN;
     return GS_OK;
 }

@@ -2,8 +2,9 @@
 
 #include "granseg/measures.h"
 
-static const char *const measure_names[] = {"msw",   "available_area", "voronoi",   "temperature",
-                                            "walls", "domains",        "end_walls", NULL};
+static const char *const measure_names[] = {
+    "msw",     "available_area", "voronoi",      "temperature",      "walls",
+    "domains", "end_walls",      "domain_shape", "mask_persistence", NULL};
 
 gs_sample_def gs_sample_def_default(void)
 {

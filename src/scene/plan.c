@@ -112,15 +112,17 @@ void gs_plan_make(const gs_scene *sc, gs_plan *p)
     }
     if (p->series)
         p->n_rows = count_multiples(sc->run.sample_interval, T);
-    /* walls and end_walls have no interval key: they are due at every series row; domains
-       labels the MSW mask at msw's interval */
+    /* walls and end_walls have no interval key: they are due at every series row; domains,
+       domain_shape and mask_persistence read the MSW mask at msw's interval */
     const double iv[GS_MEASURE_COUNT] = {sc->sample.msw_interval,
                                          sc->sample.area_interval,
                                          sc->sample.voronoi_interval,
                                          sc->sample.temperature_interval,
                                          0.0,
                                          sc->sample.msw_interval,
-                                         0.0};
+                                         0.0,
+                                         sc->sample.msw_interval,
+                                         sc->sample.msw_interval};
     double measured = fmax(0, T - fmax(0, p->measure_start));
     for (int k = 0; k < GS_MEASURE_COUNT; k++) {
         if (!(p->measures & (1u << k)))
@@ -149,10 +151,14 @@ void gs_plan_make(const gs_scene *sc, gs_plan *p)
     p->cost_sim = cost_collision * p->n_collisions + cost_particle_second * n * T +
                   cost_particle_update * n * p->n_sweeps;
     double px = sc->msw.pixel > 0 ? (d->lx / sc->msw.pixel) * (d->ly / sc->msw.pixel) : 0;
-    /* msw and domains share one field a sample; labelling it costs about one more pass */
-    size_t n_field = p->n_eval[0] > p->n_eval[5] ? p->n_eval[0] : p->n_eval[5];
+    /* msw and the measures of its mask share one field a sample; labelling it (domains and
+       domain_shape together) costs about one more pass */
+    size_t n_field = 0, n_label = p->n_eval[5] > p->n_eval[7] ? p->n_eval[5] : p->n_eval[7];
+    for (int k = 0; k < GS_MEASURE_COUNT; k++)
+        if ((k == 0 || k == 5 || k == 7 || k == 8) && p->n_eval[k] > n_field)
+            n_field = p->n_eval[k];
     double n_msw =
-        (double)(n_field + p->n_eval[5]) + ((p->overlays & GS_NEED_DOMAINS) ? p->n_frames : 0);
+        (double)(n_field + n_label) + ((p->overlays & GS_NEED_DOMAINS) ? p->n_frames : 0);
     double n_vor = (double)(p->n_eval[1] + p->n_eval[2]) +
                    ((p->overlays & GS_NEED_VORONOI) ? (double)p->n_frames : 0);
     p->cost_measures = n_msw * px * cost_msw_pixel + n_vor * (double)d->n_c * cost_voronoi_c;
@@ -185,7 +191,8 @@ static const char *yes(int b)
 void gs_plan_print(const gs_plan *p, FILE *out)
 {
     static const char *const mnames[GS_MEASURE_COUNT] = {
-        "msw", "available_area", "voronoi", "temperature", "walls", "domains", "end_walls"};
+        "msw",     "available_area", "voronoi",      "temperature",     "walls",
+        "domains", "end_walls",      "domain_shape", "mask_persistence"};
     fprintf(out, "[plan]\n");
     fprintf(out, "products =");
     int any = 0;
