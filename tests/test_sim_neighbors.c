@@ -112,12 +112,48 @@ static void skin_follows_the_mean_free_path(void **state)
     gs_sim_free(sim);
 }
 
+/* The trade-off test's tray, 0.03 x 0.015 m with 44 c's and 244 p's, whose reduced system
+   for the paper's start is 12 disks in 6 x 3 mm: with the system's skin (the default), with
+   the largest skin the key takes (10 smallest radii, wider than the reduced box's height), and
+   with 0.8, the start ends and the run goes on. A definition whose skin of 0 was never
+   resolved is refused with a message: taken as a skin of zero it made every hard-disk epoch of
+   the compression last no time, and the start never ended. */
+static void a_tiny_tray_starts_with_any_skin(void **state)
+{
+    (void)state;
+    const double skins[] = {0, 10, 0.8};
+    for (size_t k = 0; k < sizeof skins / sizeof skins[0]; k++)
+        for (uint64_t seed = 1; seed <= 3; seed++) {
+            gs_sim_def d = standard_box(0.03, 0.015, 44, 244);
+            d.skin = skins[k];
+            assert_int_equal(gs_sim_def_resolve(&d), GS_OK);
+            assert_true(d.skin > 0 && d.skin <= 10);
+            if (skins[k] > 0)
+                assert_true(d.skin == skins[k]);
+            gs_sim *sim = NULL;
+            assert_int_equal(gs_sim_create(&d, seed, &sim), GS_OK);
+            assert_true(sim->nb.skin == d.skin * sim->radius_min);
+            assert_int_equal(gs_sim_advance(sim, 0.01), GS_OK);
+            assert_true(gs_sim_stats_get(sim).pair_collisions > 0);
+            assert_int_equal(gs_sim_check(sim, 1e-6), GS_OK);
+            gs_sim_free(sim);
+        }
+    gs_sim_def raw = standard_box(0.03, 0.015, 44, 244);
+    assert_int_equal(gs_sim_def_resolve(&raw), GS_OK);
+    raw.skin = 0;
+    gs_sim *sim = NULL;
+    assert_int_equal(gs_sim_create(&raw, 1, &sim), GS_ERR_INVALID);
+    assert_null(sim);
+    assert_non_null(strstr(gs_last_error(), "gs_sim_def_resolve"));
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(lists_stay_sorted_symmetric_and_exact),
         cmocka_unit_test(skin_follows_the_mean_free_path),
+        cmocka_unit_test(a_tiny_tray_starts_with_any_skin),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

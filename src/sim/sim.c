@@ -10,6 +10,13 @@
 
 static gs_status new_sim(const gs_sim_def *def, uint64_t seed, size_t n, gs_sim **out)
 {
+    /* method.skin = 0 asks gs_sim_def_resolve for the system's skin; taken as it is, a zero
+       skin would make a hard-disk epoch (a few flights of half a skin) last no time, and the
+       event loop would end epochs forever without reaching any later time */
+    if (!(def->skin > 0))
+        return gs_error(GS_ERR_INVALID,
+                        "[method] skin = %g: resolve the definition first (gs_sim_def_resolve)",
+                        def->skin);
     /* aligned for its per-block contexts, which keep to cache lines of their own */
     size_t bytes = gs_cache_lines(sizeof(gs_sim));
     gs_sim *sim = aligned_alloc(GS_CACHE_LINE, bytes);

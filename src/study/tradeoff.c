@@ -920,7 +920,8 @@ static gs_status run_knob(const char *preset, char *const *overrides, size_t n_o
                      st[0].message);
     int ref = reference_of(knob);
     for (size_t g = 0; g < n && !s; g++) {
-        if (st[g].group != (int)g)
+        /* a refused setting's definition is not resolved: it has nothing to run */
+        if (st[g].group != (int)g || st[g].failed)
             continue;
         for (long k = 0; k < def->seeds; k++) {
             if (def->progress)
