@@ -85,7 +85,9 @@ static void a_fixed_file_gives_its_factor_and_the_plan_scales_by_it(void **state
     assert_string_equal(got.path, path);
 
     static gs_scene scene;
-    if (gs_scene_load("presets/fig03_msw_time.ini", NULL, 0, &scene))
+    /* at the method figure 3's 570 s were estimated for, whatever the preset's default */
+    char *method[] = {"method.integrator=exact", "method.update_fraction=0.01"};
+    if (gs_scene_load("presets/fig03_msw_time.ini", method, 2, &scene))
         fail_msg("%s", gs_last_error());
     gs_plan plan, scaled;
     gs_plan_make(&scene, &plan);

@@ -145,8 +145,9 @@ static void collision_estimate_follows_the_density(void **state)
     for (int k = 0; k < 2; k++) {
         char set[64];
         snprintf(set, sizeof set, "system.n_p=%.0f", n_p[k]);
-        char *sets[] = {set};
-        if (gs_scene_load("presets/fig05_msw_vs_c.ini", sets, 1, &scene))
+        /* the runs' method, whatever the preset's default */
+        char *sets[] = {set, "method.integrator=exact", "method.update_fraction=0.01"};
+        if (gs_scene_load("presets/fig05_msw_vs_c.ini", sets, 3, &scene))
             fail_msg("%s", gs_last_error());
         gs_plan_make(&scene, &p[k]);
         double ratio = p[k].n_collisions / counted[k];
