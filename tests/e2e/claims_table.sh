@@ -13,6 +13,10 @@ fail() { echo "FAIL: $*"; exit 1; }
 
 cat >"$T/tiny.ini" <<EOF2
 base = $ROOT/presets/standard.ini
+; the method the counts below were seen at, whatever the presets' default
+[method]
+integrator = exact
+update_fraction = 0.01
 [system]
 lx = 0.045
 ly = 0.0225
@@ -35,6 +39,10 @@ measure = available_area
 EOF2
 cat >"$T/one.ini" <<EOF2
 base = $ROOT/presets/standard.ini
+; the method the counts below were seen at, whatever the presets' default
+[method]
+integrator = exact
+update_fraction = 0.01
 [system]
 lx = 0.045
 ly = 0.0225
@@ -51,6 +59,10 @@ products = series
 EOF2
 cat >"$T/hist.ini" <<EOF2
 base = $ROOT/presets/fig07_voronoi_hist.ini
+; the method the counts below were seen at, whatever the presets' default
+[method]
+integrator = exact
+update_fraction = 0.01
 [system]
 lx = 0.045
 ly = 0.0225

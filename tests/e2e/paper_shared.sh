@@ -129,7 +129,8 @@ cp saved.ini "$run/params.ini"
 # an observer's params.ini edited after its run differs from its manifest: the observer runs
 # again; one that its manifest records (another scene's keys whose digest starts alike) is
 # refused, naming the file and the key
-obs=$(ls -d "$run"/o-* | head -n 1)
+# (one the figures' own request reads: fig03_t's 1.5 s, not the shorter or longer ones)
+obs=$(dirname "$(grep -l '^duration = 1.5$' "$run"/o-*/params.ini | head -n 1)")
 sed -i 's/^seed = 1$/seed = 7/' "$obs/params.ini"
 "$G" paper --presets presets --store runs --out edited --quiet 2> err || { cat err; fail "an edited observer params.ini was not repaired"; }
 grep -q '^seed = 1$' "$obs/params.ini" || fail "the edited observer params.ini is still there"
