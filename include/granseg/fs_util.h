@@ -26,6 +26,11 @@ gs_status gs_fs_open_input(const char *path, const char *what, uint64_t max_byte
 /// GS_ERR_IO names the component that failed.
 gs_status gs_fs_mkdir_p(const char *path);
 
+/// Removes `path` and everything under it, without following symbolic links (a link is removed,
+/// not what it points to); a missing path is fine. For directories a command derives and owns,
+/// never for the user's. GS_ERR_IO names the entry that could not be removed.
+gs_status gs_fs_remove_tree(const char *path);
+
 /// An exclusive hold on a directory: one writer per run directory. The lock is flock(2) on
 /// `DIR/.granseg.lock`, which holds the holder's process id; the kernel releases it when the
 /// process ends, however it ends, so that no stale lock outlives a SIGKILL.

@@ -4,6 +4,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,6 +44,32 @@ gs_status gs_fs_mkdir_p(const char *path)
     }
     free(dir);
     return s;
+}
+
+/* nftw's callback, children before their directory (FTW_DEPTH); the first failure's path is
+   kept for the message */
+static char remove_failed[4096];
+static int remove_entry(const char *path, const struct stat *st, int type, struct FTW *ftw)
+{
+    (void)st;
+    (void)ftw;
+    if ((type == FTW_DP ? rmdir(path) : unlink(path)) == 0 || errno == ENOENT)
+        return 0;
+    snprintf(remove_failed, sizeof remove_failed, "%s", path);
+    return errno ? errno : EIO;
+}
+
+gs_status gs_fs_remove_tree(const char *path)
+{
+    struct stat st;
+    if (lstat(path, &st) != 0)
+        return errno == ENOENT ? GS_OK
+                               : gs_error(GS_ERR_IO, "cannot read %s: %s", path, strerror(errno));
+    int rc = nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+    if (rc != 0)
+        return gs_error(GS_ERR_IO, "cannot remove %s: %s", rc > 0 ? remove_failed : path,
+                        strerror(rc > 0 ? rc : errno));
+    return GS_OK;
 }
 
 /* The kind of a file that is not a regular one, for messages. */

@@ -769,6 +769,10 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
     for (size_t f = 0; !s && cx.have_study && f < cx.study.n_figures; f++) {
         char dir[PATH_MAX];
         s = gs_path_join(dir, sizeof dir, cx.data, cx.study.figures[f].dir);
+        /* the preset's data is this evaluation's alone: what an earlier one drew there (at
+           another method, or from runs since removed) must not stand in for runs not stored */
+        if (!s)
+            s = gs_fs_remove_tree(dir);
         if (!s)
             s = gs_fs_mkdir_p(dir);
         gs_aggregate_target t = {

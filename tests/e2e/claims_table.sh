@@ -300,4 +300,10 @@ grep '^"T2",' "$T/vector/claims.csv" | grep -q '"not evaluated"' ||
 # evaluated
 grep '^"T2",' "$T/sweep/claims.csv" | grep -q '"not evaluated"' ||
     fail "T2 at another method read the stored runs: $(grep '^"T2",' "$T/sweep/claims.csv")"
+# an evaluation into a directory an earlier one drew from stored runs reads only what it draws
+# itself: at another method the earlier method's members do not stand in for runs not stored
+"$GRANSEG" claims "$T/records.ini" --store "$T/store" --out "$T/out" --collect \
+    --set method.integrator=sweep --set method.update_fraction=0.05 --quiet
+grep '^"T2",' "$T/out/claims.csv" | grep -q '"not evaluated"' ||
+    fail "T2 read an earlier evaluation's members: $(grep '^"T2",' "$T/out/claims.csv")"
 echo "claims_table: ok"
