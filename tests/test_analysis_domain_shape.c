@@ -37,22 +37,6 @@ static gs_domains measure(const gs_snapshot *s)
     return d;
 }
 
-/* A patch of `rows` rows of `per_row` touching c's (rows along x, sqrt(3) R apart, every other
-   one shifted by R), its first centre at (x0, y0); c's that would cross a wall are left out. */
-static int add_patch(gs_frame *f, double x0, double y0, int per_row, int rows)
-{
-    int n = 0;
-    for (int j = 0; j < rows; j++)
-        for (int i = 0; i < per_row; i++) {
-            double x = x0 + 2 * R * (i + 0.5 * (j & 1)), y = y0 + sqrt(3.0) * R * j;
-            if (x < R || y < R || x > f->snap.lx - R || y > f->snap.ly - R)
-                continue;
-            fx_add(f, x, y, GS_SPECIES_C);
-            n++;
-        }
-    return n;
-}
-
 /* sqrt(I_yy / I_xx) of the union of such a patch's hexagonal cells: rows of width W = per_row
    2R stacked over H = rows sqrt(3) R, every other row shifted by R, so that (for an even number
    of rows) I_xx / A = W^2 / 12 + R^2 / 4 and I_yy / A = H^2 / 12; `grow` moves every edge out
@@ -125,7 +109,7 @@ static void a_rectangle_elongated_along_y_gives_its_aspect_ratio(void **state)
     double half = gs_msw_def_default().pixel / 2;
     gs_frame f = {0};
     fx_begin(&f, 0.09, 0.045);
-    assert_int_equal(add_patch(&f, 0.04, 0.005, 8, 26), 8 * 26);
+    assert_int_equal(fx_hex_patch(&f, 0.04, 0.005, 8, 26), 8 * 26);
     gs_domains d = measure(&f.snap);
     double exact = patch_aspect(8, 26, 0, 0), lo = patch_aspect(8, 26, half, -half),
            hi = patch_aspect(8, 26, -half, half);
@@ -135,7 +119,7 @@ static void a_rectangle_elongated_along_y_gives_its_aspect_ratio(void **state)
     assert_true(d.anisotropy > lo && d.anisotropy < hi);
     assert_true(d.anisotropy == d.anisotropy_sum); /* one domain: the two agree */
     fx_begin(&f, 0.09, 0.045);
-    assert_int_equal(add_patch(&f, 0.02, 0.015, 26, 8), 26 * 8);
+    assert_int_equal(fx_hex_patch(&f, 0.02, 0.015, 26, 8), 26 * 8);
     d = measure(&f.snap);
     lo = patch_aspect(26, 8, half, -half);
     hi = patch_aspect(26, 8, -half, half);
@@ -186,7 +170,7 @@ static void stripes_across_the_tray_are_elongated_along_y(void **state)
     gs_frame f = {0};
     fx_begin(&f, 0.09, ly);
     for (int k = 0; k < 3; k++)
-        assert_int_equal(add_patch(&f, 0.01 + 0.028 * k, R, 6, 26), 6 * 26);
+        assert_int_equal(fx_hex_patch(&f, 0.01 + 0.028 * k, R, 6, 26), 6 * 26);
     gs_domains d = measure(&f.snap);
     /* the rows span ly rather than 26 h: the cells' aspect with that height */
     double grow_y = (ly - 26 * h) / 2;
@@ -272,7 +256,7 @@ static void a_frozen_mask_persists_and_a_shifted_stripe_keeps_its_overlap(void *
     double h = sqrt(3.0) * R;
     gs_frame f = {0};
     fx_begin(&f, 0.09, 2 * R + 25 * h);
-    assert_int_equal(add_patch(&f, 0.03, R, 10, 26), 10 * 26);
+    assert_int_equal(fx_hex_patch(&f, 0.03, R, 10, 26), 10 * 26);
     gs_measure_set *set = persistence_set();
     double row[2];
     f.snap.time = 1.0;

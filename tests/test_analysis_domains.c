@@ -24,23 +24,6 @@ static double cell_area(void)
     return 2 * sqrt(3.0) * R * R;
 }
 
-/* A patch of `rows` rows of `per_row` touching c's (rows along x, sqrt(3) R apart, every other
-   one shifted by R), its first centre at (x0, y0). A c whose disk would cross a wall is left
-   out: the patch is cut by that wall. Returns the c's placed. */
-static int add_patch(gs_frame *f, double x0, double y0, int per_row, int rows)
-{
-    int n = 0;
-    for (int j = 0; j < rows; j++)
-        for (int i = 0; i < per_row; i++) {
-            double x = x0 + 2 * R * (i + 0.5 * (j & 1)), y = y0 + sqrt(3.0) * R * j;
-            if (x < R || y < R || x > f->snap.lx - R || y > f->snap.ly - R)
-                continue;
-            fx_add(f, x, y, GS_SPECIES_C);
-            n++;
-        }
-    return n;
-}
-
 /* The outline of such a patch of cells: 2 (per_row 2R + rows sqrt(3) R). */
 static double patch_perimeter(int per_row, int rows)
 {
@@ -77,7 +60,7 @@ static void separated_patches_give_their_number_and_area(void **state)
     const double at[3][2] = {{0.012, 0.012}, {0.035, 0.02}, {0.06, 0.012}};
     double area = 0, band = 0;
     for (int k = 0; k < 3; k++) {
-        assert_int_equal(add_patch(&f, at[k][0], at[k][1], side[k], side[k]), side[k] * side[k]);
+        assert_int_equal(fx_hex_patch(&f, at[k][0], at[k][1], side[k], side[k]), side[k] * side[k]);
         area += side[k] * side[k] * cell_area();
         band += patch_perimeter(side[k], side[k]) * def.pixel / 2;
     }
@@ -123,8 +106,8 @@ static void a_patch_cut_by_a_wall_counts_once(void **state)
     gs_msw_def def = gs_msw_def_default();
     gs_frame f = {0};
     fx_begin(&f, 0.06, 0.03);
-    int a = add_patch(&f, -0.004, 0.01, 10, 8);
-    int b = add_patch(&f, 0.052, 0.024, 10, 8);
+    int a = fx_hex_patch(&f, -0.004, 0.01, 10, 8);
+    int b = fx_hex_patch(&f, 0.052, 0.024, 10, 8);
     assert_true(a > 40 && a < 80 && b > 10 && b < 40);
     gs_domains d = measure(&f.snap, &def);
     double area = (a + b) * cell_area(), band = patch_perimeter(10, 8) * def.pixel;
@@ -134,7 +117,7 @@ static void a_patch_cut_by_a_wall_counts_once(void **state)
     assert_true(fabs(d.area_total - area) < band);
     /* a lone patch cut by the wall x = 0 alone: one domain too */
     fx_begin(&f, 0.06, 0.03);
-    add_patch(&f, -0.004, 0.01, 10, 8);
+    fx_hex_patch(&f, -0.004, 0.01, 10, 8);
     assert_int_equal(measure(&f.snap, &def).count, 1);
     gs_frame_free(&f);
 }
@@ -159,7 +142,7 @@ static void a_random_mixture_gives_many_small_domains(void **state)
         assert_true(d.largest_fraction < 0.1);
     }
     fx_begin(&f, 0.18, 0.09);
-    assert_int_equal(add_patch(&f, 0.05, 0.02, 40, 40), 1600);
+    assert_int_equal(fx_hex_patch(&f, 0.05, 0.02, 40, 40), 1600);
     gs_domains d = measure(&f.snap, &def);
     assert_int_equal(d.count, 1);
     assert_true(fabs(d.area_mean - 1600 * cell_area()) < patch_perimeter(40, 40) * def.pixel / 2);

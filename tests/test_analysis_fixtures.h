@@ -59,6 +59,24 @@ static inline void fx_hex_cluster(gs_frame *f, int k, double lx, double ly)
             fx_add(f, x0 + 2 * r * (i + 0.5 * (j & 1)), y0 + h * j, GS_SPECIES_C);
 }
 
+/* A patch of `rows` rows of `per_row` touching c's (rows along x, sqrt(3) R_c apart, every
+ * other one shifted by R_c), its first centre at (x0, y0). A c whose disk would cross a wall
+ * is left out: the patch is cut by that wall. Returns the c's placed. */
+static inline int fx_hex_patch(gs_frame *f, double x0, double y0, int per_row, int rows)
+{
+    double r = FX_RC;
+    int n = 0;
+    for (int j = 0; j < rows; j++)
+        for (int i = 0; i < per_row; i++) {
+            double x = x0 + 2 * r * (i + 0.5 * (j & 1)), y = y0 + sqrt(3.0) * r * j;
+            if (x < r || y < r || x > f->snap.lx - r || y > f->snap.ly - r)
+                continue;
+            fx_add(f, x, y, GS_SPECIES_C);
+            n++;
+        }
+    return n;
+}
+
 static inline uint64_t fx_rng(uint64_t *s)
 {
     *s ^= *s << 13;
