@@ -5,6 +5,7 @@
 # interrupted and resumed writes the bytes of the uninterrupted one.
 set -eu
 G=${GRANSEG:-build/granseg}
+. tests/support/interrupt_run.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "domain_measures: $*"; exit 1; }
@@ -53,14 +54,7 @@ cmp -s "$tmp/p_an" "$tmp/p_new" || fail "analyze differs from the run: $(diff "$
 # interval (0.07 s) is no multiple of the sample interval, so domains' saved schedule matters
 V="--set sample.measures=domains,end_walls --set sample.msw_interval=0.07 --set run.duration=4"
 "$G" run tests/data/small.ini --out "$tmp/f" --quiet $V
-"$G" run tests/data/small.ini --out "$tmp/g" --quiet $V 2>"$tmp/g.log" &
-pid=$!
-n=0
-while [ ! -f "$tmp/g/checkpoint.bin" ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done
-sleep 0.3
-kill -TERM "$pid" 2>/dev/null || true
-wait "$pid" || true
-[ -f "$tmp/g/checkpoint.bin" ] || fail "the run ended before it was interrupted"
+interrupt_after_checkpoint "$tmp/g" tests/data/small.ini $V || fail "the run ended before it was interrupted"
 "$G" run --resume "$tmp/g" --quiet
 cmp "$tmp/g/series.csv" "$tmp/f/series.csv" || fail "the resumed series differs"
 echo "ok (resumed from t = $(sed -n 's/.*interrupted at t = \([^ ]*\) s.*/\1/p' "$tmp/g.log") s)"

@@ -4,6 +4,7 @@
 # voronoi measure interrupted inside its window resumes to the same voronoi_hist.csv.
 set -eu
 G=${GRANSEG:-build/granseg}
+. tests/support/interrupt_run.sh
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$G" run tests/data/small.ini --out "$tmp/a" --quiet
@@ -43,14 +44,8 @@ cmp "$tmp/d/traj.xyz" "$tmp/e/traj.xyz"
 # that are not multiples of the sample interval also check that each measure's schedule does.
 V="--set sample.measures=voronoi,msw --set sample.voronoi_interval=0.05 --set sample.msw_interval=0.07 --set run.duration=4"
 "$G" run tests/data/small.ini --out "$tmp/f" --quiet $V
-"$G" run tests/data/small.ini --out "$tmp/g" --quiet $V 2>"$tmp/g.log" &
-pid=$!
-n=0
-while [ ! -f "$tmp/g/checkpoint.bin" ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n + 1)); done
-sleep 0.3
-kill -TERM "$pid" 2>/dev/null || true
-wait "$pid" || true
-[ -f "$tmp/g/checkpoint.bin" ] || { echo "the voronoi run ended before it was interrupted"; exit 1; }
+interrupt_after_checkpoint "$tmp/g" tests/data/small.ini $V ||
+  { echo "the voronoi run ended before it was interrupted"; exit 1; }
 # a checkpoint of the format without a checksum: refused, with the reason
 mkdir "$tmp/old" && cp "$tmp/g/params.ini" "$tmp/g/checkpoint.bin" "$tmp/g/series.csv" "$tmp/old/"
 printf '1URSG\000\000\000' | dd of="$tmp/old/checkpoint.bin" conv=notrunc 2>/dev/null
