@@ -47,7 +47,8 @@ gs_status gs_fs_mkdir_p(const char *path)
 }
 
 /* nftw's callback, children before their directory (FTW_DEPTH); the first failure's path is
-   kept for the message */
+   kept for the message, in one buffer of the process since nftw passes its callback no
+   context: one tree is removed at a time */
 static char remove_failed[4096];
 static int remove_entry(const char *path, const struct stat *st, int type, struct FTW *ftw)
 {
