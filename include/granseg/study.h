@@ -73,6 +73,12 @@ void gs_study_free(gs_study *study);
 /// `estimated cost = X s shared, Y s separately` (%.1e).
 void gs_study_print(const gs_study *study, FILE *out);
 
+/// Prints, under `[measured]`, each distinct simulation that `store` holds finished with the
+/// pool's CPU records (gs_study_sim_cpu): "sim K: took X s, est. Y s (+E %)", E the
+/// estimate's error, and the line `measured = N of S simulations finished in STORE with their
+/// CPU: X s, est. Y s (+E %)`.
+void gs_study_print_measured(const gs_study *study, const char *store, FILE *out);
+
 /// Multiplies every cost of `study` by `factor` (a host's calibration, granseg/calibration.h).
 void gs_study_scale(gs_study *study, double factor);
 
@@ -88,6 +94,15 @@ gs_status gs_study_run_sim(const gs_study *study, size_t k, const char *store, i
 
 /// Whether distinct simulation `k` is complete in the store.
 int gs_study_sim_done(const gs_study *study, size_t k, const char *store);
+
+/// The start of the line a pool appends to a run's log.txt for each of its processes that
+/// ends (finished, or stopped at a checkpoint): "<this> X s of CPU (user + system) in W s,
+/// exit E".
+#define GS_STUDY_CPU_RECORD "granseg: this process took"
+
+/// The CPU seconds the pool's processes of distinct simulation `k` took, summed over its
+/// log's records, into *cpu; returns how many records there are (0: none, *cpu = 0).
+size_t gs_study_sim_cpu(const gs_study *study, size_t k, const char *store, double *cpu);
 
 /// Draws every figure from the store into out_dir/figNN/: each member's products, then the
 /// figure's aggregate as `granseg batch` makes it. Every member must be complete in the store.

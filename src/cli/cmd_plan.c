@@ -10,10 +10,17 @@
 #include "granseg/study.h"
 #include "granseg/sweep.h"
 
+static const gs_cli_option plan_options[] = {
+    {"--store", NULL, "DIR",
+     "also print, for every distinct simulation that run store DIR holds finished, the CPU\n"
+     "its processes took (recorded in its log.txt by `granseg batch`, `paper` and `claims`\n"
+     "on cores) beside its estimate, and their totals (the plan's error on this host)"},
+};
+
 const gs_cli_command gs_cli_plan_command = {
     .name = "plan",
     .synopsis = "PRESET [--set section.key=value]... [--out DIR] [--quiet]\n"
-                "PRESET PRESET... [--set section.key=value]...",
+                "PRESET PRESET... [--set section.key=value]... [--store DIR]",
     .description =
         "Prints, without running anything, what a preset computes: the measures, layers and\n"
         "sinks its products need, how often each is evaluated, and the estimated cost in\n"
@@ -27,9 +34,9 @@ const gs_cli_command gs_cli_plan_command = {
         "measured once (one to two seconds of a standard system) and cached per CPU model\n"
         "and commit in $XDG_CACHE_HOME/granseg/calibration.ini (default ~/.cache/granseg/),\n"
         "or in the file that GRANSEG_CALIBRATION names; GRANSEG_CALIBRATION=none gives the\n"
-        "reference host's estimates without measuring.",
-    .options = NULL,
-    .n_options = 0,
+        "reference host's estimates without measuring. With --store, one preset is planned\n"
+        "as several are.",
+    GS_CLI_OPTIONS(plan_options),
     .set_help = "overrides one preset key (repeatable); sweep.section.key=... changes the sweep",
     .out_help = "the directory to report, as `granseg run` or `granseg batch` would use it\n"
                 "(default output/<preset name>); nothing is written",
@@ -55,7 +62,10 @@ int gs_cli_plan(int argc, char **argv)
 {
     gs_cli_args args;
     int code = gs_cli_parse(&gs_cli_plan_command, argc, argv, &args);
-    if (!code && args.n_positional > 1) {
+    const char *store = NULL;
+    for (size_t i = 0; !code && i < args.n_matches; i++)
+        store = args.matches[i].value; /* --store, the only option */
+    if (!code && (args.n_positional > 1 || store)) {
         static gs_study study;
         if (gs_study_load(args.positional, args.n_positional, args.sets, args.n_sets, &study)) {
             fprintf(stderr, "granseg plan: %s\n", gs_last_error());
@@ -65,6 +75,8 @@ int gs_cli_plan(int argc, char **argv)
             if (host_calibration(args.quiet, &cal) == GS_OK) {
                 gs_study_scale(&study, cal.factor);
                 gs_study_print(&study, stdout);
+                if (store)
+                    gs_study_print_measured(&study, store, stdout);
                 gs_calibration_print(&cal, stdout);
             } else {
                 code = GS_EXIT_USAGE;

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -93,6 +94,26 @@ static gs_status spawn(const gs_study *p, size_t k, const gs_pool *pool, char *s
     free(av);
     *pid = c;
     return GS_OK;
+}
+
+/* Appends to the run's log the CPU time (user + system) and the wall time one process of it
+   took, as one line that gs_study_sim_cpu reads back: a resumed simulation's processes add
+   up, and `granseg plan --store` sets the measured total beside the plan's estimate. A failed
+   process is not recorded, so that its log ends in its own error. */
+static void record_cpu(const gs_study *p, size_t k, const gs_pool *pool, const struct rusage *ru,
+                       double wall, int code)
+{
+    char dir[PATH_MAX], log[PATH_MAX];
+    if (log_path(p, k, pool->store, dir, sizeof dir, log, sizeof log))
+        return;
+    FILE *f = fopen(log, "ab");
+    if (!f)
+        return; /* the record is a convenience: the run itself is complete without it */
+    double cpu = (double)ru->ru_utime.tv_sec + 1e-6 * (double)ru->ru_utime.tv_usec +
+                 (double)ru->ru_stime.tv_sec + 1e-6 * (double)ru->ru_stime.tv_usec;
+    fprintf(f, "%s %.2f s of CPU (user + system) in %.2f s, exit %d\n", GS_STUDY_CPU_RECORD, cpu,
+            wall, code);
+    fclose(f);
 }
 
 /* A simulation for messages: a batch names the members it serves ("member m001"), a paper
@@ -259,9 +280,10 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
             stopped = 1;
         }
         int status;
-        pid_t got = waitpid(-1, &status, WNOHANG);
+        struct rusage usage;
+        pid_t got = wait4(-1, &status, WNOHANG, &usage);
         if (got < 0 && errno != EINTR && errno != ECHILD) {
-            s = gs_error(GS_ERR_IO, "%s: waitpid: %s", pool->command, strerror(errno));
+            s = gs_error(GS_ERR_IO, "%s: wait4: %s", pool->command, strerror(errno));
             break;
         }
         if (got > 0) {
@@ -273,12 +295,16 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
                 pids[slot] = 0;
                 running--;
                 state[k] = GS_TASK_FINISHED;
+                double wall = gs_wall_seconds() - started[slot];
                 if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
                     rep->done++;
-                    wall_sum += gs_wall_seconds() - started[slot];
+                    wall_sum += wall;
                     cost_sum += cost[k];
+                    record_cpu(p, k, pool, &usage, wall, 0);
                 } else if (pool_stop || (WIFEXITED(status) && WEXITSTATUS(status) == 130)) {
                     rep->interrupted++;
+                    if (WIFEXITED(status))
+                        record_cpu(p, k, pool, &usage, wall, WEXITSTATUS(status));
                 } else {
                     report_failure(p, k, pool, status);
                     rep->failed++;

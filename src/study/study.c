@@ -228,6 +228,32 @@ void gs_study_print(const gs_study *p, FILE *out)
             p->cost_separate);
 }
 
+void gs_study_print_measured(const gs_study *p, const char *store, FILE *out)
+{
+    size_t n = 0;
+    double took = 0, planned = 0;
+    fprintf(out, "\n[measured]\n");
+    for (size_t k = 0; k < p->n_sims; k++) {
+        double cpu;
+        /* a simulation still running or stopped at a checkpoint has not yet taken its whole
+           cost: only finished ones compare with their estimate */
+        if (!gs_study_sim_cpu(p, k, store, &cpu) || !gs_study_sim_done(p, k, store))
+            continue;
+        fprintf(out, "sim %zu: took %.3g s, est. %.3g s (%+.0f %%)\n", k, cpu, p->sims[k].cost,
+                p->sims[k].cost > 0 ? 100 * (p->sims[k].cost / cpu - 1) : 0.0);
+        n++;
+        took += cpu;
+        planned += p->sims[k].cost;
+    }
+    fprintf(out,
+            "measured = %zu of %zu simulations finished in %s with their CPU: %.3g s, "
+            "est. %.3g s",
+            n, p->n_sims, store, took, planned);
+    if (took > 0)
+        fprintf(out, " (%+.0f %%)", 100 * (planned / took - 1));
+    fprintf(out, "\n");
+}
+
 void gs_study_scale(gs_study *p, double factor)
 {
     for (size_t i = 0; i < p->n_items; i++) {
@@ -288,6 +314,30 @@ int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
     int done = gs_store_complete(store, scenes, p->sims[k].n_items);
     free(scenes);
     return done;
+}
+
+size_t gs_study_sim_cpu(const gs_study *p, size_t k, const char *store, double *cpu)
+{
+    char dir[PATH_MAX], log[PATH_MAX];
+    *cpu = 0;
+    if (gs_store_run_dir(store, p->items[p->sims[k].items[0]].definition, dir, sizeof dir) ||
+        gs_path_join(log, sizeof log, dir, "log.txt"))
+        return 0;
+    FILE *f = fopen(log, "rb");
+    if (!f)
+        return 0;
+    size_t n = 0, prefix = strlen(GS_STUDY_CPU_RECORD);
+    char line[512];
+    while (fgets(line, sizeof line, f)) {
+        double x;
+        if (strncmp(line, GS_STUDY_CPU_RECORD " ", prefix + 1) == 0 &&
+            sscanf(line + prefix, " %lf s of CPU", &x) == 1 && x >= 0) {
+            *cpu += x;
+            n++;
+        }
+    }
+    fclose(f);
+    return n;
 }
 
 void gs_study_sim_members(const gs_study *p, size_t k, int short_names, char *text, size_t size)
