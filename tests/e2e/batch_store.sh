@@ -9,20 +9,9 @@
 # workers' share of --cores keeps the store's keys and every byte but params.ini's threads line;
 # --slurm writes one array task per distinct simulation; --sim names its range.
 set -eu
-G=${GRANSEG:-build/granseg}
-G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
-root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. tests/support/e2e_setup.sh
 mkdir -p "$tmp/presets"
-cat > "$tmp/presets/fig05_t.ini" <<INI
-base = $root/presets/fig05_msw_vs_c.ini
-[system]
-lx = 0.045
-ly = 0.0225
-n_c = 100
-n_p = 300
+{ tiny_tray_preset "$root/presets/fig05_msw_vs_c.ini" 300; cat <<INI
 [run]
 duration = 0.6
 sample_interval = 0.05
@@ -33,6 +22,7 @@ msw_interval = 0.05
 system.n_p = 300, 400
 sample.msw_interval = 0.05, 0.1
 INI
+} > "$tmp/presets/fig05_t.ini"
 cd "$tmp"
 P=presets/fig05_t.ini
 # the files of two directories, byte for byte, but the PDFs (their creation date), the

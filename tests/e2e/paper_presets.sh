@@ -6,18 +6,8 @@
 # undriven member (scale.drive = 0) has no tray term; preset files and --figures exclude each
 # other; a missing file is named.
 set -eu
-G=${GRANSEG:-build/granseg}
-G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
-root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-cat > "$tmp/driven.ini" <<INI
-base = $root/presets/standard.ini
-[system]
-lx = 0.045
-ly = 0.0225
-n_c = 100
-n_p = 300
+. tests/support/e2e_setup.sh
+{ tiny_tray_preset "$root/presets/standard.ini" 300; cat <<INI
 [run]
 duration = 0.6
 sample_interval = 0.1
@@ -27,6 +17,7 @@ area_interval = 0.1
 [output]
 products = series
 INI
+} > "$tmp/driven.ini"
 cat > "$tmp/control.ini" <<INI
 base = driven.ini
 [sweep]

@@ -10,11 +10,7 @@
 # edited after its run is repaired (it runs again) and one its manifest records is refused;
 # an interrupted paper resumes and ends with the same bytes.
 set -eu
-G=${GRANSEG:-build/granseg}
-G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
-root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. tests/support/e2e_setup.sh
 mkdir -p "$tmp/presets"
 sys="[system]
 lx = 0.045

@@ -5,20 +5,9 @@
 # observers are not all finished is not listed; a resumed one adds its processes' records.
 # Nothing is timed: the recorded numbers are only read back.
 set -eu
-G=${GRANSEG:-build/granseg}
-G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
-root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. tests/support/e2e_setup.sh
 mkdir -p "$tmp/presets"
-cat > "$tmp/presets/tiny.ini" <<INI
-base = $root/presets/fig05_msw_vs_c.ini
-[system]
-lx = 0.045
-ly = 0.0225
-n_c = 100
-n_p = 300
+{ tiny_tray_preset "$root/presets/fig05_msw_vs_c.ini" 300; cat <<INI
 [run]
 duration = 0.6
 sample_interval = 0.05
@@ -29,6 +18,7 @@ msw_interval = 0.05
 system.n_p = 300, 400
 runs = 1
 INI
+} > "$tmp/presets/tiny.ini"
 cd "$tmp"
 P=presets/tiny.ini
 export GRANSEG_CALIBRATION=none

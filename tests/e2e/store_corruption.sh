@@ -12,12 +12,7 @@
 # series.csv is not cut into a shorter request's rows, an edited final.bin is not continued
 # into a longer request; each gives the bytes of an empty store's batch.
 set -eu
-G=${GRANSEG:-build/granseg}
-G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
-root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. tests/support/e2e_setup.sh
 cd "$tmp"
 cat > s.ini <<INI
 base = $root/presets/standard.ini

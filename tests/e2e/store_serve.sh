@@ -8,12 +8,7 @@
 # again, to the same bytes. One small batch of the three kinds of service (rows served, run,
 # continued) runs under valgrind, parent and workers: no memory error.
 set -eu
-G=${GRANSEG:-build/granseg}
-G=$(cd "$(dirname "$G")" && pwd)/$(basename "$G")
-root=$(pwd)
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
+. tests/support/e2e_setup.sh
 cd "$tmp"
 cat > base.ini <<INI
 base = $root/presets/standard.ini
