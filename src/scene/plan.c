@@ -10,14 +10,26 @@
 #include <math.h>
 #include <string.h>
 
-/* CPU seconds per item. The core's three are a least-squares fit to sixteen 200 s runs of the
-   standard model (figures 5, 7 and 9, C = 0.40 ... 0.74, quarter and full tray, two runs at
-   a time on two cores: within 4% for most, 15% at worst); the sweep's from
-   figure 15, where update sweeps are nearly all the work. */
-static const double cost_collision = 4.9e-7;       /* one collision: resolve, re-predict */
-static const double cost_particle_second = 1.7e-4; /* per particle per simulated second:
+/* CPU seconds per item. The core's are a least-squares fit (relative errors) to ten runs of
+   five members that span the figure set (figures 5 at C = 0.40 and 0.67 on the full tray, 9's
+   low noise at C = 0.72, 11's weakest noise, 15's short tau; 10 to 50 simulated s, one at a
+   time, each at `exact` 0.01 and `strang` 0.05): within 14 % at `exact`, 24 % at `strang`
+   (src/scene/README.md). The integrator sets two of them. `paper` and `exact` step both
+   partners of every collision (an Ornstein-Uhlenbeck or Euler step: the decay, the drive and
+   two normals each) before resolving it, which `sweep` and `strang` never do, so their
+   collision costs more. At every sweep each particle is advanced, its mean-path shift tested
+   and its events predicted anew whatever the scheme; `sweep` and `strang` also step every
+   particle there (the paper's rule skips those a collision stepped in the epoch), so their
+   particle update costs more. `paper` shares `exact`'s constants: its Euler step is cheaper,
+   so its estimate is high by up to a quarter. */
+typedef struct {
+    double collision;       /* one collision: (steps), resolve, re-predict */
+    double particle_update; /* one particle at a sweep: advance, (step), shift, re-predict */
+} core_costs;
+static const core_costs cost_stepped_at_collisions = {6.7e-7, 7.4e-8}; /* paper, exact */
+static const core_costs cost_stepped_at_sweeps = {3.8e-7, 9.4e-8};     /* sweep, strang */
+static const double cost_particle_second = 4.7e-5; /* per particle per simulated second:
                                                       cell crossings, calendar, samples */
-static const double cost_particle_update = 5.3e-8; /* one particle's update at a sweep */
 /* Collisions per particle per simulated second over C g(C) v / d (see collision_rate): 1.9 to
    2.5 in the 41 standard full-size runs of figures 2, 3, 5, 7 and 9, denser ones lower. */
 static const double collision_rate_constant = 2.1;
@@ -25,6 +37,13 @@ static const double cost_msw_pixel = 6e-8;       /* raster + blur + runs, per MS
 static const double cost_voronoi_c = 2.5e-6;     /* qhull diagram + clipping, per c */
 static const double cost_frame_pixel = 2.5e-8;   /* draw + read back + encode, per pixel */
 static const double cost_traj_particle = 1.2e-6; /* one %.17g XYZ line */
+
+static const core_costs *core_costs_of(int integrator)
+{
+    return integrator == GS_INTEGRATOR_SWEEP || integrator == GS_INTEGRATOR_STRANG
+               ? &cost_stepped_at_sweeps
+               : &cost_stepped_at_collisions;
+}
 
 static size_t count_multiples(double interval, double duration)
 {
@@ -148,8 +167,9 @@ void gs_plan_make(const gs_scene *sc, gs_plan *p)
     double n = (double)(d->n_c + d->n_p);
     p->n_collisions = collision_rate(d, p->drive) * n * T;
     /* the sweeps dominate when tau is short (fig 15: gamma x 100 makes h 100 times smaller) */
-    p->cost_sim = cost_collision * p->n_collisions + cost_particle_second * n * T +
-                  cost_particle_update * n * p->n_sweeps;
+    const core_costs *core = core_costs_of(d->integrator);
+    p->cost_sim = core->collision * p->n_collisions + cost_particle_second * n * T +
+                  core->particle_update * n * p->n_sweeps;
     double px = sc->msw.pixel > 0 ? (d->lx / sc->msw.pixel) * (d->ly / sc->msw.pixel) : 0;
     /* msw and the measures of its mask share one field a sample; labelling it (domains and
        domain_shape together) costs about one more pass */
