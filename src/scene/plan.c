@@ -10,15 +10,16 @@
 #include <math.h>
 #include <string.h>
 
-/* CPU seconds per item. The core's are a least-squares fit (relative errors) to ten runs of
-   five members that span the figure set (figures 5 at C = 0.40 and 0.67 on the full tray, 9's
-   low noise at C = 0.72, 11's weakest noise, 15's short tau; 10 to 50 simulated s, one at a
-   time, each at `exact` 0.01 and `strang` 0.05): within 14 % at `exact`, 24 % at `strang`
-   (src/scene/README.md). The integrator sets two of them. `paper` and `exact` step both
-   partners of every collision (an Ornstein-Uhlenbeck or Euler step: the decay, the drive and
-   two normals each) before resolving it, which `sweep` and `strang` never do, so their
-   collision costs more. At every sweep each particle is advanced, its mean-path shift tested
-   and its events predicted anew whatever the scheme; `sweep` and `strang` also step every
+/* CPU seconds per item. The core's are a least-squares fit (relative errors, the counted
+   collisions) to fourteen runs of five members that span the figure set (figure 5 at C = 0.40
+   and 0.67 on the full tray, 9's low noise at C = 0.72, 11's weakest noise, 15's short tau;
+   1.2 to 50 simulated s, one at a time, each at `exact` 0.01 and `strang` 0.05, two members
+   twice): within 19 % of each run but one, whose repeat differs from it by 23 % on shared
+   cores (src/scene/README.md, "The integrator's cost"). The integrator sets two of them. `paper`
+   and `exact` step both partners of every collision (an Ornstein-Uhlenbeck or Euler step: the
+   decay, the drive and two normals each) before resolving it, which `sweep` and `strang` never do,
+   so their collision costs more. At every sweep each particle is advanced, its mean-path shift
+   tested and its events predicted anew whatever the scheme; `sweep` and `strang` also step every
    particle there (the paper's rule skips those a collision stepped in the epoch), so their
    particle update costs more. `paper` shares `exact`'s constants: its Euler step is cheaper,
    so its estimate is high by up to a quarter. */
