@@ -1,7 +1,7 @@
 /* The neighbour lists after a driven run with thousands of single-particle re-lists and
-   several renumberings in space: every row sorted (the sweep relies on it to time each pair
-   once), symmetric, and exactly the pairs whose references are closer than contact plus the
-   skin (checked against all pairs), with every particle still within half a skin of its
+   several renumberings in space: every row without repeats (the sweep times each pair once),
+   symmetric, and exactly the pairs whose references are closer than contact plus the skin
+   (checked against all pairs), with every particle still within half a skin of its
    reference. */
 #include <gsl/gsl_errno.h>
 #include <math.h>
@@ -34,7 +34,7 @@ static int listed(const gs_neighbors *nb, uint32_t i, uint32_t j)
     return 0;
 }
 
-static void lists_stay_sorted_symmetric_and_exact(void **state)
+static void lists_stay_distinct_symmetric_and_exact(void **state)
 {
     (void)state;
     gs_sim *sim = quarter_tray();
@@ -49,8 +49,8 @@ static void lists_stay_sorted_symmetric_and_exact(void **state)
         for (uint32_t k = 0; k < nb->count[i]; k++) {
             assert_true(row[k] < n);
             assert_true(row[k] != i);
-            if (k > 0)
-                assert_true(row[k - 1] < row[k]); /* increasing, so no repeats either */
+            for (uint32_t e = 0; e < k; e++)
+                assert_true(row[e] != row[k]);
             assert_true(listed(nb, row[k], i));
         }
         entries += nb->count[i];
@@ -151,7 +151,7 @@ int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(lists_stay_sorted_symmetric_and_exact),
+        cmocka_unit_test(lists_stay_distinct_symmetric_and_exact),
         cmocka_unit_test(skin_follows_the_mean_free_path),
         cmocka_unit_test(a_tiny_tray_starts_with_any_skin),
     };

@@ -69,7 +69,7 @@ typedef struct gs_cell_member {
 } gs_cell_member;
 
 typedef struct gs_neighbors {
-    uint32_t *list;  ///< n rows of `cap` entries, each in increasing order
+    uint32_t *list;  ///< n rows of `cap` entries, each in no particular order
     uint32_t *count; ///< entries used per row
     uint32_t cap;
     gs_list_ref *ref; ///< reference positions, with the radius: one read per candidate
@@ -82,6 +82,7 @@ typedef struct gs_neighbors {
     gs_cell_member *cell_members; ///< ncx * ncy rows of `cell_cap`
     uint32_t *slot;               ///< particle's place in its cell's row
     int32_t *cell;                ///< particle's cell
+    uint8_t *mark;                ///< a re-list's scratch per particle, all 0 between re-lists
 } gs_neighbors;
 
 /* fmin and fmax are calls into libm at -O2 (they must order NaNs); the hot loops' operands
@@ -262,7 +263,6 @@ gs_status gs_neighbors_build_at(gs_neighbors *nb, const gs_sim *sim, const doubl
 int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out);
 int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in);
 gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, double x, double y);
-void gs_neighbors_sort_rows(gs_neighbors *nb, size_t n);
 static inline const uint32_t *gs_neighbors_of(const gs_neighbors *nb, uint32_t i, uint32_t *count)
 {
     *count = nb->count[i];

@@ -32,8 +32,9 @@ gs_status gs_neighbors_init(gs_neighbors *nb, const gs_sim *sim)
     nb->count = calloc(n, sizeof(uint32_t));
     nb->list = malloc(sizeof(uint32_t) * n * nb->cap);
     nb->ref = malloc(sizeof *nb->ref * n);
+    nb->mark = calloc(n, 1);
     if (!nb->cell_count || !nb->cell_members || !nb->slot || !nb->cell || !nb->count || !nb->list ||
-        !nb->ref)
+        !nb->ref || !nb->mark)
         return gs_error(GS_ERR_NOMEM, "cannot allocate neighbour lists for %zu particles", n);
     return GS_OK;
 }
@@ -47,6 +48,7 @@ void gs_neighbors_free(gs_neighbors *nb)
     free(nb->count);
     free(nb->list);
     free(nb->ref);
+    free(nb->mark);
     memset(nb, 0, sizeof *nb);
 }
 
@@ -104,6 +106,19 @@ static void cell_remove(gs_neighbors *nb, uint32_t i)
     }
 }
 
+/* Puts i, whose reference has changed, into cell c: in its own place when it stays in its cell,
+   as most re-lists do. */
+static gs_status cell_move(gs_neighbors *nb, uint32_t i, int c)
+{
+    if (c != nb->cell[i]) {
+        cell_remove(nb, i);
+        return cell_insert(nb, i, c);
+    }
+    nb->cell_members[(size_t)c * nb->cell_cap + nb->slot[i]] =
+        (gs_cell_member){nb->ref[i].x, nb->ref[i].y, nb->ref[i].radius, i};
+    return GS_OK;
+}
+
 /* Doubles the row capacity, keeping every row. */
 static gs_status grow_rows(gs_neighbors *nb, size_t n)
 {
@@ -119,17 +134,11 @@ static gs_status grow_rows(gs_neighbors *nb, size_t n)
     return GS_OK;
 }
 
-/* Puts v into row[0..k], the first k entries being in increasing order. */
-static void place_sorted(uint32_t *row, uint32_t k, uint32_t v)
-{
-    for (; k > 0 && row[k - 1] > v; k--)
-        row[k] = row[k - 1];
-    row[k] = v;
-}
-
-/* Rows are kept in increasing order: the sweep times each pair once, from its lower
-   particle, and finds the partners above i as the row's tail instead of testing j < i on
-   every entry (a branch mispredicted about every other time). */
+/* Rows are kept in no particular order: an entry joins at the end and leaves by taking the
+   last entry's place, so editing a partner's row costs its one line and no search for a place
+   or shift of its tail. The sweep picks the partners above i out of the row without a branch
+   (predict.c), and a row's order, which breaks exact ties between predictions, depends only on
+   the run's history, so runs repeat. */
 static gs_status add_entry(gs_neighbors *nb, size_t n, uint32_t i, uint32_t j)
 {
     if (nb->count[i] == nb->cap) {
@@ -137,28 +146,18 @@ static gs_status add_entry(gs_neighbors *nb, size_t n, uint32_t i, uint32_t j)
         if (s)
             return s;
     }
-    place_sorted(nb->list + (size_t)i * nb->cap, nb->count[i]++, j);
+    nb->list[(size_t)i * nb->cap + nb->count[i]++] = j;
     return GS_OK;
 }
 
+/* j is in i's row (the lists are symmetric). */
 static void remove_entry(gs_neighbors *nb, uint32_t i, uint32_t j)
 {
     uint32_t *row = nb->list + (size_t)i * nb->cap;
-    for (uint32_t k = 0; k < nb->count[i]; k++)
-        if (row[k] == j) {
-            memmove(row + k, row + k + 1, sizeof(uint32_t) * (nb->count[i] - k - 1));
-            nb->count[i]--;
-            return;
-        }
-}
-
-void gs_neighbors_sort_rows(gs_neighbors *nb, size_t n)
-{
-    for (size_t i = 0; i < n; i++) {
-        uint32_t *row = nb->list + i * nb->cap;
-        for (uint32_t k = 1; k < nb->count[i]; k++)
-            place_sorted(row, k, row[k]);
-    }
+    uint32_t last = --nb->count[i], k = 0;
+    while (k < last && row[k] != j)
+        k++;
+    row[k] = row[last];
 }
 
 /* Lists i and every lower-numbered reference near its own in each other's rows: the build,
@@ -242,7 +241,7 @@ static size_t candidates_around(const gs_neighbors *nb, uint32_t i, size_t bound
     return candidates;
 }
 
-/* The references near i's own, written to out (room for candidates_around) in increasing
+/* The references near i's own, written to out (room for candidates_around) in the cells'
    order; returns their number. Whether a candidate is in reach is a coin toss, so every
    candidate is stored and the count advanced by the test. */
 static uint32_t gather_around(const gs_neighbors *nb, uint32_t i, uint32_t *out)
@@ -262,30 +261,34 @@ static uint32_t gather_around(const gs_neighbors *nb, uint32_t i, uint32_t *out)
                 m += (dx * dx + dy * dy < reach * reach) & (row[k].index != i);
             }
         }
-    for (uint32_t k = 1; k < m; k++)
-        place_sorted(out, k, out[k]);
     return m;
 }
 
-/* Tells the partners i lost (in `old`, not in `now`) and those it gained, both sorted, of
-   the change: a walk along both rows, in which most entries are kept. */
+/* Tells the partners i lost (in `old`, not in `now`) and those it gained of the change. The
+   old partners are marked first, so that each new one is found kept or gained by one look at
+   its mark, and the marks are all cleared again on the way out. */
 static gs_status update_partners(gs_neighbors *nb, size_t n, uint32_t i, const uint32_t *old,
                                  uint32_t old_count, const uint32_t *now, uint32_t count)
 {
-    uint32_t a = 0, b = 0;
-    while (a < old_count || b < count) {
-        if (b == count || (a < old_count && old[a] < now[b]))
-            remove_entry(nb, old[a++], i);
-        else if (a == old_count || now[b] < old[a]) {
-            gs_status s = add_entry(nb, n, now[b++], i);
-            if (s)
-                return s;
-        } else {
-            a++;
-            b++;
+    for (uint32_t a = 0; a < old_count; a++)
+        nb->mark[old[a]] = 1;
+    gs_status s = GS_OK;
+    for (uint32_t b = 0; b < count; b++) {
+        uint32_t j = now[b];
+        if (nb->mark[j])
+            nb->mark[j] = 0;
+        else if (!s)
+            s = add_entry(nb, n, j, i);
+    }
+    for (uint32_t a = 0; a < old_count; a++) {
+        uint32_t j = old[a];
+        if (nb->mark[j]) {
+            nb->mark[j] = 0;
+            if (!s)
+                remove_entry(nb, j, i);
         }
     }
-    return GS_OK;
+    return s;
 }
 
 /* Re-lists i alone at (x, y). A move of half a skin keeps most neighbours, so only the rows of
@@ -302,9 +305,8 @@ gs_status gs_neighbors_relist(gs_neighbors *nb, const gs_sim *sim, uint32_t i, d
     gs_status s = kept ? GS_OK : gs_error(GS_ERR_NOMEM, "cannot re-list particle %u", i);
     if (!s) {
         memcpy(kept, nb->list + (size_t)i * nb->cap, sizeof(uint32_t) * old_count);
-        cell_remove(nb, i);
         nb->ref[i] = (gs_list_ref){x, y, sim->p[i].radius};
-        s = cell_insert(nb, i, cell_index(nb, x, y));
+        s = cell_move(nb, i, cell_index(nb, x, y));
     }
     if (!s) {
         size_t room = candidates_around(nb, i, ON_STACK);
@@ -455,9 +457,5 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
         for (uint32_t k = 0; ok && k < nb->count[i]; k++)
             ok = nb->list[i * nb->cap + k] < n;
     }
-    /* a checkpoint of the older layout may hold the rows unsorted; the sweep needs them
-       sorted */
-    if (ok)
-        gs_neighbors_sort_rows(nb, n);
     return ok;
 }

@@ -207,19 +207,25 @@ void gs_predict_block(gs_sim *sim, gs_offers *offers, uint32_t lo, uint32_t hi, 
         predict_relist(sim, i, now, &own);
         predict_walls(sim, i, now, &own);
         sim->events[i] = own;
-        uint32_t count, k = 0;
+        uint32_t count;
         const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
         const gs_particle *pi = &sim->p[i];
-        /* rows are sorted, so the partners above i end it, after as many below i as there
-           are: counted without a branch, where a search loop mispredicted its exit at
-           every particle */
-        for (uint32_t m = 0; m < count; m++)
-            k += nbr[m] < i;
-        for (; k < count; k++) {
-            uint32_t j = nbr[k];
-            double t = now + synced_pair_delay(pi, &sim->p[j], horizon - now);
-            if (t < horizon)
-                offer(offers, t, i, j);
+        /* the partners above i, picked out of the row without a branch (whether a partner
+           lies above i is a coin toss, which as a branch mispredicted every other entry) */
+        enum { PIECE = 64 };
+        uint32_t above[PIECE];
+        for (uint32_t start = 0; start < count; start += PIECE) {
+            uint32_t end = count - start > PIECE ? start + PIECE : count, m = 0;
+            for (uint32_t k = start; k < end; k++) {
+                above[m] = nbr[k];
+                m += nbr[k] > i;
+            }
+            for (uint32_t k = 0; k < m; k++) {
+                uint32_t j = above[k];
+                double t = now + synced_pair_delay(pi, &sim->p[j], horizon - now);
+                if (t < horizon)
+                    offer(offers, t, i, j);
+            }
         }
     }
 }

@@ -71,7 +71,6 @@ gs_status gs_spatial_order(gs_sim *sim, double at)
     for (size_t k = 0; k < n; k++)
         for (uint32_t e = 0; e < nb->count[k]; e++)
             nb->list[k * nb->cap + e] = inv[nb->list[k * nb->cap + e]];
-    gs_neighbors_sort_rows(nb, n);
     permute(nb->ref, sizeof *nb->ref, n, src, scratch);
     permute(nb->cell, sizeof *nb->cell, n, src, scratch);
     permute(nb->slot, sizeof *nb->slot, n, src, scratch);
