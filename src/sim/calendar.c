@@ -104,15 +104,9 @@ static void list_remove(gs_calendar *cal, uint32_t i)
         cal->link[l.next].prev = l.prev;
 }
 
-/* The bucket of time t; never one already passed, so a late rounding cannot lose an event
-   (it joins the current heap, which orders it correctly among the earliest). */
 static inline uint32_t bucket_of(const gs_calendar *cal, double t)
 {
-    double k = t * cal->inv_width;
-    if (!(k < (double)cal->buckets))
-        return cal->buckets - 1;
-    uint32_t b = k > 0 ? (uint32_t)k : 0;
-    return b < cal->current ? cal->current : b;
+    return gs_calendar_bucket(cal, t);
 }
 
 static void insert(gs_calendar *cal, double time, uint32_t i)
@@ -211,6 +205,20 @@ uint32_t gs_calendar_first(gs_calendar *cal, const gs_event *ev)
         }
     }
     return cal->heap[0].particle;
+}
+
+/* Up to two particles whose events may follow the first one, written to out: the heap's two
+   below its top, or else the last one pushed on the next bucket within four that holds any.
+   A guess for prefetching only; nothing depends on it. */
+uint32_t gs_calendar_next_guess(const gs_calendar *cal, uint32_t out[2])
+{
+    uint32_t m = 0;
+    for (uint32_t slot = 1; slot <= 2 && slot < cal->heap_size; slot++)
+        out[m++] = cal->heap[slot].particle;
+    for (uint32_t k = cal->current + 1; m == 0 && k < cal->buckets && k <= cal->current + 4; k++)
+        if (cal->head[k] >= 0)
+            out[m++] = (uint32_t)cal->head[k];
+    return m;
 }
 
 /* Empties the calendar and spreads the epoch [0, horizon) over `buckets` buckets afresh. */

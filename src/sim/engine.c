@@ -265,6 +265,20 @@ static gs_status collide_wall(gs_sim *sim, uint32_t i, int kind, double now)
     return after_change(sim, i, now);
 }
 
+/* Asks for the lines that the events likely to follow this one read first (the event, the
+   particle, its row): an event takes long enough to hide their latency, and fetched when their
+   event begins each would stall it, the row before the neighbours it names. */
+static void prefetch_following(const gs_sim *sim)
+{
+    uint32_t guess[2];
+    uint32_t m = gs_calendar_next_guess(&sim->cal, guess);
+    for (uint32_t k = 0; k < m; k++) {
+        __builtin_prefetch(&sim->events[guess[k]]);
+        __builtin_prefetch(&sim->p[guess[k]]);
+        __builtin_prefetch(sim->nb.list + (size_t)guess[k] * sim->nb.cap);
+    }
+}
+
 static gs_status process_next(gs_sim *sim, uint32_t i)
 {
     gs_event ev = sim->events[i];
@@ -441,6 +455,7 @@ gs_status gs_sim_advance(gs_sim *sim, double t_end)
                last one would: the resumed run goes on exactly as the uninterrupted one. */
             if (sim->stop && *sim->stop)
                 return gs_error(GS_ERR_INTERRUPTED, "stopped at t = %.9g s", gs_sim_time(sim));
+            prefetch_following(sim);
             gs_status s = process_next(sim, first);
             if (s)
                 return s;

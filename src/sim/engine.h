@@ -54,6 +54,24 @@ typedef struct gs_calendar {
     uint32_t size; ///< events in the calendar
 } gs_calendar;
 
+/* The bucket of time t; never one already passed, so a late rounding cannot lose an event
+   (it joins the current heap, which orders it correctly among the earliest). */
+static inline uint32_t gs_calendar_bucket(const gs_calendar *cal, double t)
+{
+    double k = t * cal->inv_width;
+    if (!(k < (double)cal->buckets))
+        return cal->buckets - 1;
+    uint32_t b = k > 0 ? (uint32_t)k : 0;
+    return b < cal->current ? cal->current : b;
+}
+
+/* Asks for the line of the bucket head that an event at time t will be pushed on: in a large
+   system the heads leave the cache, and an insertion that reads one cold waits for it. */
+static inline void gs_calendar_prefetch(const gs_calendar *cal, double t)
+{
+    __builtin_prefetch(&cal->head[gs_calendar_bucket(cal, t)]);
+}
+
 /* Verlet lists kept per particle. Each particle has a reference position; a pair is listed
    while the references are closer than the contact distance plus the skin, which stays a
    superset of the pairs that can touch as long as every particle is within half a skin of its
@@ -251,6 +269,7 @@ void gs_calendar_set(gs_calendar *cal, const gs_event *events, uint32_t i);
 void gs_calendar_remove(gs_calendar *cal, const gs_event *events, uint32_t i);
 void gs_calendar_rebuild(gs_calendar *cal, const gs_event *events, size_t n, double horizon);
 uint32_t gs_calendar_first(gs_calendar *cal, const gs_event *events);
+uint32_t gs_calendar_next_guess(const gs_calendar *cal, uint32_t out[2]);
 size_t gs_calendar_entries(const gs_calendar *cal, gs_calendar_slot *out);
 int gs_calendar_restore(gs_calendar *cal, const gs_event *events, const gs_calendar_slot *entries,
                         size_t count, double horizon, double now);

@@ -143,6 +143,8 @@ static gs_event earliest_event(const gs_sim *sim, uint32_t i, double now)
     gs_predict_prefetch(sim, i);
     predict_relist(sim, i, now, &best);
     predict_walls(sim, i, now, &best);
+    if (best.kind != GS_EVENT_NONE)
+        gs_calendar_prefetch(&sim->cal, best.time);
     for (uint32_t k = 0; k < count; k++) {
         uint32_t j = nbr[k];
         double t = now + pair_delay(sim, i, j, now, best.time - now);
@@ -150,6 +152,10 @@ static gs_event earliest_event(const gs_sim *sim, uint32_t i, double now)
             best.time = t;
             best.kind = GS_EVENT_PAIR;
             best.partner = j;
+            /* the partner's event is read next, to hand it the pair: asked for while the search
+               goes on, it has mostly arrived at the end */
+            __builtin_prefetch(&sim->events[j]);
+            gs_calendar_prefetch(&sim->cal, t);
         }
     }
     if (best.kind == GS_EVENT_PAIR)
