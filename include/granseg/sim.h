@@ -11,6 +11,15 @@
 #include "granseg/params.h"
 #include "granseg/snapshot.h"
 
+/// The core's trajectory generation. Within one generation the same definition and seed give
+/// the same trajectory bit for bit, on every build. A change to the core that moves any
+/// particle differently (another event order, another rounding of an event time) starts the
+/// next generation: the run store names a run by its definition and this generation
+/// (gs_store_definition), so that it never serves, repairs or extends a run that another
+/// core made. `tests/e2e/trajectory_generation.sh` holds each generation's reference digest
+/// and fails when the trajectories change within one.
+#define GS_SIM_TRAJECTORY_GENERATION 1
+
 /// How and when velocities get their damping, drive and noise (`method.integrator`).
 typedef enum gs_integrator {
     GS_INTEGRATOR_PAPER = 0,  ///< Euler-Maruyama increment since the last update (the paper's)

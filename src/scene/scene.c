@@ -499,6 +499,8 @@ void gs_scene_print_info(const gs_scene *scene, FILE *out)
     const gs_sim_def *d = &scene->sim;
     double w = 2 * M_PI * d->tray_frequency;
     fprintf(out, "preset %s\n\n[derived]\n", scene->name);
+    fprintf(out, "trajectory_generation = %d (the core's: same definition and seed, same bytes)\n",
+            GS_SIM_TRAJECTORY_GENERATION);
     fprintf(out, "n_c = %ld\nn_p = %ld\ncompacity = %.6f\n", d->n_c, d->n_p,
             gs_sim_def_compacity(d));
     fprintf(out, "tray_velocity_amplitude = %.6g m/s\n", d->tray_amplitude * w);

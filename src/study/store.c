@@ -32,6 +32,7 @@
 #include "granseg/path.h"
 #include "granseg/plan.h"
 #include "granseg/plot.h"
+#include "granseg/sim.h"
 #include "granseg/store.h"
 
 static int exists(const char *path)
@@ -165,7 +166,12 @@ gs_status gs_store_definition(const gs_scene *scene, char **text)
         free(sim);
         return gs_error(GS_ERR_NOMEM, "store: cannot allocate a definition text");
     }
-    snprintf(all, len, "%s[run]\nseed = %ld\n", sim, scene->run.seed);
+    /* the first generation's runs are named without the line, as every store names them */
+    if (GS_SIM_TRAJECTORY_GENERATION > 1)
+        snprintf(all, len, "%s[run]\nseed = %ld\n[core]\ntrajectory_generation = %d\n", sim,
+                 scene->run.seed, GS_SIM_TRAJECTORY_GENERATION);
+    else
+        snprintf(all, len, "%s[run]\nseed = %ld\n", sim, scene->run.seed);
     free(sim);
     *text = all;
     return GS_OK;
