@@ -230,6 +230,39 @@ static void bad_records_name_file_line_and_key(void **state)
     unlink(path);
 }
 
+static void a_selection_keeps_its_records_and_what_they_count(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/granseg-test-claims-XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    write_records(path, "[A]\nquote = q\nplace = p\nnot_checked = n\n"
+                        "[B]\nquote = q\nplace = p\nnot_checked = n\n"
+                        "[C]\nquote = q\nplace = p\nnot_checked = n\n"
+                        "[V]\nquote = q\nplace = p\na.kind = verdicts\na.of = C, A\n"
+                        "criterion = value == 2\n"
+                        "[D]\nquote = q\nplace = p\nnot_checked = n\n");
+    gs_claims claims;
+    assert_int_equal(gs_claims_load(path, &claims), GS_OK);
+    assert_int_equal(claims.n, 5);
+    /* D and V named out of order, V's counted records added: the file's order, B left out */
+    assert_int_equal(gs_claims_select(&claims, "D V"), GS_OK);
+    assert_int_equal(claims.n, 4);
+    const char *want[] = {"A", "C", "V", "D"};
+    for (size_t i = 0; i < claims.n; i++)
+        assert_string_equal(claims.items[i].id, want[i]);
+    /* an id the file lacks: refused, naming the file and the id, the records unchanged */
+    assert_int_equal(gs_claims_select(&claims, "A,E"), GS_ERR_PARSE);
+    assert_non_null(strstr(gs_last_error(), "--only: no record 'E'"));
+    assert_int_equal(strncmp(gs_last_error(), path, strlen(path)), 0);
+    assert_int_equal(claims.n, 4);
+    assert_int_equal(gs_claims_select(&claims, " , "), GS_ERR_PARSE);
+    assert_int_equal(claims.n, 4);
+    gs_claims_free(&claims);
+    unlink(path);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -241,6 +274,7 @@ int main(void)
         cmocka_unit_test(series_numbers_match_hand_values),
         cmocka_unit_test(midpoint_and_bootstrap_on_tiny_data),
         cmocka_unit_test(bad_records_name_file_line_and_key),
+        cmocka_unit_test(a_selection_keeps_its_records_and_what_they_count),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -65,6 +65,11 @@ typedef struct gs_claims {
 gs_status gs_claims_load(const char *path, gs_claims *out);
 void gs_claims_free(gs_claims *claims);
 
+/// Keeps the records `ids` names (separated by commas or spaces) and those that a kept
+/// `verdicts` record counts, in the file's order; GS_ERR_PARSE naming the file and an id it
+/// lacks, and the records unchanged.
+gs_status gs_claims_select(gs_claims *claims, const char *ids);
+
 /// Evaluates an expression: numbers, the named variables, + - * / ^, unary -, parentheses,
 /// < <= > >= == !=, and, or, not, and the functions abs, sqrt, min, max, log10 and missing
 /// (1 for a NaN argument, else 0). A comparison with a NaN operand is NaN (undecided); `and`
@@ -126,8 +131,9 @@ typedef struct gs_claims_request {
     long jobs, cores;
     int quiet;
     char *const *sets; ///< overrides applied to every preset (the CLI allows only the
-                       ///< numerical method: method.integrator, method.update_fraction)
+                       ///< numerical method and the noise's reading)
     size_t n_sets;
+    const char *only; ///< the records to evaluate (gs_claims_select; NULL: every one)
 } gs_claims_request;
 
 /// Loads the records, runs the missing simulations of every preset they read through

@@ -6,7 +6,7 @@
 #include "granseg/claims.h"
 #include "granseg/pool.h"
 
-enum { C_STORE, C_JOBS, C_CORES, C_COLLECT, C_TESTS, C_PLAN };
+enum { C_STORE, C_JOBS, C_CORES, C_COLLECT, C_TESTS, C_PLAN, C_ONLY };
 static const gs_cli_option claims_options[] = {
     {"--store", NULL, "DIR", "the run store (default: output/runs)"},
     {"--jobs", "-j", "N",
@@ -20,12 +20,16 @@ static const gs_cli_option claims_options[] = {
      "records are not run)"},
     {"--plan", NULL, NULL,
      "print the plan of the presets the records read (as `granseg plan` of them); run nothing"},
+    {"--only", NULL, "ID,...",
+     "evaluate these records only (and those a verdicts record among them counts), running "
+     "only their presets' simulations; the table holds their rows"},
 };
 
 const gs_cli_command gs_cli_claims_command = {
     .name = "claims",
     .synopsis =
         "[RECORDS.ini] [--store DIR] [--collect] [--tests DIR] [-j N] [--out DIR] [--quiet]\n"
+        "[RECORDS.ini] ... --only ID,...\n"
         "[RECORDS.ini] ... --set method.KEY=VALUE...\n"
         "[RECORDS.ini] --plan",
     .description =
@@ -93,6 +97,8 @@ int gs_cli_claims(int argc, char **argv)
             req.collect = 1;
         else if (m->option == C_PLAN)
             req.plan = 1;
+        else if (m->option == C_ONLY)
+            req.only = m->value;
         else if (m->option == C_JOBS &&
                  !gs_cli_parse_long("claims", "-j", m->value, 1, 4096, &req.jobs))
             code = GS_EXIT_USAGE;

@@ -700,6 +700,8 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
     *bad_request = 0;
     gs_claims claims;
     gs_status s = gs_claims_load(req->records, &claims);
+    if (!s && req->only && (s = gs_claims_select(&claims, req->only)))
+        gs_claims_free(&claims);
     if (s) {
         *bad_request = s == GS_ERR_PARSE;
         return s;

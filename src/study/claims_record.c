@@ -288,6 +288,65 @@ gs_status gs_claims_load(const char *path, gs_claims *out)
     return s;
 }
 
+/* The index of the record `id`, or claims->n. */
+static size_t record_index(const gs_claims *claims, const char *id)
+{
+    size_t i = 0;
+    while (i < claims->n && strcmp(claims->items[i].id, id) != 0)
+        i++;
+    return i;
+}
+
+/* Marks every record the comma- or space-separated list names; GS_ERR_PARSE for one the file
+   lacks, with `what` saying where the list came from. */
+static gs_status mark_listed(const gs_claims *claims, const char *list, const char *what,
+                             unsigned char *keep)
+{
+    char buf[1024];
+    if (strlen(list) >= sizeof buf)
+        return BAD("%s: %s: a list longer than %zu characters", claims->file, what, sizeof buf - 1);
+    snprintf(buf, sizeof buf, "%s", list);
+    for (char *save = NULL, *tok = strtok_r(buf, ", ", &save); tok;
+         tok = strtok_r(NULL, ", ", &save)) {
+        size_t i = record_index(claims, tok);
+        if (i == claims->n)
+            return BAD("%s: %s: no record '%s'", claims->file, what, tok);
+        keep[i] = 1;
+    }
+    return GS_OK;
+}
+
+gs_status gs_claims_select(gs_claims *claims, const char *ids)
+{
+    unsigned char *keep = calloc(claims->n ? claims->n : 1, 1);
+    if (!keep)
+        return gs_error(GS_ERR_NOMEM, "claims: cannot allocate");
+    gs_status s = mark_listed(claims, ids, "--only", keep);
+    size_t kept = 0;
+    for (size_t i = 0; i < claims->n; i++)
+        kept += keep[i];
+    if (!s && !kept)
+        s = BAD("%s: --only: no record named", claims->file);
+    /* a verdicts record counts the verdicts of others, so those are evaluated with it (a
+       verdicts record may not read another, so one pass reaches every record it needs) */
+    for (size_t i = 0; !s && i < claims->n; i++)
+        for (int k = 0; !s && keep[i] && k < GS_CLAIM_SOURCES; k++)
+            if (strcmp(claims->items[i].src[k].kind, "verdicts") == 0) {
+                char what[64];
+                snprintf(what, sizeof what, "[%s] %c.of", claims->items[i].id, 'a' + k);
+                s = mark_listed(claims, claims->items[i].src[k].of, what, keep);
+            }
+    if (!s) {
+        size_t n = 0;
+        for (size_t i = 0; i < claims->n; i++)
+            if (keep[i])
+                claims->items[n++] = claims->items[i];
+        claims->n = n;
+    }
+    free(keep);
+    return s;
+}
+
 void gs_claims_free(gs_claims *claims)
 {
     free(claims->items);

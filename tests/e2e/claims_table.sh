@@ -254,6 +254,26 @@ cmp -s "$T/first.csv" "$T/out/claims.csv" && cmp -s "$T/first.md" "$T/out/claims
 grep -q '^"T7",.*"undecided",.*not run: --tests DIR not given' "$T/none/claims.csv" ||
     fail "T7 without --tests"
 
+# --only: the named records and those a verdicts record among them counts, in the file's
+# order, each row the same bytes as in the whole table; nothing else is read
+"$GRANSEG" claims "$T/records.ini" --only T9,T2 --store "$T/store" --out "$T/only" \
+    --tests "$T/tests" --collect --quiet || fail "--only exited $?"
+[ "$(cut -d, -f1 "$T/only/claims.csv" | tr '\n' ' ')" = 'id "T1" "T2" "T7" "T8" "T9" ' ] ||
+    fail "--only T9,T2 rows: $(cut -d, -f1 "$T/only/claims.csv" | tr '\n' ' ')"
+grep -E '^"T(1|2|7|8|9)",' "$T/first.csv" >"$T/only.want"
+tail -n +2 "$T/only/claims.csv" | cmp -s - "$T/only.want" || fail "--only rows differ from the whole table's"
+[ ! -d "$T/only/data/hist" ] && [ ! -d "$T/only/data/one" ] || fail "--only drew presets no kept record reads"
+"$GRANSEG" claims "$T/records.ini" --only T4 --plan | grep -qx 'the records read no stored runs' ||
+    fail "--only T4 --plan"
+set +e
+msg=$("$GRANSEG" claims "$T/records.ini" --only T2,T99 --store "$T/store" --out "$T/only99" \
+    --collect --quiet 2>&1)
+code=$?
+set -e
+[ "$code" -eq 2 ] || fail "--only T99 exited $code: $msg"
+echo "$msg" | grep -q "records.ini: --only: no record 'T99'" || fail "--only T99 message: $msg"
+[ ! -e "$T/only99/claims.csv" ] || fail "a refused --only left a table"
+
 # a bad record: exit 2, the file, line and key
 sed 's/^b.select = system.n_p=450, scale.drive=0$/b.select = system.n_q=450/' "$T/records.ini" \
     >"$T/bad.ini"
