@@ -6,9 +6,11 @@
 # member and the aggregate; a batch of 4.5 s continues the 4.05 s observer from its final
 # state, against an empty store too; a stored observer whose params.ini is missing is run
 # again, to the same bytes. One small batch of the three kinds of service (rows served, run,
-# continued) runs under valgrind, parent and workers: no memory error.
+# continued) runs under valgrind, parent and workers: no memory error (skipped where valgrind
+# cannot run granseg: tests/support/valgrind.sh).
 set -eu
 . tests/support/e2e_setup.sh
+. tests/support/valgrind.sh
 cd "$tmp"
 cat > base.ini <<INI
 base = $root/presets/standard.ini
@@ -52,10 +54,10 @@ rm "$obs/params.ini"
 same A A2
 [ -f "$obs/params.ini" ] || fail "the observer was not run again"
 
-# a sanitized build checks its memory itself, and valgrind cannot run it
-if grep -q __asan_init "$G" 2>/dev/null; then
-  echo "ok (a sanitized build: the valgrind check is the plain build's)"
-elif command -v valgrind > /dev/null 2>&1; then
+why=$(cd "$root" && valgrind_skip_reason "$G")
+if [ -n "$why" ]; then
+  echo "ok (the valgrind check skipped: $why)"
+else
   cat > tiny.ini <<INI
 base = $root/presets/standard.ini
 [system]
@@ -80,6 +82,4 @@ INI
     --set sweep.run.duration=0.25,0.2,0.45 -j 1 --quiet 2> vg || rc=$?
   [ "$rc" -eq 0 ] || { cat vg V/*/log.txt; fail "valgrind: exit $rc"; }
   echo "ok (valgrind clean)"
-else
-  echo "ok (valgrind is not installed: its check was skipped)"
 fi
