@@ -18,7 +18,7 @@
 /// (gs_store_definition), so that it never serves, repairs or extends a run that another
 /// core made. `tests/e2e/trajectory_generation.sh` holds each generation's reference digest
 /// and fails when the trajectories change within one.
-#define GS_SIM_TRAJECTORY_GENERATION 1
+#define GS_SIM_TRAJECTORY_GENERATION 2
 
 /// How and when velocities get their damping, drive and noise (`method.integrator`).
 typedef enum gs_integrator {

@@ -121,18 +121,22 @@ static void predict_relist(const gs_sim *sim, uint32_t i, double now, gs_event *
     }
 }
 
-/* Asks for the lines of i's neighbours at once: in a large system they come from beyond the
-   core's own cache, and fetched one by one as a prediction reaches them each would stall it
-   in turn. */
+/* Asks for the lines of i's neighbours and of their events at once: in a large system they come
+   from beyond the core's own cache, and fetched one by one as a prediction reaches them each would
+   stall it in turn. */
 void gs_predict_prefetch(const gs_sim *sim, uint32_t i)
 {
     uint32_t count;
     const uint32_t *nbr = gs_neighbors_of(&sim->nb, i, &count);
-    for (uint32_t k = 0; k < count; k++)
+    for (uint32_t k = 0; k < count; k++) {
         __builtin_prefetch(&sim->p[nbr[k]]);
+        __builtin_prefetch(&sim->events[nbr[k]]);
+    }
 }
 
-/* The earliest event of i from `now` within the epoch, whatever its partners hold. The re-list
+/* The earliest event of i from `now` within the epoch that comes before its partner's own
+   event (after Smallenburg): a contact with j later than j's event would be made stale by it,
+   and j, predicted again at its event, finds the contact itself if it still comes. The re-list
    and wall times come first: they bound the pair search, which then rejects most neighbours
    early. */
 static gs_event earliest_event(const gs_sim *sim, uint32_t i, double now)
@@ -147,8 +151,11 @@ static gs_event earliest_event(const gs_sim *sim, uint32_t i, double now)
         gs_calendar_prefetch(&sim->cal, best.time);
     for (uint32_t k = 0; k < count; k++) {
         uint32_t j = nbr[k];
-        double t = now + pair_delay(sim, i, j, now, best.time - now);
-        if (t < best.time) {
+        /* j's event bounds the search as well: a neighbour busy sooner costs no square root,
+           and i's event is not one that goes stale unprocessed */
+        double until = gs_min(best.time, sim->events[j].time);
+        double t = now + pair_delay(sim, i, j, now, until - now);
+        if (t < until) {
             best.time = t;
             best.kind = GS_EVENT_PAIR;
             best.partner = j;

@@ -2,8 +2,9 @@
 # Collision counts by species pair across checkpoints. tests/data/checkpoint_v3/ keeps two run
 # directories interrupted at t = 1 s whose simulation state is in the GSSMCHK3 layout, without
 # the counts by species pair: the one measured by msw and available_area resumes and ends with
-# the bytes of an uninterrupted run; the one with the temperature measure, whose series would
-# need the counts, is refused with the reason and left as it was, and --force starts it again.
+# the bytes of an uninterrupted run of the generation that wrote it (below); the one with the
+# temperature measure, whose series would need the counts, is refused with the reason and left
+# as it was, and --force starts it again.
 # A temperature run interrupted and resumed now (GSSMCHK4) ends as the uninterrupted one, and
 # runs of one species count only their own pairs and walls.
 set -eu
@@ -19,8 +20,25 @@ for k in plain temperature; do
 done
 cp -r "$D/plain" "$tmp/plain"
 "$G" run --resume "$tmp/plain" --quiet || fail "the GSSMCHK3 checkpoint without the temperature measure does not resume"
-cmp "$tmp/plain/series.csv" "$tmp/fresh_plain/series.csv" ||
-  fail "the run resumed from GSSMCHK3 differs from an uninterrupted one"
+# The checkpoints were written by the first trajectory generation: under it the resumed run
+# ends with the bytes of an uninterrupted one; under a later one it goes on from the file's
+# state as that generation moves particles, keeping the rows written before the checkpoint,
+# and two resumes of the file end alike.
+generation=$("$G" info "$D/plain.ini" | sed -n 's/^trajectory_generation = \([0-9]*\) .*/\1/p')
+if [ "$generation" = 1 ]; then
+  cmp "$tmp/plain/series.csv" "$tmp/fresh_plain/series.csv" ||
+    fail "the run resumed from GSSMCHK3 differs from an uninterrupted one"
+else
+  rows=$(wc -l < "$D/plain/series.csv")
+  head -n "$rows" "$tmp/plain/series.csv" | cmp -s - "$D/plain/series.csv" ||
+    fail "the run resumed from GSSMCHK3 rewrote the rows before its checkpoint"
+  [ "$(wc -l < "$tmp/plain/series.csv")" -eq "$(wc -l < "$tmp/fresh_plain/series.csv")" ] ||
+    fail "the run resumed from GSSMCHK3 does not reach the end of an uninterrupted one"
+  cp -r "$D/plain" "$tmp/plain_again"
+  "$G" run --resume "$tmp/plain_again" --quiet || fail "the second resume of the GSSMCHK3 checkpoint"
+  cmp "$tmp/plain/series.csv" "$tmp/plain_again/series.csv" ||
+    fail "two resumes of one GSSMCHK3 checkpoint end differently"
+fi
 [ ! -e "$tmp/plain/checkpoint.bin" ] || fail "the finished resume left its checkpoint"
 
 cp -r "$D/temperature" "$tmp/temperature"

@@ -13,6 +13,7 @@
 digest_of() { # the reference digest of generation $1
   case $1 in
     1) echo 9b61f4f83789238bdd1d9a6516cc60c974c3a20a0757ea0adcf1b7c0a8ea9ce3 ;;
+    2) echo 7615a9a68caa6dbdb0114635eb696f5298fa09d24460dfbbfd305cbd53aacecc ;;
     *) echo none ;;
   esac
 }
