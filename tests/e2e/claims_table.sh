@@ -212,6 +212,10 @@ want=$(awk -F, '$1 == 8 || $1 == 9 { a += $5; ya[$1] = $5 } $1 == 10 || $1 == 11
           printf "%.4g,%.2g", (a - b) / 2, sqrt(ea * ea + eb * eb) }' "$T/out/data/tiny/members.csv")
 grep -q "^\"T2\",\"[^\"]*\",\"fixture\",$want," "$T/out/claims.csv" ||
     fail "T2 is not $want: $(sed -n 3p "$T/out/claims.csv")"
+# T2's verdict by its criterion (value >= 3 se) and partly (value > 0), from those numbers
+t2=$(echo "$want" | awk -F, '{ if ($1 >= 3 * $2) print "reproduced"; else if ($1 > 0) print "partly";
+    else print "differs" }')
+grep -q "^\"T2\",.*,\"$t2\"," "$T/out/claims.csv" || fail "T2 is not $t2: $(sed -n 3p "$T/out/claims.csv")"
 # T3: three points cannot carry a sigmoid
 grep -q '^"T3",.*,"undecided",.*3 points: the fit needs 5' "$T/out/claims.csv" ||
     fail "T3: $(sed -n 4p "$T/out/claims.csv")"
@@ -235,7 +239,13 @@ want=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "available_area") 
 grep -q "^\"T11\",\"[^\"]*\",\"fixture\",$want,-," "$T/out/claims.csv" ||
     fail "T11 is not $want: $(grep '^"T11"' "$T/out/claims.csv")"
 grep -q '^| T2 | driven against undriven' "$T/out/claims.md" || fail "claims.md row T2"
-grep -q '^11 records: 6 reproduced, 2 partly, 1 differs, 1 undecided, 0 not evaluated, 1 not checked' \
+# the others: T1, T5, T6, T7, T10, T11 reproduced, T9 partly, T8 differs, T3 undecided, T4
+case $t2 in
+reproduced) counts='7 reproduced, 1 partly, 1 differs' ;;
+partly) counts='6 reproduced, 2 partly, 1 differs' ;;
+*) counts='6 reproduced, 1 partly, 2 differs' ;;
+esac
+grep -q "^11 records: $counts, 1 undecided, 0 not evaluated, 1 not checked" \
     "$T/out/claims.md" || fail "claims.md counts: $(tail -1 "$T/out/claims.md")"
 
 # from the store alone: the same bytes, nothing run
