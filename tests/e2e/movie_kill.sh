@@ -9,14 +9,21 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "movie_kill: $*"; exit 1; }
 is_mp4() { [ "$(dd if="$1" bs=1 skip=4 count=4 2>/dev/null)" = ftyp ] || fail "$1 is not an MP4"; }
-S="--set run.duration=3 --set run.checkpoint_interval=0.3 --set output.products=series,movie
+# The run is long enough that no build finishes it before the kill, and the kill waits for
+# the movie to grow past several checkpoints rather than for a fixed time, which a fast build
+# outruns.
+S="--set run.duration=10 --set run.checkpoint_interval=0.3 --set output.products=series,movie
    --set render.width=96 --set render.frame_interval=0.05"
 # shellcheck disable=SC2086
 "$G" run tests/data/small.ini --out "$tmp/k" --quiet $S 2>/dev/null &
 pid=$!
+size() { if [ -f "$1" ]; then wc -c <"$1"; else echo 0; fi; }
 k=0
-while [ ! -f "$tmp/k/checkpoint.bin" ] && [ $k -lt 1000 ]; do sleep 0.01; k=$((k + 1)); done
-sleep 0.3
+while [ "$(size "$tmp/k/movie.mp4.part")" -lt 30000 ] && [ $k -lt 6000 ] &&
+  kill -0 "$pid" 2>/dev/null; do
+  sleep 0.01
+  k=$((k + 1))
+done
 kill -KILL "$pid" 2>/dev/null || true
 wait "$pid" 2>/dev/null || true
 [ -f "$tmp/k/checkpoint.bin" ] || fail "the run ended before the kill"

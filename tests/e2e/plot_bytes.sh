@@ -29,8 +29,13 @@ done
 "$G" run tests/data/small.ini --out "$tmp/c" --quiet $S 2>"$tmp/c.log" &
 pid=$!
 k=0
-while [ ! -f "$tmp/c/series.csv" ] && [ $k -lt 500 ]; do sleep 0.01; k=$((k + 1)); done
-sleep 0.1
+# The signal waits for the run to be a little way in, counted in samples rather than seconds,
+# which a fast build outruns.
+lines() { if [ -f "$1" ]; then wc -l <"$1"; else echo 0; fi; }
+while [ "$(lines "$tmp/c/series.csv")" -lt 20 ] && [ $k -lt 3000 ] && kill -0 "$pid" 2>/dev/null; do
+  sleep 0.01
+  k=$((k + 1))
+done
 kill -TERM "$pid" 2>/dev/null || fail "the run ended before the signal"
 rc=0
 wait "$pid" || rc=$?
