@@ -246,6 +246,12 @@ static void a_selection_keeps_its_records_and_what_they_count(void **state)
     gs_claims claims;
     assert_int_equal(gs_claims_load(path, &claims), GS_OK);
     assert_int_equal(claims.n, 5);
+    /* each id is found at its place in the file, and a missing one gives the count */
+    const char *order[] = {"A", "B", "C", "V", "D"};
+    for (size_t i = 0; i < 5; i++)
+        assert_int_equal(gs_claims_find(&claims, order[i]), i);
+    assert_int_equal(gs_claims_find(&claims, "E"), 5);
+    assert_int_equal(gs_claims_find(&claims, "a"), 5);
     /* D and V named out of order, V's counted records added: the file's order, B left out */
     assert_int_equal(gs_claims_select(&claims, "D V"), GS_OK);
     assert_int_equal(claims.n, 4);

@@ -65,6 +65,9 @@ typedef struct gs_claims {
 gs_status gs_claims_load(const char *path, gs_claims *out);
 void gs_claims_free(gs_claims *claims);
 
+/// The index of the record named `id`, or claims->n when the file has none by that name.
+size_t gs_claims_find(const gs_claims *claims, const char *id);
+
 /// Keeps the records `ids` names (separated by commas or spaces) and those that a kept
 /// `verdicts` record counts, in the file's order; GS_ERR_PARSE naming the file and an id it
 /// lacks, and the records unchanged.

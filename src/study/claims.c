@@ -290,9 +290,7 @@ static gs_status eval_source(context *cx, const gs_claim_record *c, int k, sourc
         r->se = 0;
         for (char *save = NULL, *tok = strtok_r(buf, ", ", &save); tok;
              tok = strtok_r(NULL, ", ", &save)) {
-            size_t i = 0;
-            while (i < cx->claims->n && strcmp(cx->claims->items[i].id, tok) != 0)
-                i++;
+            size_t i = gs_claims_find(cx->claims, tok);
             if (i == cx->claims->n)
                 return gs_error(GS_ERR_PARSE, "%s:%d: [%s] %c.of: no record '%s'", cx->claims->file,
                                 src->line, c->id, 'a' + k, tok);

@@ -242,10 +242,10 @@ gs_status gs_claims_load(const char *path, gs_claims *out)
                 break;
             }
             *end = 0;
-            for (size_t i = 0; i < out->n; i++)
-                if (strcmp(out->items[i].id, l + 1) == 0)
-                    s = BAD("%s:%d: [%s]: the id is used by the record at line %d", path, line,
-                            l + 1, out->items[i].line);
+            size_t used = gs_claims_find(out, l + 1);
+            if (used < out->n)
+                s = BAD("%s:%d: [%s]: the id is used by the record at line %d", path, line, l + 1,
+                        out->items[used].line);
             if (!s && c)
                 s = record_check(c, path);
             if (s)
@@ -288,8 +288,7 @@ gs_status gs_claims_load(const char *path, gs_claims *out)
     return s;
 }
 
-/* The index of the record `id`, or claims->n. */
-static size_t record_index(const gs_claims *claims, const char *id)
+size_t gs_claims_find(const gs_claims *claims, const char *id)
 {
     size_t i = 0;
     while (i < claims->n && strcmp(claims->items[i].id, id) != 0)
@@ -308,7 +307,7 @@ static gs_status mark_listed(const gs_claims *claims, const char *list, const ch
     snprintf(buf, sizeof buf, "%s", list);
     for (char *save = NULL, *tok = strtok_r(buf, ", ", &save); tok;
          tok = strtok_r(NULL, ", ", &save)) {
-        size_t i = record_index(claims, tok);
+        size_t i = gs_claims_find(claims, tok);
         if (i == claims->n)
             return BAD("%s: %s: no record '%s'", claims->file, what, tok);
         keep[i] = 1;
