@@ -147,10 +147,21 @@ static inline size_t gs_cache_lines(size_t bytes)
 /* What velocity updates draw from and count into. Collisions use one context; the sweep uses
    one per block of particles, so that the blocks may run on any core in any order and still
    draw the same numbers. */
+/* A species' v_p and X_p at one epoch-local time of one epoch: at a sweep every particle of a
+   species steps to the same times (the sweep instant, and strang's epoch middle), so the
+   drive, with its series of the tray phase, is found once per block and species instead of
+   once per particle. One memo for the sweep instant t = 0, one for any other time. */
+typedef struct gs_drive_memo {
+    int64_t epoch; ///< sim->epoch_index it holds (-1: none)
+    double t;      ///< epoch-local time [s]
+    double vp, xp;
+} gs_drive_memo;
+
 struct gs_langevin_ctx {
     _Alignas(GS_CACHE_LINE) gsl_rng *rng; ///< a sweep context's: from gs_sweep_rng_alloc
     uint64_t updates;
     gs_step_factors factors[GS_SPECIES_COUNT];
+    gs_drive_memo drive[GS_SPECIES_COUNT][2];
 };
 
 /* The sweep's generators draw four of every five normals of a driven run. L'Ecuyer's

@@ -97,6 +97,25 @@ double gs_drive_path(const gs_sim *sim, int species, double t)
     return xp;
 }
 
+/* drive_at through the context's memo: the same numbers, bit for bit, as drive_at gives (a
+   pure function of the species, the epoch's phase and t). */
+static void drive_at_memo(const gs_sim *sim, gs_langevin_ctx *ctx, int species, double t,
+                          double *vp, double *xp)
+{
+    if (!sim->sc[species].driven) { /* nothing to remember */
+        *vp = *xp = 0;
+        return;
+    }
+    gs_drive_memo *m = &ctx->drive[species][t != 0];
+    if (m->epoch != sim->epoch_index || m->t != t) {
+        drive_at(sim, species, t, &m->vp, &m->xp);
+        m->epoch = sim->epoch_index;
+        m->t = t;
+    }
+    *vp = m->vp;
+    *xp = m->xp;
+}
+
 static double tray_velocity(const gs_sim *sim, int species, double t)
 {
     if (!sim->sc[species].driven)
@@ -160,7 +179,7 @@ static void exact_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
     const gs_species_consts *c = &sim->sc[species];
     const gs_step_factors *f = step_factors(ctx, c, species, d);
     double vp, xp;
-    drive_at(sim, species, t, &vp, &xp);
+    drive_at_memo(sim, ctx, species, t, &vp, &xp);
     double vx = vp + (sim->p[i].vx - sim->drive_last[i]) * f->decay;
     double vy = sim->p[i].vy * f->decay;
     if (c->noisy) {
@@ -210,7 +229,9 @@ static void sweep_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, 
 static void strang_step(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double d, double t)
 {
     exact_step(sim, ctx, i, d, t + 0.5 * sim->epoch_length);
-    sim->drive_path[i] = gs_drive_path(sim, sim->species[i], t);
+    double vp, xp;
+    drive_at_memo(sim, ctx, sim->species[i], t, &vp, &xp);
+    sim->drive_path[i] = xp;
 }
 
 /* The schemes, indexed by gs_integrator. `at_collisions`: the velocity is stepped before each
@@ -291,8 +312,10 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
 void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
 {
     ctx->updates = 0;
-    for (int s = 0; s < GS_SPECIES_COUNT; s++)
+    for (int s = 0; s < GS_SPECIES_COUNT; s++) {
         ctx->factors[s].d = NAN;
+        ctx->drive[s][0].epoch = ctx->drive[s][1].epoch = -1;
+    }
 }
 
 /* The symmetric scheme's first half step, over [0, h/2], from the velocities of the start
