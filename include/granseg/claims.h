@@ -65,7 +65,7 @@ typedef struct gs_claims {
 gs_status gs_claims_load(const char *path, gs_claims *out);
 void gs_claims_free(gs_claims *claims);
 
-/// The index of the record named `id`, or claims->n when the file has none by that name.
+/// The index of the record named `id`, or claims->n when `claims` holds none by that name.
 size_t gs_claims_find(const gs_claims *claims, const char *id);
 
 /// Keeps the records `ids` names (separated by commas or spaces) and those that a kept

@@ -169,6 +169,7 @@ gs_status gs_engine_prepare(gs_sim *sim)
         double v = speed_rms(sim);
         sim->epoch_length = v > 0 ? 10 * sim->nb.half_skin / v : 1.0;
     }
+    gs_langevin_forget(sim);
     return GS_OK;
 }
 

@@ -144,19 +144,23 @@ static inline size_t gs_cache_lines(size_t bytes)
     return (bytes + GS_CACHE_LINE - 1) / GS_CACHE_LINE * GS_CACHE_LINE;
 }
 
-/* What velocity updates draw from and count into. Collisions use one context; the sweep uses
-   one per block of particles, so that the blocks may run on any core in any order and still
-   draw the same numbers. */
 /* A species' v_p and X_p at one epoch-local time of one epoch: at a sweep every particle of a
    species steps to the same times (the sweep instant, and strang's epoch middle), so the
-   drive, with its series of the tray phase, is found once per block and species instead of
-   once per particle. One memo for the sweep instant t = 0, one for any other time. */
+   drive, with its series of the tray phase, is found once per context and species instead of
+   once per particle. One memo for the sweep instant t = 0, one for any other time; the
+   collisions' context (the `exact` and `paper` steps at each collision) rewrites the second
+   at almost every step, for the cost of one comparison. */
 typedef struct gs_drive_memo {
     int64_t epoch; ///< sim->epoch_index it holds (-1: none)
     double t;      ///< epoch-local time [s]
     double vp, xp;
 } gs_drive_memo;
 
+/* What velocity updates draw from and count into. Collisions use one context; the sweep uses
+   one per block of particles, so that the blocks may run on any core in any order and still
+   draw the same numbers. The step factors and drives a context remembers hold for one set of
+   species constants and one epoch length: gs_engine_prepare, which sets those, forgets them
+   (gs_langevin_forget). */
 struct gs_langevin_ctx {
     _Alignas(GS_CACHE_LINE) gsl_rng *rng; ///< a sweep context's: from gs_sweep_rng_alloc
     uint64_t updates;
@@ -306,6 +310,9 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double local_time);
 int gs_langevin_sweep(gs_sim *sim, gs_langevin_ctx *ctx, uint32_t i, double local_time, double *dx,
                       double *dy);
 void gs_langevin_ctx_reset(gs_langevin_ctx *ctx);
+/* Forgets what every context remembers (step factors, drives), keeping its generator and
+   counts. */
+void gs_langevin_forget(gs_sim *sim);
 void gs_langevin_start(gs_sim *sim);
 gsl_rng *gs_sweep_rng_alloc(const gsl_rng_type *type);
 void gs_sweep_rng_free(gsl_rng *rng);

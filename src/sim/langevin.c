@@ -309,13 +309,25 @@ void gs_langevin_update(gs_sim *sim, uint32_t i, double t)
     sim->events_ctx.updates = 0;
 }
 
-void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
+static void forget(gs_langevin_ctx *ctx)
 {
-    ctx->updates = 0;
     for (int s = 0; s < GS_SPECIES_COUNT; s++) {
         ctx->factors[s].d = NAN;
         ctx->drive[s][0].epoch = ctx->drive[s][1].epoch = -1;
     }
+}
+
+void gs_langevin_ctx_reset(gs_langevin_ctx *ctx)
+{
+    ctx->updates = 0;
+    forget(ctx);
+}
+
+void gs_langevin_forget(gs_sim *sim)
+{
+    forget(&sim->events_ctx);
+    for (int b = 0; b < GS_SWEEP_BLOCKS; b++)
+        forget(&sim->block_ctx[b]);
 }
 
 /* The symmetric scheme's first half step, over [0, h/2], from the velocities of the start
