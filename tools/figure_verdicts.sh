@@ -1,10 +1,12 @@
 #!/bin/sh
 # Writes the verdicts of the figure rows of README.md and presets/README.md from the generated
-# claims table (presets/claims/README.md, `granseg claims`' output): in each row of a figure
-# table (a line beginning `| N |`), the verdicts column's `**VERDICT** (claims ID, ...)` groups
-# are rebuilt from the row's own claim IDs, in their order, each with the table's verdict and
-# neighbours of one verdict in one group. The IDs a row names are kept; a row naming an ID the
-# table lacks is an error. docs_check.sh holds the documents to the same table.
+# claims table (presets/claims/README.md, `granseg claims`' output). In each row of a figure
+# table (a line beginning `| N |`), a cell that holds only verdict groups,
+# `**VERDICT** (claims ID, ...), **VERDICT** (claims ID, ...)`, is written anew from the cell's
+# own claim IDs, in their order: each ID with the table's verdict, neighbours of one verdict in
+# one group. Other cells are left as they are (docs_check.sh holds every verdict of a document
+# to the table). A document that names an ID the table lacks is left unchanged, with the file,
+# line and ID on stderr, and the exit status is 1; the other document is still written.
 #
 # usage: tools/figure_verdicts.sh [ROOT]   (default: the repository this script is in)
 set -eu
@@ -23,17 +25,16 @@ awk '
 status=0
 for doc in "$root/README.md" "$root/presets/README.md"; do
   [ -f "$doc" ] || continue
-  awk -v vf="$tmp/verdicts" -v doc="$doc" '
+  new="$doc.figure_verdicts.$$"
+  if awk -v vf="$tmp/verdicts" -v doc="$doc" '
     BEGIN {
       FS = "\t"; while ((getline l < vf) > 0) { split(l, c, "\t"); verdict[c[1]] = c[2] }; FS = " "
       group = "\\*\\*(reproduced|partly|differs|undecided|not evaluated|not checked)\\*\\* \\(claims? [A-Z][A-Z0-9]*(, [A-Z][A-Z0-9]*)*\\)"
-      span = group "(, " group ")*"
+      only_groups = "^ " group "(, " group ")* $"
     }
-    !/^\| [0-9]+ \|/ || !match($0, span) { print; next }
-    {
-      head = substr($0, 1, RSTART - 1); m = substr($0, RSTART, RLENGTH)
-      tail = substr($0, RSTART + RLENGTH)
-      n = 0; rest = m
+    # the cell written anew from its ids, or "" when one is not in the table
+    function rebuilt(cell,    rest, ids, part, k, i, n, id, out, last, v) {
+      n = 0; rest = cell
       while (match(rest, /\(claims? [^)]*\)/)) {
         ids = substr(rest, RSTART, RLENGTH); rest = substr(rest, RSTART + RLENGTH)
         sub(/^\(claims? /, "", ids); sub(/\)$/, "", ids)
@@ -44,17 +45,37 @@ for doc in "$root/README.md" "$root/presets/README.md"; do
       for (i = 1; i <= n; i++) {
         if (!(id[i] in verdict)) {
           printf "figure_verdicts: %s:%d: claim %s is not in the generated table\n", doc, NR, id[i] > "/dev/stderr"
-          bad = 1; v = "?"
-        } else v = verdict[id[i]]
+          return ""
+        }
+        v = verdict[id[i]]
         if (v == last) out = out ", " id[i]
         else out = out (out == "" ? "" : "), ") "**" v "** (claims " id[i]
         last = v
       }
-      line = head out ")" tail
-      if (line != $0) printf "figure_verdicts: %s:%d: %s\n", doc, NR, out ")" > "/dev/stderr"
+      return " " out ") "
+    }
+    !/^\| [0-9]+ \|/ { print; next }
+    {
+      # cells between the bars; a figure row has no bar inside a cell
+      n = split($0, cell, "|"); line = cell[1]
+      for (col = 2; col <= n; col++) {
+        if (col < n && cell[col] ~ only_groups) {
+          r = rebuilt(cell[col])
+          if (r == "") bad = 1
+          else {
+            if (r != cell[col]) printf "figure_verdicts: %s:%d:%s\n", doc, NR, r > "/dev/stderr"
+            cell[col] = r
+          }
+        }
+        line = line "|" cell[col]
+      }
       print line
     }
-    END { exit bad }' "$doc" > "$tmp/doc" || status=1
-  [ "$status" -ne 0 ] || cmp -s "$tmp/doc" "$doc" || cat "$tmp/doc" > "$doc"
+    END { exit bad }' "$doc" > "$new"; then
+    if cmp -s "$new" "$doc"; then rm -f "$new"; else mv "$new" "$doc"; fi
+  else
+    rm -f "$new"
+    status=1
+  fi
 done
 exit "$status"
