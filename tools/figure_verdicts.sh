@@ -15,12 +15,7 @@ table="$root/presets/claims/README.md"
 [ -f "$table" ] || { echo "figure_verdicts: $table: no such file" >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-awk '
-  /^<!-- claims.md begins -->/ { on = 1; next }
-  /^<!-- claims.md ends -->/ { on = 0; next }
-  on && /^\| [A-Z][A-Z0-9]* \|/ && match($0, /\| \*\*[a-z ]+\*\* \|/) {
-    printf "%s\t%s\n", $2, substr($0, RSTART + 4, RLENGTH - 8)
-  }' "$table" > "$tmp/verdicts"
+awk -f "$(dirname "$0")/claims_table_verdicts.awk" "$table" > "$tmp/verdicts"
 [ -s "$tmp/verdicts" ] || { echo "figure_verdicts: $table holds no generated table" >&2; exit 2; }
 status=0
 for doc in "$root/README.md" "$root/presets/README.md"; do

@@ -304,12 +304,7 @@ check_area_files() { # README of src/AREA
 
 # The verdicts of the generated claims table under root $2, as "ID<TAB>VERDICT" lines.
 table_verdicts() { # root
-  awk '
-    /^<!-- claims.md begins -->/ { on = 1; next }
-    /^<!-- claims.md ends -->/ { on = 0; next }
-    on && /^\| [A-Z][A-Z0-9]* \|/ && match($0, /\| \*\*[a-z ]+\*\* \|/) {
-      printf "%s\t%s\n", $2, substr($0, RSTART + 4, RLENGTH - 8)
-    }' "$1/presets/claims/README.md" 2> /dev/null
+  awk -f tools/claims_table_verdicts.awk "$1/presets/claims/README.md" 2> /dev/null
 }
 # A document's verdicts of claims against the table; prints the problems.
 check_verdicts() { # file, root
