@@ -1,0 +1,140 @@
+#!/bin/sh
+# Prints the tables of presets/claims/README.md's "Readings of the claims runs" from the
+# claims presets' stored runs. Every cell is the late value (`sweep.aggregate = late`: the
+# exponential limit, or the last quarter's mean where the fit has none) of the column named,
+# as the mean over the seeds +- its standard error, from `granseg batch --collect`: nothing
+# is simulated, and a preset whose runs the store lacks fails the script.
+#
+# usage, from the repository's root (GRANSEG names the binary, build/granseg by default):
+#   tools/claims_readings.sh STORE [--set section.key=value]...
+# The sets go to every preset, as they went to the runs: `--set method.integrator=exact
+# --set method.update_fraction=0.01` reads the integrator trade's runs.
+set -eu
+usage() { echo "usage: tools/claims_readings.sh STORE [--set section.key=value]..." >&2; exit 2; }
+[ $# -ge 1 ] || usage
+store=$1
+shift
+sets=""
+while [ $# -gt 0 ]; do
+    if [ "$1" != --set ] || [ $# -lt 2 ]; then usage; fi
+    sets="$sets --set $2"
+    shift 2
+done
+gs=${GRANSEG:-build/granseg}
+dir=presets/claims
+[ -d "$store" ] || { echo "claims_readings.sh: $store: no such run store" >&2; exit 1; }
+[ -x "$gs" ] || { echo "claims_readings.sh: $gs: not an executable" >&2; exit 1; }
+if [ ! -f "$dir/claims.ini" ]; then
+    echo "claims_readings.sh: run it from the repository's root" >&2
+    exit 1
+fi
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# series NAME PRESET MEASURE CURVE [SETS...]: the late values of MEASURE in the curve
+# labelled CURVE ("all" for a preset without one), as lines "x mean err runs" in $tmp/NAME.
+series() {
+    name=$1 preset=$2 measure=$3 curve=$4
+    shift 4
+    out="$tmp/out_$name"
+    # $sets splits into its --set words on purpose: a value holds no space
+    if ! "$gs" batch "$dir/$preset" --collect --quiet --store "$store" \
+        --set sweep.aggregate=late --set sweep.measure="$measure" $sets "$@" --out "$out" \
+        > "$tmp/log" 2>&1; then
+        echo "claims_readings.sh: $preset ($measure): $(tail -n 1 "$tmp/log")" >&2
+        exit 1
+    fi
+    index=$(awk -v c="$curve" '{ i = $1; $1 = ""; sub(/^ /, ""); if ($0 == c) print i }' \
+        "$out/curves.txt")
+    if [ -z "$index" ]; then
+        echo "claims_readings.sh: $preset has no curve '$curve'" >&2
+        exit 1
+    fi
+    awk -F, -v c="$index" 'NR > 1 && $1 == c { print $2, $3, $4, $5 }' "$out/aggregate.csv" \
+        > "$tmp/$name"
+}
+
+# cell NAME X SCALE DIGITS: "mean +- err" of NAME's point at X (matched to 1e-4), the two
+# multiplied by SCALE; "-" where the point is missing, the mean alone for one seed.
+cell() {
+    awk -v x="$2" -v s="$3" -v d="$4" '
+        function abs(v) { return v < 0 ? -v : v }
+        abs($1 - x) < 1e-4 { found = 1
+            if ($4 > 1) printf "%.*f +- %.*f", d, $2 * s, d, $3 * s
+            else printf "%.*f", d, $2 * s }
+        END { if (!found) printf "-" }' "$tmp/$1"
+}
+
+grid() { awk '{ print $1 }' "$tmp/$1"; }
+
+series drv_area claim_undriven.ini available_area "scale.drive = 1"
+series drv_msw claim_undriven.ini msw "scale.drive = 1"
+series und_area claim_undriven.ini available_area "scale.drive = 0"
+series und_msw claim_undriven.ini msw "scale.drive = 0"
+series res_area claim_restitution.ini available_area "scale.restitution = 1.5"
+series res_msw claim_restitution.ini msw "scale.restitution = 1.5"
+series std_tc claim_restitution.ini temp_c "scale.restitution = 1"
+series res_tc claim_restitution.ini temp_c "scale.restitution = 1.5"
+
+echo "### The controls (quarter tray, 100 s, 2 seeds a point)"
+echo
+echo "| C | driven: late area | late MSW [mm] | undriven: late area | late MSW [mm] | r x 1.5: late area | late MSW [mm] | late T_c, standard / r x 1.5 [1e-10 J] |"
+echo "|---|---|---|---|---|---|---|---|"
+for x in $(grid drv_area); do
+    printf '| %.3f | %s | %s | %s | %s | %s | %s | %s / %s |\n' "$x" \
+        "$(cell drv_area "$x" 1 3)" "$(cell drv_msw "$x" 1000 2)" \
+        "$(cell und_area "$x" 1 3)" "$(cell und_msw "$x" 1000 2)" \
+        "$(cell res_area "$x" 1 3)" "$(cell res_msw "$x" 1000 2)" \
+        "$(cell std_tc "$x" 1e10 2)" "$(cell res_tc "$x" 1e10 2)"
+done
+
+series p10_msw claim_noise_p10.ini msw all
+series p10_area claim_noise_p10.ini available_area all
+series p2_msw claim_noise_p2_c01.ini msw all
+series p2_area claim_noise_p2_c01.ini available_area all
+series c005_msw claim_noise_c005.ini msw all
+series c005_area claim_noise_c005.ini available_area all
+
+echo
+echo "### Noise without driving (quarter tray, tray and end walls still, 2 seeds a point)"
+echo
+echo "| C | sigma_p x 10 (50 s): late MSW [mm], late area | sigma_p x 2, sigma_c x 0.1: MSW, area | sigma_c x 0.05: MSW, area | standard noise: MSW, area |"
+echo "|---|---|---|---|---|"
+for x in $(grid p10_msw); do
+    printf '| %.3f | %s, %s | %s, %s | %s, %s | %s, %s |\n' "$x" \
+        "$(cell p10_msw "$x" 1000 2)" "$(cell p10_area "$x" 1 3)" \
+        "$(cell p2_msw "$x" 1000 2)" "$(cell p2_area "$x" 1 3)" \
+        "$(cell c005_msw "$x" 1000 2)" "$(cell c005_area "$x" 1 3)" \
+        "$(cell und_msw "$x" 1000 2)" "$(cell und_area "$x" 1 3)"
+done
+
+# the walls: each run's at its preset's highest compacity, and sigma_c x 0.05 at the one below
+for w in x y; do
+    series c005_$w claim_noise_c005.ini c_${w}_walls all
+    series p10_$w claim_noise_p10.ini c_${w}_walls all
+    series p2_$w claim_noise_p2_c01.ini c_${w}_walls all
+    series ew0_$w claim_end_walls.ini c_${w}_walls "tray.amplitude = 0"
+    series ew1_$w claim_end_walls.ini c_${w}_walls "tray.amplitude = 1.74e-3"
+    series f14a_$w claim_fig14_tray_driven.ini c_${w}_walls "tray.amplitude = 0"
+    series f14b_$w claim_fig14_tray_driven.ini c_${w}_walls "tray.amplitude = 1.74e-3"
+done
+
+echo
+echo "c's within one layer of the walls over a uniform placement's (1: no congregation), late"
+echo "values, 2 seeds:"
+echo
+echo "| run | C | x walls (end walls) | y walls |"
+echo "|---|---|---|---|"
+# row LABEL NAME K: NAME's x and y walls at its K-th highest compacity
+row() {
+    x=$(grid "$2"_x | sort -g | tail -n "$3" | head -n 1)
+    printf '| %s | %.3f | %s | %s |\n' "$1" "$x" "$(cell "$2"_x "$x" 1 2)" "$(cell "$2"_y "$x" 1 2)"
+}
+row "sigma_c x 0.05, all still (figure 13)" c005 1
+row "sigma_c x 0.05, all still" c005 2
+row "sigma_p x 10, all still" p10 1
+row "sigma_p x 2, sigma_c x 0.1, all still" p2 1
+row "sigma_c x 0.05, end walls driven, tray still" ew0 1
+row "sigma_c x 0.05, end walls and tray driven" ew1 1
+row "figure 14 (sigma_cx x 0.05, sigma_px x 2), end walls driven, tray still" f14a 1
+row "figure 14, end walls and tray driven" f14b 1
