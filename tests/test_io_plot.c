@@ -15,6 +15,7 @@
 #include "granseg/image.h"
 #include "granseg/plot.h"
 #include "granseg/png_writer.h"
+#include "granseg/status.h"
 
 static const double unit_axes[4] = {0, 1, 0, 1};
 
@@ -295,6 +296,88 @@ static void a_page_of_panels_fills_its_grid(void **state)
     assert_int_equal(gs_plot_write_panels(panels, 3, 2, 8, 240, path), GS_ERR_INVALID);
 }
 
+/* A legend too wide for the page, outside a box the curve fills: the box keeps room to draw
+   in, so the axes' numbers and labels are there (dark pixels left of the box, where PLplot
+   drew nothing when the box had no width left) and the legend beside it. */
+static void a_legend_wider_than_the_page_keeps_the_axes(void **state)
+{
+    (void)state;
+    enum { N = 60 };
+    double x[N], y[N];
+    for (int i = 0; i < N; i++) {
+        x[i] = i;
+        y[i] = (i % 2) ? 1.0 : 0.0; /* zigzag across the whole box: no corner free */
+    }
+    const char *label = "sigmoid midpoint C = 0.521 +- 884677874052442240.000 (rms 0.0015)";
+    gs_plot_curve c = {.label = label, .n = N, .x = x, .y = y, .line = 1};
+    gs_plot_def def = gs_plot_def_default();
+    def.x_label = "compacity C [1]";
+    def.y_label = "late area";
+    const double axes[4] = {-2, 61, -0.1, 1.1};
+    assert_int_equal(gs_plot_legend_place(&def, &c, 1, 1, strlen(label), axes), GS_LEGEND_OUTSIDE);
+    char dir[] = "/tmp/gs_plot_test_XXXXXX", stem[64], path[80];
+    assert_non_null(mkdtemp(dir));
+    snprintf(stem, sizeof stem, "%s/wide", dir);
+    assert_int_equal(gs_plot_write(&def, &c, 1, stem), GS_OK);
+    gs_image img = {0};
+    snprintf(path, sizeof path, "%s.png", stem);
+    assert_int_equal(gs_png_read(path, &img), GS_OK);
+    int margin = img.width / 10;
+    size_t left = (size_t)margin * (size_t)img.height;
+    assert_true(count_colour(&img, 0, margin, 0, img.height, 0, 0, 0) > 100);
+    assert_true(count_colour(&img, 0, margin, 0, img.height, 255, 255, 255) < left);
+    /* the legend's frame and text in the right quarter, beyond the box */
+    size_t right = (size_t)(img.width - img.width * 3 / 4) * (size_t)img.height;
+    assert_true(count_colour(&img, img.width * 3 / 4, img.width, 0, img.height, 255, 255, 255) <
+                right - 200);
+    gs_image_free(&img);
+    static const char *const ext[] = {"png", "pdf", "svg", "csv"};
+    for (int i = 0; i < 4; i++) {
+        snprintf(path, sizeof path, "%s.%s", stem, ext[i]);
+        unlink(path);
+    }
+    assert_int_equal(rmdir(dir), 0);
+}
+
+/* An operation PLplot refuses (here characters far too large for any viewport) makes it skip
+   part of the drawing and carry on: the plot fails instead, naming the file and PLplot's
+   reason, and leaves no PNG, PDF or SVG that would look whole (the CSV of the values is whole). */
+static void an_operation_plplot_aborts_fails_the_plot(void **state)
+{
+    (void)state;
+    double x[3] = {1, 2, 3}, y[3] = {1, 2, 3};
+    gs_plot_curve c = {.label = "a", .n = 3, .x = x, .y = y, .points = 1};
+    gs_plot_def def = gs_plot_def_default();
+    def.char_scale = 1e3;
+    char dir[] = "/tmp/gs_plot_test_XXXXXX", stem[64], path[80];
+    assert_non_null(mkdtemp(dir));
+    snprintf(stem, sizeof stem, "%s/refused", dir);
+    assert_int_equal(gs_plot_write(&def, &c, 1, stem), GS_ERR_IO);
+    snprintf(path, sizeof path, "%s.png", stem);
+    assert_non_null(strstr(gs_last_error(), path));
+    assert_non_null(strstr(gs_last_error(), "PLplot: plvpor"));
+    assert_int_not_equal(access(path, F_OK), 0);
+    snprintf(path, sizeof path, "%s.pdf", stem);
+    assert_int_not_equal(access(path, F_OK), 0);
+    snprintf(path, sizeof path, "%s.svg", stem);
+    assert_int_not_equal(access(path, F_OK), 0);
+    snprintf(path, sizeof path, "%s.csv", stem);
+    assert_int_equal(unlink(path), 0);
+    assert_int_equal(rmdir(dir), 0); /* no temporary left beside it */
+    /* the next plot draws as before */
+    def.char_scale = gs_plot_def_default().char_scale;
+    strcpy(dir, "/tmp/gs_plot_test_XXXXXX");
+    assert_non_null(mkdtemp(dir));
+    snprintf(stem, sizeof stem, "%s/after", dir);
+    assert_int_equal(gs_plot_write(&def, &c, 1, stem), GS_OK);
+    static const char *const ext[] = {"png", "pdf", "svg", "csv"};
+    for (int i = 0; i < 4; i++) {
+        snprintf(path, sizeof path, "%s.%s", stem, ext[i]);
+        assert_int_equal(unlink(path), 0);
+    }
+    assert_int_equal(rmdir(dir), 0);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* GSL statuses are checked, never an abort */
@@ -306,6 +389,8 @@ int main(void)
         cmocka_unit_test(log_axes_space_decades_evenly),
         cmocka_unit_test(explicit_bar_ends_are_drawn_and_kept),
         cmocka_unit_test(a_page_of_panels_fills_its_grid),
+        cmocka_unit_test(a_legend_wider_than_the_page_keeps_the_axes),
+        cmocka_unit_test(an_operation_plplot_aborts_fails_the_plot),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -83,6 +83,19 @@ static void fake_member(const gs_member *m, double y_inf, double y0, double tau,
     }
 }
 
+/* A whole small text file, NUL-terminated (the caller frees it). */
+static char *read_text(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    char *text = calloc(1, 1 << 16);
+    assert_non_null(text);
+    size_t got = fread(text, 1, (1 << 16) - 1, f);
+    fclose(f);
+    assert_true(got > 0);
+    return text;
+}
+
 /* The compacity of the tests' tray (0.045 x 0.0225 m, 100 c's) with n_p p's:
    (100 pi Rc^2 + n_p pi Rp^2) / (Lx Ly). */
 static double tray_compacity(double n_p)
@@ -255,6 +268,33 @@ static void sigmoid_fit_finds_the_midpoint_of_the_rise(void **state)
     assert_true(column(&t, "rms")[0] > 10 * sigmoid_rms);
     assert_true(column(&t, "x_t")[0] > 0.2 && column(&t, "x_t")[0] < c_of_450);
     gs_csv_table_free(&t);
+    /* the figure's fit is labelled with the midpoint and its uncertainty */
+    snprintf(path, sizeof path, "%s/figure_msw.csv", dir);
+    char *text = read_text(path);
+    assert_non_null(strstr(text, "\nsigmoid midpoint C = 0."));
+    assert_non_null(strstr(text, " +- 0.0"));
+    free(text);
+
+    /* late values that jump once between two grid points, flat with noise on either side
+       (a run's numbers): a step of any width between them fits, so the midpoint's
+       uncertainty exceeds the grid and the label says that the grid does not place it */
+    static const double step_late[7] = {0.53353, 0.53530, 0.53715, 0.53686,
+                                        0.53286, 0.55612, 0.55547};
+    for (size_t i = 0; i < n; i++)
+        fake_member(&m[i], step_late[i], 0.5, 1.0, 1);
+    if (gs_aggregate_write(&opt, &sw, m, n))
+        fail_msg("%s", gs_last_error());
+    snprintf(path, sizeof path, "%s/fit_sigmoid.csv", dir);
+    assert_int_equal(gs_csv_read(path, &t), GS_OK);
+    double span = tray_compacity(600) - tray_compacity(300);
+    assert_true(fabs(column(&t, "converged")[0] - 1) < 1e-12);
+    assert_false(column(&t, "x_mid_err")[0] <= span);
+    gs_csv_table_free(&t);
+    snprintf(path, sizeof path, "%s/figure_msw.csv", dir);
+    text = read_text(path);
+    assert_non_null(strstr(text, ": not placed (rms "));
+    assert_null(strstr(text, " +- "));
+    free(text);
     snprintf(path, sizeof path, "%s/fit_sigmoid.csv", dir);
     free(m);
 

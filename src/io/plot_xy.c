@@ -337,8 +337,13 @@ static void draw_panel(const panel *pn, const colours *cm)
     plcol0(1);
     plschr(0, def->char_scale);
     /* outside: the legend's own width (without the inside estimate's margins) and a gap,
-       taken from the plot box */
-    axes_box(def, x0, x1, y0, y1, place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0);
+       taken from the plot box, which keeps at least half its width (with none left PLplot
+       draws no axes); a longer legend's text shrinks to the room left. legend_width's 0.016
+       of the box a character is an upper bound, which the placement needs; drawn at 0.8 a
+       character takes about 0.010. */
+    double outside = place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0;
+    axes_box(def, x0, x1, y0, y1, fmin(outside, 0.5));
+    double text_scale = outside > 0.5 ? 0.8 * fmin(1, (0.5 - 0.12) / (0.010 * (double)chars)) : 0.8;
     pllab(def->x_label ? def->x_label : "", def->y_label ? def->y_label : "",
           def->title ? def->title : "");
     PLINT opt[64], lcol[64], lsty[64], scol[64], snum[64];
@@ -422,9 +427,9 @@ static void draw_panel(const panel *pn, const colours *cm)
                                         ? PL_POSITION_RIGHT
                                         : PL_POSITION_LEFT);
         pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, position, 0.02,
-                 place == GS_LEGEND_OUTSIDE ? 0 : 0.02, 0.08, 0, 1, 1, 0, 0, n_leg, opt, 1.0, 0.8,
-                 1.6, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid, scol, sscale, snum,
-                 sym);
+                 place == GS_LEGEND_OUTSIDE ? 0 : 0.02, 0.08, 0, 1, 1, 0, 0, n_leg, opt, 1.0,
+                 text_scale, 1.6, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lwid, scol,
+                 sscale, snum, sym);
     }
 }
 
@@ -592,6 +597,19 @@ static gs_status check_plot_file(const char *device, const char *tmp, const char
     return s;
 }
 
+/* PLplot's report of an aborted operation ("\n*** PLPLOT ERROR, ABORTING OPERATION ***\nplvpor:
+   Invalid limits, aborting operation\n"), as an error naming the file: its last line. */
+static gs_status plplot_error(const char *path, const char *report)
+{
+    const char *end = report + strlen(report);
+    while (end > report && end[-1] == '\n')
+        end--;
+    const char *line = end;
+    while (line > report && line[-1] != '\n')
+        line--;
+    return gs_error(GS_ERR_IO, "cannot draw %s: PLplot: %.*s", path, (int)(end - line), line);
+}
+
 static gs_status render_to(const page *pg, int width, int height, const char *device,
                            const char *path)
 {
@@ -611,8 +629,15 @@ static gs_status render_to(const page *pg, int width, int height, const char *de
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */
     snprintf(geometry, sizeof geometry, "%dx%d", width, height);
     plsetopt("geometry", geometry);
+    /* PLplot skips an operation it cannot do (a viewport or window out of range) and draws
+       the rest: a figure without its axes or legend that looks whole. Its report is caught
+       here and fails the file instead. */
+    PLINT aborted = 0;
+    char why[1024] = "";
+    plsError(&aborted, why);
     draw(pg);
-    s = check_plot_file(device, tmp, path);
+    plsError(NULL, NULL);
+    s = aborted ? plplot_error(path, why) : check_plot_file(device, tmp, path);
     if (s) {
         unlink(tmp);
         return s;

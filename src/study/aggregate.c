@@ -306,10 +306,18 @@ static gs_status model_fits(const gs_aggregate_target *opt, const gs_sweep *sw,
             /* the rms in the axis's unit: a stripe width in mm (reader_units) */
             int mm = strcmp(sw->measure, "msw") == 0;
             double rms = (model == 0 ? sg.rms : sq.rms) * (mm ? 1e3 : 1);
-            if (model == 0)
+            /* an uncertainty wider than the grid (a step between two points fits any
+               midpoint between them) is no placement: said so, the uncertainty left to
+               fit_sigmoid.csv */
+            double span = x[FIT_POINTS - 1] - x[0];
+            if (model == 0 && sg.c_mid_err <= span)
                 snprintf(labels[*n_fits], sizeof labels[0],
                          "sigmoid midpoint %s = %.3f +- %.3f (rms %.2g%s)", xn, sg.c_mid,
                          sg.c_mid_err, rms, mm ? " mm" : "");
+            else if (model == 0)
+                snprintf(labels[*n_fits], sizeof labels[0],
+                         "sigmoid midpoint %s = %.3f: not placed (rms %.2g%s)", xn, sg.c_mid, rms,
+                         mm ? " mm" : "");
             else
                 snprintf(labels[*n_fits], sizeof labels[0],
                          "square root from %s = %.3f (rms %.2g%s)", xn, sq.c_t, rms,
