@@ -3,7 +3,9 @@
 # claims presets' stored runs. Every cell is the late value (`sweep.aggregate = late`: the
 # exponential limit, or the last quarter's mean where the fit has none) of the column named,
 # as the mean over the seeds +- its standard error, from `granseg batch --collect`: nothing
-# is simulated, and a preset whose runs the store lacks fails the script.
+# is simulated, and a preset whose runs the store lacks fails the script. The convergence
+# table's shorter duration is the same runs cut, served from their stored rows (written to the
+# store as runs of that duration).
 #
 # usage, from the repository's root (GRANSEG names the binary, build/granseg by default):
 #   tools/claims_readings.sh STORE [--set section.key=value]...
@@ -31,6 +33,16 @@ fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
+# midpoint NAME: "x_mid +- err" of the sigmoid fitted to the late values of the last series
+# made (its batch's fit_sigmoid.csv), "not placed" where the error exceeds the grid's span
+# (as the figure's legend says), "not fitted" where the fit did not converge.
+midpoint() {
+    awk -F, -v span="$(awk 'NR == 1 { lo = $1 } { hi = $1 } END { print hi - lo }' "$tmp/$1")" '
+        NR == 2 { if (!$12) print "not fitted"
+                  else if (!($8 <= span)) printf "%.3f, not placed\n", $4
+                  else printf "%.3f +- %.3f\n", $4, $8 }' "$tmp/out_$1/fit_sigmoid.csv"
+}
+
 # series NAME PRESET MEASURE CURVE [SETS...]: the late values of MEASURE in the curve
 # labelled CURVE ("all" for a preset without one), as lines "x mean err runs" in $tmp/NAME.
 series() {
@@ -38,7 +50,7 @@ series() {
     shift 4
     out="$tmp/out_$name"
     # $sets splits into its --set words on purpose: a value holds no space
-    if ! "$gs" batch "$dir/$preset" --collect --quiet --store "$store" \
+    if ! "$gs" batch "$dir/$preset" $collect --quiet --store "$store" \
         --set sweep.aggregate=late --set sweep.measure="$measure" $sets "$@" --out "$out" \
         > "$tmp/log" 2>&1; then
         echo "claims_readings.sh: $preset ($measure): $(tail -n 1 "$tmp/log")" >&2
@@ -66,6 +78,8 @@ cell() {
 }
 
 grid() { awk '{ print $1 }' "$tmp/$1"; }
+
+collect=--collect
 
 series drv_area claim_undriven.ini available_area "scale.drive = 1"
 series drv_msw claim_undriven.ini msw "scale.drive = 1"
@@ -138,3 +152,33 @@ row "sigma_c x 0.05, end walls driven, tray still" ew0 1
 row "sigma_c x 0.05, end walls and tray driven" ew1 1
 row "figure 14 (sigma_cx x 0.05, sigma_px x 2), end walls driven, tray still" f14a 1
 row "figure 14, end walls and tray driven" f14b 1
+
+# Convergence: the 400 s runs, then the same runs cut at half their duration. The cut is served
+# from the stored rows by a batch without --collect, which simulates nothing once the full runs
+# are known to be stored (the --collect before it fails otherwise).
+series conv_area claim_convergence.ini available_area all --set sweep.fit=sigmoid
+full=$(awk -F' = ' '$1 == "duration" { print $2; exit }' "$tmp/out_conv_area/m000/params.ini")
+series conv_msw claim_convergence.ini msw all --set sweep.fit=sigmoid
+mid_area=$(midpoint conv_area)
+mid_msw=$(midpoint conv_msw)
+half=$(awk -v d="$full" 'BEGIN { printf "%.17g", d / 2 }')
+collect=
+series half_area claim_convergence.ini available_area all --set sweep.fit=sigmoid \
+    --set run.duration="$half"
+series half_msw claim_convergence.ini msw all --set sweep.fit=sigmoid --set run.duration="$half"
+half_mid_area=$(midpoint half_area)
+half_mid_msw=$(midpoint half_msw)
+collect=--collect
+
+echo
+printf '### Convergence: the same runs at %g and %g s (quarter tray, one run per point)\n' \
+    "$half" "$full"
+echo
+printf '| C | late area, %g s / %g s | late MSW, %g s / %g s [mm] |\n' "$half" "$full" "$half" "$full"
+echo "|---|---|---|"
+for x in $(grid conv_area); do
+    printf '| %.3f | %s / %s | %s / %s |\n' "$x" "$(cell half_area "$x" 1 3)" \
+        "$(cell conv_area "$x" 1 3)" "$(cell half_msw "$x" 1000 2)" "$(cell conv_msw "$x" 1000 2)"
+done
+printf '| sigmoid midpoint | %s / %s | %s / %s |\n' "$half_mid_area" "$mid_area" "$half_mid_msw" \
+    "$mid_msw"

@@ -49,10 +49,12 @@ preset claim_noise_p2_c01 "system.n_p = 250, 350"
 preset claim_noise_c005 "system.n_p = 250, 350"
 preset claim_end_walls "system.n_p = 350" "tray.amplitude = 0, 1.74e-3"
 preset claim_fig14_tray_driven "system.n_p = 300" "tray.amplitude = 0, 1.74e-3"
+preset claim_convergence "system.n_p = 200:450:50" "fit = sigmoid"
+sed -i 's/^runs = 2$/runs = 1/; 1a [run]\nduration = 1' "$r/presets/claims/claim_convergence.ini"
 
 cd "$r"
 # every preset but one first: the store lacks the fig14 control's runs
-for p in undriven restitution noise_p10 noise_p2_c01 noise_c005 end_walls; do
+for p in undriven restitution noise_p10 noise_p2_c01 noise_c005 end_walls convergence; do
     "$GRANSEG" batch presets/claims/claim_$p.ini --quiet --store "$T/store" --out "$T/b_$p" \
         > "$T/log" 2>&1 || { cat "$T/log"; fail "batch claim_$p"; }
 done
@@ -68,9 +70,18 @@ sh tools/claims_readings.sh "$T/store" > "$T/tables.md" 2> "$T/err" ||
 sh tools/claims_readings.sh "$T/store" > "$T/again.md"
 cmp -s "$T/tables.md" "$T/again.md" || fail "two readings of the same store differ"
 
-[ "$(grep -c '^### ' "$T/tables.md")" = 2 ] || fail "not two titled tables"
+[ "$(grep -c '^### ' "$T/tables.md")" = 3 ] || fail "not three titled tables"
 rows=$(awk -F'|' '$2 ~ /^ 0\.[0-9]+ $/' "$T/tables.md" | wc -l)
-[ "$rows" = 4 ] || fail "$rows compacity rows, not 2 + 2"
+[ "$rows" = 10 ] || fail "$rows compacity rows, not 2 + 2 + 6"
+grep -q '^### Convergence: the same runs at 0.5 and 1 s' "$T/tables.md" ||
+    fail "no convergence table at 0.5 and 1 s"
+grep -q '^| sigmoid midpoint | ' "$T/tables.md" || fail "no sigmoid midpoint row"
+# a cell of the cut runs is the late value of the rows up to 0.5 s: not the full run's
+conv=$(awk -F'|' '/^### Convergence/ { on = 1 } on && $2 ~ /^ 0\.[0-9]+ $/ { print $3; exit }' \
+    "$T/tables.md")
+half=$(echo "$conv" | sed 's| / .*||; s/ //g')
+whole=$(echo "$conv" | sed 's|.* / ||; s/ //g')
+[ -n "$half" ] && [ "$half" != "$whole" ] || fail "the cut and the whole run agree: $conv"
 [ "$(grep -c '^| sigma\|^| figure 14' "$T/tables.md")" = 8 ] || fail "not eight walls rows"
 
 # mean +- standard error over the two seeds of the late area, from members.csv and curves.txt
