@@ -182,3 +182,42 @@ for x in $(grid conv_area); do
 done
 printf '| sigmoid midpoint | %s / %s | %s / %s |\n' "$half_mid_area" "$mid_area" "$half_mid_msw" \
     "$mid_msw"
+
+# Figure 15's damping scan: each member's temperatures, means over the second half of its
+# series.csv, against the baths its params.ini gives (the fluctuation energy per particle,
+# sigma_x^2 + sigma_y^2 over 2 gamma, halved in the vector reading of the noise), its c-p
+# collisions per c per second over the same half, and kappa, the share of the temperature
+# difference one c-p collision passes on: (T_c - T_c,bath) / (nu_cp tau (T_p - T_c)).
+out="$tmp/out_gamma"
+if ! "$gs" batch "$dir/claim_fig15_gamma.ini" --collect --quiet --store "$store" $sets \
+    --out "$out" > "$tmp/log" 2>&1; then
+    echo "claims_readings.sh: claim_fig15_gamma.ini: $(tail -n 1 "$tmp/log")" >&2
+    exit 1
+fi
+gamma_std=$(awk -F' = ' '/^\[/ { s = $0 } s == "[p]" && $1 == "gamma" { print $2; exit }' \
+    presets/standard.ini)
+echo
+echo "| gamma / gamma_p(standard) | tau = m / gamma [s] | c bath [J] | T_c [J] | T_c / bath | p bath [J] | T_p [J] | T_p / T_c | c-p collisions per c per s | nu_cp tau | kappa |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
+for m in "$out"/m[0-9]*; do
+    awk -F' = ' -v std="$gamma_std" '
+        /^\[/ { s = $0; next }
+        { v[s " " $1] = $2 }
+        END { split_ = v["[method] noise_reading"] == "vector" ? 2 : 1
+              gc = v["[c] gamma"]; gp = v["[p] gamma"]
+              printf "%.17g %.17g %.17g %.17g %.17g %.17g\n", gp / std, v["[c] mass"] / gc,
+                  (v["[c] sigma_x"]^2 + v["[c] sigma_y"]^2) / (2 * gc * split_),
+                  (v["[p] sigma_x"]^2 + v["[p] sigma_y"]^2) / (2 * gp * split_),
+                  v["[system] n_c"], v["[run] duration"] }' "$m/params.ini" > "$tmp/member"
+    read -r x tau bath_c bath_p n_c duration < "$tmp/member"
+    awk -F, -v x="$x" -v tau="$tau" -v bc="$bath_c" -v bp="$bath_p" -v nc="$n_c" -v d="$duration" '
+        NR == 1 { for (k = 1; k <= NF; k++) col[$k] = k; next }
+        $col["t"] >= d / 2 && $col["temp_c"] != "" {
+            n++; tc += $col["temp_c"]; tp += $col["temp_p"]
+            if (n == 1) { t0 = $col["t"]; c0 = $col["collisions_cp"] }
+            t1 = $col["t"]; c1 = $col["collisions_cp"] }
+        END { tc /= n; tp /= n; nu = (c1 - c0) / (t1 - t0) / nc
+              printf "| %g | %.1e | %.1e | %.3g | %.3g | %.1e | %.3g | %.3g | %.3g | %.3g | %.2f |\n",
+                  x, tau, bc, tc, tc / bc, bp, tp, tp / tc, nu, nu * tau,
+                  (tc - bc) / (nu * tau * (tp - tc)) }' "$m/series.csv"
+done

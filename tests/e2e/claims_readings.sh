@@ -1,10 +1,11 @@
 #!/bin/sh
 # tools/claims_readings.sh on a small root whose claims presets are tiny runs (a sixteenth of
-# the tray, 0.5 s, two seeds) with the real presets' sweeps: it prints the three tables with a
-# row per compacity, a cell is the mean +- standard error over the seeds of the members' late
-# values of the curve it names (checked against members.csv, driven and undriven apart), the
-# walls rows sit at each preset's highest compacity, and a store that lacks a preset's runs
-# fails with the preset named and no table.
+# the tray, 0.5 s, two seeds) with the real presets' sweeps: it prints the tables with a row
+# per compacity (per damping in figure 15's scan, its bath from the definition), a cell is the
+# mean +- standard error over the seeds of the members' late values of the curve it names
+# (checked against members.csv, driven and undriven apart), the walls rows sit at each preset's
+# highest compacity, and a store that lacks a preset's runs fails with the preset named and no
+# table.
 set -eu
 GRANSEG=${GRANSEG:-build/granseg}
 case $GRANSEG in /*) ;; *) GRANSEG=$(pwd)/$GRANSEG ;; esac
@@ -17,6 +18,7 @@ fail() { echo "FAIL: $*"; exit 1; }
 r="$T/root"
 mkdir -p "$r/presets/claims" "$r/tools"
 cp "$ROOT/tools/claims_readings.sh" "$r/tools/"
+cp "$ROOT/presets/standard.ini" "$r/presets/"
 : > "$r/presets/claims/claims.ini"
 cat > "$r/presets/claims/tiny.ini" <<EOF
 base = $ROOT/presets/standard.ini
@@ -49,12 +51,15 @@ preset claim_noise_p2_c01 "system.n_p = 250, 350"
 preset claim_noise_c005 "system.n_p = 250, 350"
 preset claim_end_walls "system.n_p = 350" "tray.amplitude = 0, 1.74e-3"
 preset claim_fig14_tray_driven "system.n_p = 300" "tray.amplitude = 0, 1.74e-3"
+preset claim_fig15_gamma "scale.gamma = 1, 10"
+sed -i 's/^runs = 2$/runs = 1/' "$r/presets/claims/claim_fig15_gamma.ini"
 preset claim_convergence "system.n_p = 200:450:50" "fit = sigmoid"
 sed -i 's/^runs = 2$/runs = 1/; 1a [run]\nduration = 1' "$r/presets/claims/claim_convergence.ini"
 
 cd "$r"
 # every preset but one first: the store lacks the fig14 control's runs
-for p in undriven restitution noise_p10 noise_p2_c01 noise_c005 end_walls convergence; do
+for p in undriven restitution noise_p10 noise_p2_c01 noise_c005 end_walls convergence \
+    fig15_gamma; do
     "$GRANSEG" batch presets/claims/claim_$p.ini --quiet --store "$T/store" --out "$T/b_$p" \
         > "$T/log" 2>&1 || { cat "$T/log"; fail "batch claim_$p"; }
 done
@@ -83,6 +88,16 @@ half=$(echo "$conv" | sed 's| / .*||; s/ //g')
 whole=$(echo "$conv" | sed 's|.* / ||; s/ //g')
 [ -n "$half" ] && [ "$half" != "$whole" ] || fail "the cut and the whole run agree: $conv"
 [ "$(grep -c '^| sigma\|^| figure 14' "$T/tables.md")" = 8 ] || fail "not eight walls rows"
+
+# the damping scan: a row per gamma, the standard one first with the standard c bath,
+# sigma_c^2 / gamma_c = (8.1819e-8)^2 / 4.3636e-6 = 1.53e-9 J, and T_p / T_c from its columns
+gamma1=$(awk -F'|' '$2 == " 1 " { print }' "$T/tables.md")
+[ -n "$gamma1" ] || fail "no damping row at gamma x 1"
+awk -F'|' '$2 == " 10 "' "$T/tables.md" | grep -q . || fail "no damping row at gamma x 10"
+[ "$(echo "$gamma1" | awk -F'|' '{ print $4 }' | tr -d ' ')" = 1.5e-09 ] ||
+    fail "the c bath at gamma x 1 is not 1.5e-09 J: $gamma1"
+echo "$gamma1" | awk -F'|' '{ r = $8 / $5; if (r / $9 < 0.99 || r / $9 > 1.01) exit 1 }' ||
+    fail "T_p / T_c is not its columns' ratio: $gamma1"
 
 # mean +- standard error over the two seeds of the late area, from members.csv and curves.txt
 expect() { # CURVE-LABEL: the first compacity's cell of claim_undriven's area
