@@ -31,6 +31,15 @@ for c in $commands; do
   for o in $own --set --out --quiet --help -h; do
     grep -qE -- "(^|[ ,])$o([ ,=]|$)" "$tmp/help.txt" || no "$c --help does not describe $o"
   done
+  # an option's help fills its lines to the width: no line ends where the next one's first
+  # word would still have fitted (92 columns)
+  ragged=$(sed -n '/^options:/,/^exit codes:/p' "$tmp/help.txt" | awk '
+    function at_help(l) { return substr(l, 28, 1) == " " && substr(l, 29, 1) != " " &&
+                          length(l) > 28 }
+    function continued(l) { return at_help(l) && substr(l, 1, 28) ~ /^ *$/ }
+    continued($0) && has_help && length(prev) + 1 + length($1) <= 92 { print prev }
+    { has_help = at_help($0); prev = $0 }')
+  [ -z "$ragged" ] || no "$c --help breaks a line short: $ragged"
   grep -q "^exit codes:" "$tmp/help.txt" || no "$c --help lists no exit codes"
   grep -qE "^  0 +success" "$tmp/help.txt" || no "$c --help: no exit code 0"
   grep -qE "^  2 +bad command line" "$tmp/help.txt" || no "$c --help: no exit code 2"
