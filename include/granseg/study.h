@@ -75,8 +75,9 @@ void gs_study_print(const gs_study *study, FILE *out);
 
 /// Prints, under `[measured]`, each distinct simulation that `store` holds finished with the
 /// pool's CPU records (gs_study_sim_cpu): "sim K: took X s, est. Y s (+E %)", E the
-/// estimate's error, and the line `measured = N of S simulations finished in STORE with their
-/// CPU: X s, est. Y s (+E %)`.
+/// estimate's error; each one stopped at its checkpoints with its share done
+/// (gs_study_sim_progress): "sim K: stopped at P % of its run, est. Z s left"; and the line
+/// `measured = N of S simulations finished in STORE with their CPU: X s, est. Y s (+E %)`.
 void gs_study_print_measured(const gs_study *study, const char *store, FILE *out);
 
 /// Multiplies every cost of `study` by `factor` (a host's calibration, granseg/calibration.h).
@@ -94,6 +95,11 @@ gs_status gs_study_run_sim(const gs_study *study, size_t k, const char *store, i
 
 /// Whether distinct simulation `k` is complete in the store.
 int gs_study_sim_done(const gs_study *study, size_t k, const char *store);
+
+/// The share of distinct simulation `k`'s run already done in the store: 1 less the largest
+/// rest of an unfinished observer (its duration less its checkpoint's time) over the longest
+/// duration, so 0 when any unfinished observer starts afresh; 1 when all are done.
+double gs_study_sim_progress(const gs_study *study, size_t k, const char *store);
 
 /// The start of the line a pool appends to a run's log.txt for each of its processes that
 /// ends (finished, or stopped at a checkpoint): "<this> X s of CPU (user + system) in W s,

@@ -255,6 +255,11 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
             int slot = 0;
             while (pids[slot])
                 slot++;
+            /* one resumed from its checkpoints has only the rest of its run to go: its
+               estimate is that rest, in the ETA and in the ratio of what the finished ones
+               took against their estimates (a whole estimate set against the few minutes a
+               nearly finished run takes made that ratio, and every ETA, far too small) */
+            cost[k] *= 1 - gs_study_sim_progress(p, k, pool->store);
             rep->cost_started += p->sims[k].cost * pool->host_factor;
             gs_status ss = spawn(p, k, pool, share, &pids[slot]);
             if (ss) {

@@ -917,6 +917,18 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
     return s;
 }
 
+double gs_store_progress(const char *root, const gs_scene *scene)
+{
+    char dir[PATH_MAX], p[PATH_MAX];
+    double t = 0, d = scene->run.duration;
+    if (!observer_dir_of(root, scene, dir, sizeof dir) ||
+        gs_path_join(p, sizeof p, dir, "checkpoint.bin") || !exists(p))
+        return 0;
+    if (gs_scene_checkpoint_time(scene, p, &t) || !(d > 0))
+        return 0;
+    return fmin(1, fmax(0, t / d));
+}
+
 gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char *dest)
 {
     char *def = NULL, *obs = NULL, dir[PATH_MAX], p[PATH_MAX];

@@ -5,6 +5,7 @@
    trajectory); run separately, every member pays its whole plan. */
 #include <errno.h>
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -237,7 +238,15 @@ void gs_study_print_measured(const gs_study *p, const char *store, FILE *out)
         double cpu;
         /* a simulation still running or stopped at a checkpoint has not yet taken its whole
            cost: only finished ones compare with their estimate */
-        if (!gs_study_sim_cpu(p, k, store, &cpu) || !gs_study_sim_done(p, k, store))
+        if (!gs_study_sim_done(p, k, store)) {
+            /* one stopped at its checkpoints: how far it got, and the estimate of the rest */
+            double done = gs_study_sim_progress(p, k, store);
+            if (done > 0)
+                fprintf(out, "sim %zu: stopped at %.0f %% of its run, est. %.3g s left\n", k,
+                        100 * done, p->sims[k].cost * (1 - done));
+            continue;
+        }
+        if (!gs_study_sim_cpu(p, k, store, &cpu))
             continue;
         fprintf(out, "sim %zu: took %.3g s, est. %.3g s (%+.0f %%)\n", k, cpu, p->sims[k].cost,
                 p->sims[k].cost > 0 ? 100 * (p->sims[k].cost / cpu - 1) : 0.0);
@@ -314,6 +323,20 @@ int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
     int done = gs_store_complete(store, scenes, p->sims[k].n_items);
     free(scenes);
     return done;
+}
+
+double gs_study_sim_progress(const gs_study *p, size_t k, const char *store)
+{
+    const gs_study_sim *sim = &p->sims[k];
+    double longest = 0, rest = 0;
+    for (size_t j = 0; j < sim->n_items; j++) {
+        const gs_scene *sc = p->items[sim->items[j]].scene;
+        double d = sc->run.duration;
+        longest = fmax(longest, d);
+        if (!gs_store_finished(store, sc))
+            rest = fmax(rest, d * (1 - gs_store_progress(store, sc)));
+    }
+    return longest > 0 ? 1 - rest / longest : 1;
 }
 
 size_t gs_study_sim_cpu(const gs_study *p, size_t k, const char *store, double *cpu)

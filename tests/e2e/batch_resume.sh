@@ -75,6 +75,15 @@ wait "$mpid" || mrc=$?
 [ "$(ls "$tmp"/runs_m/*/o-*/checkpoint.bin | wc -l)" -eq 1 ] ||
   { echo "--member: no checkpoint in the store after SIGINT"; exit 1; }
 [ ! -f "$tmp/m/m000/.done" ]
+# the plan sees how far the stopped simulation got: its checkpoint's time over the duration
+# (the last stored row lies at most a checkpoint interval, 0.1 s, past the checkpoint)
+GRANSEG_CALIBRATION=none "$G" plan "$tmp/s.ini" --set run.duration=30 --store "$tmp/runs_m" \
+  > "$tmp/plan_m"
+t_last=$(tail -n 1 "$tmp"/runs_m/*/o-*/series.csv | cut -d, -f1)
+share=$(sed -n 's/^sim [0-9]*: stopped at \([0-9]*\) % of its run, est\. .* s left$/\1/p' \
+  "$tmp/plan_m")
+awk -v s="$share" -v t="$t_last" 'BEGIN { exit !(s != "" && s > 0 && (s - 100 * t / 30) ^ 2 <= 1) }' ||
+  { echo "plan: the stopped share '$share' % against t = $t_last of 30 s"; exit 1; }
 # --member 1 runs that member's simulation and draws it: the bytes of the batch's member
 "$G" batch "$tmp/s.ini" --out "$tmp/m" --store "$tmp/runs_m" --member 1 --quiet
 [ -f "$tmp/m/m001/.done" ] && cmp "$tmp/ref/m001/series.csv" "$tmp/m/m001/series.csv" ||
