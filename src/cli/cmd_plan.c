@@ -14,7 +14,9 @@ static const gs_cli_option plan_options[] = {
     {"--store", NULL, "DIR",
      "also print, for every distinct simulation that run store DIR holds finished, the CPU\n"
      "its processes took (recorded in its log.txt by `granseg batch`, `paper` and `claims`\n"
-     "on cores) beside its estimate, and their totals (the plan's error on this host)"},
+     "on cores) beside its estimate, and their totals (the plan's error on this host); and\n"
+     "for each one stopped at its checkpoints, the share of its run done and the estimate\n"
+     "of the rest"},
 };
 
 const gs_cli_command gs_cli_plan_command = {
