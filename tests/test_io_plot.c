@@ -308,7 +308,9 @@ static void a_legend_wider_than_the_page_keeps_the_axes(void **state)
         x[i] = i;
         y[i] = (i % 2) ? 1.0 : 0.0; /* zigzag across the whole box: no corner free */
     }
-    const char *label = "sigmoid midpoint C = 0.521 +- 884677874052442240.000 (rms 0.0015)";
+    /* 95 characters, mostly digits (the widest): the longest label a fit's legend holds */
+    const char *label = "sigmoid midpoint C = 0.521 +- 884677874052442240.000 (rms 0.0015) "
+                        "0123456789012345678901234567";
     gs_plot_curve c = {.label = label, .n = N, .x = x, .y = y, .line = 1};
     gs_plot_def def = gs_plot_def_default();
     def.x_label = "compacity C [1]";
@@ -326,10 +328,13 @@ static void a_legend_wider_than_the_page_keeps_the_axes(void **state)
     size_t left = (size_t)margin * (size_t)img.height;
     assert_true(count_colour(&img, 0, margin, 0, img.height, 0, 0, 0) > 100);
     assert_true(count_colour(&img, 0, margin, 0, img.height, 255, 255, 255) < left);
-    /* the legend's frame and text in the right quarter, beyond the box */
+    /* the legend's frame and text in the right quarter, beyond the box, and all of it on the
+       page: the last 5 columns are blank */
     size_t right = (size_t)(img.width - img.width * 3 / 4) * (size_t)img.height;
     assert_true(count_colour(&img, img.width * 3 / 4, img.width, 0, img.height, 255, 255, 255) <
                 right - 200);
+    assert_int_equal(count_colour(&img, img.width - 5, img.width, 0, img.height, 255, 255, 255),
+                     5 * (size_t)img.height);
     gs_image_free(&img);
     static const char *const ext[] = {"png", "pdf", "svg", "csv"};
     for (int i = 0; i < 4; i++) {
@@ -341,7 +346,8 @@ static void a_legend_wider_than_the_page_keeps_the_axes(void **state)
 
 /* An operation PLplot refuses (here characters far too large for any viewport) makes it skip
    part of the drawing and carry on: the plot fails instead, naming the file and PLplot's
-   reason, and leaves no PNG, PDF or SVG that would look whole (the CSV of the values is whole). */
+   reason, and leaves no PNG, PDF or SVG that would look whole, not even one an earlier run
+   wrote under the name (the CSV of the values is whole). */
 static void an_operation_plplot_aborts_fails_the_plot(void **state)
 {
     (void)state;
@@ -352,6 +358,12 @@ static void an_operation_plplot_aborts_fails_the_plot(void **state)
     char dir[] = "/tmp/gs_plot_test_XXXXXX", stem[64], path[80];
     assert_non_null(mkdtemp(dir));
     snprintf(stem, sizeof stem, "%s/refused", dir);
+    /* a drawing an earlier run left under the name goes too */
+    snprintf(path, sizeof path, "%s.pdf", stem);
+    FILE *old = fopen(path, "w");
+    assert_non_null(old);
+    fputs("%PDF-1.5 an earlier plot\n%%EOF\n", old);
+    fclose(old);
     assert_int_equal(gs_plot_write(&def, &c, 1, stem), GS_ERR_IO);
     snprintf(path, sizeof path, "%s.png", stem);
     assert_non_null(strstr(gs_last_error(), path));

@@ -340,10 +340,10 @@ static void draw_panel(const panel *pn, const colours *cm)
        taken from the plot box, which keeps at least half its width (with none left PLplot
        draws no axes); a longer legend's text shrinks to the room left. legend_width's 0.016
        of the box a character is an upper bound, which the placement needs; drawn at 0.8 a
-       character takes about 0.010. */
+       character takes up to 0.013 (digits, the widest). */
     double outside = place == GS_LEGEND_OUTSIDE ? legend_width(chars) - 0.02 : 0;
     axes_box(def, x0, x1, y0, y1, fmin(outside, 0.5));
-    double text_scale = outside > 0.5 ? 0.8 * fmin(1, (0.5 - 0.12) / (0.010 * (double)chars)) : 0.8;
+    double text_scale = outside > 0.5 ? 0.8 * fmin(1, (0.5 - 0.12) / (0.013 * (double)chars)) : 0.8;
     pllab(def->x_label ? def->x_label : "", def->y_label ? def->y_label : "",
           def->title ? def->title : "");
     PLINT opt[64], lcol[64], lsty[64], scol[64], snum[64];
@@ -629,7 +629,7 @@ static gs_status render_to(const page *pg, int width, int height, const char *de
     /* pdfcairo takes the geometry in points; the same numbers keep the aspect */
     snprintf(geometry, sizeof geometry, "%dx%d", width, height);
     plsetopt("geometry", geometry);
-    /* PLplot skips an operation it cannot do (a viewport or window out of range) and draws
+    /* PLplot skips an operation it cannot do (a viewport out of range) and draws
        the rest: a figure without its axes or legend that looks whole. Its report is caught
        here and fails the file instead. */
     PLINT aborted = 0;
@@ -744,6 +744,12 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
     if (!s)
         s = render_to(&pg, def->width, def->height, "svgcairo", path);
     log_copy_free(&lc);
+    /* the three drawings stand or fall together: beside a plot that failed, one drawn before
+       the failure, or one an earlier run left under the same name, would pass for it */
+    static const char *const drawings[] = {"png", "pdf", "svg"};
+    for (int k = 0; s && k < 3; k++)
+        if (!gs_path_format(path, sizeof path, "%s.%s", stem, drawings[k]))
+            unlink(path);
     return s;
 }
 
