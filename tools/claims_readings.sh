@@ -1,11 +1,11 @@
 #!/bin/sh
-# Prints the tables of presets/claims/README.md's "Readings of the claims runs" from the
-# claims presets' stored runs. Every cell is the late value (`sweep.aggregate = late`: the
+# Prints the tables of presets/claims/README.md's "Readings of the claims runs" and of its
+# figure 15 section from the claims presets' stored runs. Every cell is the late value (`sweep.aggregate = late`: the
 # exponential limit, or the last quarter's mean where the fit has none) of the column named,
 # as the mean over the seeds +- its standard error, from `granseg batch --collect`: nothing
 # is simulated, and a preset whose runs the store lacks fails the script. The convergence
 # table's shorter duration is the same runs cut, served from their stored rows (written to the
-# store as runs of that duration).
+# store as runs of that duration). The tables come out only when every preset has been read.
 #
 # usage, from the repository's root (GRANSEG names the binary, build/granseg by default):
 #   tools/claims_readings.sh STORE [--set section.key=value]...
@@ -19,6 +19,9 @@ shift
 sets=""
 while [ $# -gt 0 ]; do
     if [ "$1" != --set ] || [ $# -lt 2 ]; then usage; fi
+    # the sets are passed on as words: a value with a space or a pattern character is refused
+    case $2 in *[[:space:]*?[]*) echo "claims_readings.sh: --set $2: a value with a space or" \
+        "a pattern character" >&2; exit 2 ;; esac
     sets="$sets --set $2"
     shift 2
 done
@@ -32,15 +35,33 @@ if [ ! -f "$dir/claims.ini" ]; then
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+trap 'exit 1' HUP INT TERM
+tables="$tmp/tables.md"
+: > "$tables"
 
-# midpoint NAME: "x_mid +- err" of the sigmoid fitted to the late values of the last series
-# made (its batch's fit_sigmoid.csv), "not placed" where the error exceeds the grid's span
-# (as the figure's legend says), "not fitted" where the fit did not converge.
+# midpoint NAME: "x_mid +- err" of the sigmoid fitted to NAME's late values (its batch's
+# fit_sigmoid.csv), "x_mid: not placed" where the error exceeds the grid's span (the rule and
+# the words of the figure's legend), "not fitted" where the fit did not converge.
 midpoint() {
-    awk -F, -v span="$(awk 'NR == 1 { lo = $1 } { hi = $1 } END { print hi - lo }' "$tmp/$1")" '
+    span=$(awk 'NR == 1 { lo = hi = $1 } { if ($1 < lo) lo = $1; if ($1 > hi) hi = $1 }
+                END { printf "%.17g", hi - lo }' "$tmp/$1")
+    awk -F, -v span="$span" '
         NR == 2 { if (!$12) print "not fitted"
-                  else if (!($8 <= span)) printf "%.3f, not placed\n", $4
+                  else if (!($8 <= span + 0)) printf "%.3f: not placed\n", $4
                   else printf "%.3f +- %.3f\n", $4, $8 }' "$tmp/out_$1/fit_sigmoid.csv"
+}
+
+# about NAME: the system, duration and seeds NAME's runs rest on ("90 x 45 mm, 100 s, 2 seeds
+# a point"), from its first member's params.ini and the runs its points average.
+about() {
+    awk -F' = ' '/^\[/ { s = $0; next }
+                 s == "[system]" && $1 == "lx" { lx = $2 }
+                 s == "[system]" && $1 == "ly" { ly = $2 }
+                 s == "[run]" && $1 == "duration" { d = $2 }
+                 END { printf "%g x %g mm, %g s", 1000 * lx, 1000 * ly, d }' \
+        "$tmp/out_$1/m000/params.ini"
+    awk '$4 > n { n = $4 } END { printf ", %s", n == 1 ? "one run a point" : n " seeds a point" }' \
+        "$tmp/$1"
 }
 
 # series NAME PRESET MEASURE CURVE [SETS...]: the late values of MEASURE in the curve
@@ -90,7 +111,8 @@ series res_msw claim_restitution.ini msw "scale.restitution = 1.5"
 series std_tc claim_restitution.ini temp_c "scale.restitution = 1"
 series res_tc claim_restitution.ini temp_c "scale.restitution = 1.5"
 
-echo "### The controls (quarter tray, 100 s, 2 seeds a point)"
+{
+echo "### The controls ($(about drv_area))"
 echo
 echo "| C | driven: late area | late MSW [mm] | undriven: late area | late MSW [mm] | r x 1.5: late area | late MSW [mm] | late T_c, standard / r x 1.5 [1e-10 J] |"
 echo "|---|---|---|---|---|---|---|---|"
@@ -101,6 +123,7 @@ for x in $(grid drv_area); do
         "$(cell res_area "$x" 1 3)" "$(cell res_msw "$x" 1000 2)" \
         "$(cell std_tc "$x" 1e10 2)" "$(cell res_tc "$x" 1e10 2)"
 done
+} >> "$tables"
 
 series p10_msw claim_noise_p10.ini msw all
 series p10_area claim_noise_p10.ini available_area all
@@ -109,10 +132,11 @@ series p2_area claim_noise_p2_c01.ini available_area all
 series c005_msw claim_noise_c005.ini msw all
 series c005_area claim_noise_c005.ini available_area all
 
+{
 echo
-echo "### Noise without driving (quarter tray, tray and end walls still, 2 seeds a point)"
+echo "### Noise without driving (tray and end walls still; $(about c005_msw))"
 echo
-echo "| C | sigma_p x 10 (50 s): late MSW [mm], late area | sigma_p x 2, sigma_c x 0.1: MSW, area | sigma_c x 0.05: MSW, area | standard noise: MSW, area |"
+echo "| C | sigma_p x 10 ($(about p10_msw)): late MSW [mm], late area | sigma_p x 2, sigma_c x 0.1: MSW, area | sigma_c x 0.05: MSW, area | standard noise: MSW, area |"
 echo "|---|---|---|---|---|"
 for x in $(grid p10_msw); do
     printf '| %.3f | %s, %s | %s, %s | %s, %s | %s, %s |\n' "$x" \
@@ -121,6 +145,7 @@ for x in $(grid p10_msw); do
         "$(cell c005_msw "$x" 1000 2)" "$(cell c005_area "$x" 1 3)" \
         "$(cell und_msw "$x" 1000 2)" "$(cell und_area "$x" 1 3)"
 done
+} >> "$tables"
 
 # the walls: each run's at its preset's highest compacity, and sigma_c x 0.05 at the one below
 for w in x y; do
@@ -133,25 +158,30 @@ for w in x y; do
     series f14b_$w claim_fig14_tray_driven.ini c_${w}_walls "tray.amplitude = 1.74e-3"
 done
 
+# secs NAME: the duration of NAME's runs ("50 s")
+secs() { awk -F' = ' '$1 == "duration" { printf "%g s", $2; exit }' "$tmp/out_$1/m000/params.ini"; }
+
+# row LABEL NAME K: NAME's x and y walls at its K-th highest compacity
+row() {
+    x=$(grid "$2"_x | sort -n | tail -n "$3" | head -n 1)
+    printf '| %s | %.3f | %s | %s |\n' "$1" "$x" "$(cell "$2"_x "$x" 1 2)" "$(cell "$2"_y "$x" 1 2)"
+}
+{
 echo
-echo "c's within one layer of the walls over a uniform placement's (1: no congregation), late"
-echo "values, 2 seeds:"
+echo "c's within one diameter of the walls over a uniform placement's (1: no preference), late"
+echo "values ($(about c005_x)):"
 echo
 echo "| run | C | x walls (end walls) | y walls |"
 echo "|---|---|---|---|"
-# row LABEL NAME K: NAME's x and y walls at its K-th highest compacity
-row() {
-    x=$(grid "$2"_x | sort -g | tail -n "$3" | head -n 1)
-    printf '| %s | %.3f | %s | %s |\n' "$1" "$x" "$(cell "$2"_x "$x" 1 2)" "$(cell "$2"_y "$x" 1 2)"
-}
 row "sigma_c x 0.05, all still (figure 13)" c005 1
 row "sigma_c x 0.05, all still" c005 2
-row "sigma_p x 10, all still" p10 1
+row "sigma_p x 10, all still, $(secs p10_x)" p10 1
 row "sigma_p x 2, sigma_c x 0.1, all still" p2 1
 row "sigma_c x 0.05, end walls driven, tray still" ew0 1
 row "sigma_c x 0.05, end walls and tray driven" ew1 1
 row "figure 14 (sigma_cx x 0.05, sigma_px x 2), end walls driven, tray still" f14a 1
 row "figure 14, end walls and tray driven" f14b 1
+} >> "$tables"
 
 # Convergence: the 400 s runs, then the same runs cut at half their duration. The cut is served
 # from the stored rows by a batch without --collect, which simulates nothing once the full runs
@@ -170,9 +200,9 @@ half_mid_area=$(midpoint half_area)
 half_mid_msw=$(midpoint half_msw)
 collect=--collect
 
+{
 echo
-printf '### Convergence: the same runs at %g and %g s (quarter tray, one run per point)\n' \
-    "$half" "$full"
+printf '### Convergence: the same runs at %g and %g s (%s)\n' "$half" "$full" "$(about conv_area)"
 echo
 printf '| C | late area, %g s / %g s | late MSW, %g s / %g s [mm] |\n' "$half" "$full" "$half" "$full"
 echo "|---|---|---|"
@@ -182,6 +212,7 @@ for x in $(grid conv_area); do
 done
 printf '| sigmoid midpoint | %s / %s | %s / %s |\n' "$half_mid_area" "$mid_area" "$half_mid_msw" \
     "$mid_msw"
+} >> "$tables"
 
 # Figure 15's damping scan: each member's temperatures, means over the second half of its
 # series.csv, against the baths its params.ini gives (the fluctuation energy per particle,
@@ -196,6 +227,7 @@ if ! "$gs" batch "$dir/claim_fig15_gamma.ini" --collect --quiet --store "$store"
 fi
 gamma_std=$(awk -F' = ' '/^\[/ { s = $0 } s == "[p]" && $1 == "gamma" { print $2; exit }' \
     presets/standard.ini)
+{
 echo
 echo "| gamma / gamma_p(standard) | tau = m / gamma [s] | c bath [J] | T_c [J] | T_c / bath | p bath [J] | T_p [J] | T_p / T_c | c-p collisions per c per s | nu_cp tau | kappa |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
@@ -216,8 +248,12 @@ for m in "$out"/m[0-9]*; do
             n++; tc += $col["temp_c"]; tp += $col["temp_p"]
             if (n == 1) { t0 = $col["t"]; c0 = $col["collisions_cp"] }
             t1 = $col["t"]; c1 = $col["collisions_cp"] }
-        END { tc /= n; tp /= n; nu = (c1 - c0) / (t1 - t0) / nc
+        END { if (n < 2) { print "claims_readings.sh: " FILENAME ": no temperatures in the " \
+                  "second half" > "/dev/stderr"; exit 1 }
+              tc /= n; tp /= n; nu = (c1 - c0) / (t1 - t0) / nc
               printf "| %g | %.1e | %.1e | %.3g | %.3g | %.1e | %.3g | %.3g | %.3g | %.3g | %.2f |\n",
                   x, tau, bc, tc, tc / bc, bp, tp, tp / tc, nu, nu * tau,
                   (tc - bc) / (nu * tau * (tp - tc)) }' "$m/series.csv"
 done
+} >> "$tables"
+cat "$tables"

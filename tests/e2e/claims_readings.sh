@@ -51,7 +51,7 @@ preset claim_noise_p2_c01 "system.n_p = 250, 350"
 preset claim_noise_c005 "system.n_p = 250, 350"
 preset claim_end_walls "system.n_p = 350" "tray.amplitude = 0, 1.74e-3"
 preset claim_fig14_tray_driven "system.n_p = 300" "tray.amplitude = 0, 1.74e-3"
-preset claim_fig15_gamma "scale.gamma = 1, 10"
+preset claim_fig15_gamma "scale.gamma = 1, 10" "method.noise_reading = component, vector"
 sed -i 's/^runs = 2$/runs = 1/' "$r/presets/claims/claim_fig15_gamma.ini"
 preset claim_convergence "system.n_p = 200:450:50" "fit = sigmoid"
 sed -i 's/^runs = 2$/runs = 1/; 1a [run]\nduration = 1' "$r/presets/claims/claim_convergence.ini"
@@ -68,6 +68,9 @@ if sh tools/claims_readings.sh "$T/store" > "$T/missing.md" 2> "$T/missing.err";
 fi
 grep -q 'claim_fig14_tray_driven' "$T/missing.err" ||
     fail "the error names no preset: $(cat "$T/missing.err")"
+[ ! -s "$T/missing.md" ] || fail "a failed reading printed tables: $(head -n 3 "$T/missing.md")"
+sh tools/claims_readings.sh "$T/store" --set "sweep.fit=sigmoid, sqrt" > /dev/null 2>&1 &&
+    fail "a --set value with a space passed"
 "$GRANSEG" batch presets/claims/claim_fig14_tray_driven.ini --quiet --store "$T/store" \
     --out "$T/b_f14" > "$T/log" 2>&1 || { cat "$T/log"; fail "batch fig14"; }
 sh tools/claims_readings.sh "$T/store" > "$T/tables.md" 2> "$T/err" ||
@@ -89,15 +92,31 @@ whole=$(echo "$conv" | sed 's|.* / ||; s/ //g')
 [ -n "$half" ] && [ "$half" != "$whole" ] || fail "the cut and the whole run agree: $conv"
 [ "$(grep -c '^| sigma\|^| figure 14' "$T/tables.md")" = 8 ] || fail "not eight walls rows"
 
-# the damping scan: a row per gamma, the standard one first with the standard c bath,
-# sigma_c^2 / gamma_c = (8.1819e-8)^2 / 4.3636e-6 = 1.53e-9 J, and T_p / T_c from its columns
-gamma1=$(awk -F'|' '$2 == " 1 " { print }' "$T/tables.md")
-[ -n "$gamma1" ] || fail "no damping row at gamma x 1"
+# the damping scan: a row per member, gamma x 1 first in both readings of the noise, with the
+# standard c bath sigma_c^2 / gamma_c = (8.1819e-8)^2 / 4.3636e-6 = 1.53e-9 J in the
+# component reading and half of it in the vector one
+rows1=$(awk -F'|' '$2 == " 1 "' "$T/tables.md")
+[ "$(echo "$rows1" | wc -l)" = 2 ] || fail "not two damping rows at gamma x 1: $rows1"
 awk -F'|' '$2 == " 10 "' "$T/tables.md" | grep -q . || fail "no damping row at gamma x 10"
-[ "$(echo "$gamma1" | awk -F'|' '{ print $4 }' | tr -d ' ')" = 1.5e-09 ] ||
-    fail "the c bath at gamma x 1 is not 1.5e-09 J: $gamma1"
-echo "$gamma1" | awk -F'|' '{ r = $8 / $5; if (r / $9 < 0.99 || r / $9 > 1.01) exit 1 }' ||
-    fail "T_p / T_c is not its columns' ratio: $gamma1"
+baths=$(echo "$rows1" | awk -F'|' '{ print $4 }' | tr -d ' ' | sort | tr '\n' ' ')
+[ "$baths" = "1.5e-09 7.7e-10 " ] || fail "the c baths at gamma x 1 are $baths, not 1.5e-09 7.7e-10"
+# the component row against its own series: T_c, T_p and the c-p collisions per c per s over
+# the second half (collisions_cp counts from the start), kappa from the row's columns
+row1=$(echo "$rows1" | awk -F'|' '$4 ~ /1.5e-09/')
+m1=$(grep -l 'noise_reading = component' "$T"/b_fig15_gamma/m*/params.ini | head -n 1)
+m1=$(dirname "$m1")
+grep -q '^gamma = 1.0000000000000001e-05$' "$m1/params.ini" || {
+    m1=$(grep -l 'noise_reading = component' "$T"/b_fig15_gamma/m*/params.ini | sed -n 2p)
+    m1=$(dirname "$m1"); }
+want=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; k++) col[$k] = k; next }
+    $col["t"] >= 0.25 { n++; tc += $col["temp_c"]; tp += $col["temp_p"]
+        if (n == 1) { t0 = $col["t"]; c0 = $col["collisions_cp"] }
+        t1 = $col["t"]; c1 = $col["collisions_cp"] }
+    END { printf "%.3g %.3g %.3g", tc / n, tp / n, (c1 - c0) / (t1 - t0) / 100 }' "$m1/series.csv")
+got=$(echo "$row1" | awk -F'|' '{ gsub(/ /, ""); print $5, $8, $10 }')
+[ "$got" = "$want" ] || fail "T_c, T_p, nu_cp '$got', the series gives '$want'"
+echo "$row1" | awk -F'|' '{ k = ($5 - $4) / ($11 * ($8 - $5)); d = k - $12
+    if (d < -0.02 || d > 0.02) exit 1 }' || fail "kappa is not its columns': $row1"
 
 # mean +- standard error over the two seeds of the late area, from members.csv and curves.txt
 expect() { # CURVE-LABEL: the first compacity's cell of claim_undriven's area
