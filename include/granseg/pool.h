@@ -32,7 +32,8 @@ typedef struct gs_pool {
 typedef struct gs_pool_report {
     size_t done, skipped, failed, interrupted;
     double cost_started; ///< the plan's cost of the simulations started [CPU s of one core,
-                         ///< scaled by host_factor]: what this call ran, not what it found
+                         ///< scaled by host_factor], a resumed one's rest only: what this call
+                         ///< ran, not what it found
 } gs_pool_report;
 
 /// Runs every distinct simulation of `study` that the store has not completed, `jobs` at a

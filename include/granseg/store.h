@@ -85,10 +85,14 @@ int gs_store_complete(const char *root, const gs_scene *const *scenes, size_t n)
 /// checked: gs_store_copy_out checks them.
 int gs_store_finished(const char *root, const gs_scene *scene);
 
-/// The share of the observer of `scene`'s run that its checkpoint in the store holds: the
-/// checkpoint's simulated time over the run's duration, within [0, 1]; 0 when it has none, or
-/// one that does not load (the run that resumes it reports why).
-double gs_store_progress(const char *root, const gs_scene *scene);
+/// The simulated time that the checkpoint of the observer of `scene` in the store holds (its
+/// `marks` section: no simulation is rebuilt to read it), within [0, duration]; 0 when it has
+/// none, or one that does not read (the run that resumes it reports why).
+double gs_store_checkpoint_time(const char *root, const gs_scene *scene);
+
+/// Whether a process holds the observer of `scene`'s directory (its lock, fs_util.h): a run
+/// of it is going on, whose checkpoint is only its latest.
+int gs_store_running(const char *root, const gs_scene *scene);
 
 /// Copies an observer's products (every file its manifest records but the final state and
 /// params.ini) into `dest` (created), each checked as it is copied, and writes `scene`'s own

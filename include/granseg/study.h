@@ -96,10 +96,15 @@ gs_status gs_study_run_sim(const gs_study *study, size_t k, const char *store, i
 /// Whether distinct simulation `k` is complete in the store.
 int gs_study_sim_done(const gs_study *study, size_t k, const char *store);
 
-/// The share of distinct simulation `k`'s run already done in the store: 1 less the largest
-/// rest of an unfinished observer (its duration less its checkpoint's time) over the longest
-/// duration, so 0 when any unfinished observer starts afresh; 1 when all are done.
+/// The share of distinct simulation `k`'s run already done in the store: 1 less its rest over
+/// its longest duration. The rest adds up, over the groups of unfinished observers stopped at
+/// one time (the fresh ones one group at time 0; a damaged one counts as unfinished), each
+/// group's longest duration less that time, as the store runs them (gs_store_run). 1 when
+/// every observer is complete; 0 for a duration of 0.
 double gs_study_sim_progress(const gs_study *study, size_t k, const char *store);
+
+/// Whether a process runs an observer of distinct simulation `k` now (gs_store_running).
+int gs_study_sim_running(const gs_study *study, size_t k, const char *store);
 
 /// The start of the line a pool appends to a run's log.txt for each of its processes that
 /// ends (finished, or stopped at a checkpoint): "<this> X s of CPU (user + system) in W s,

@@ -15,22 +15,14 @@ static const char help_text[] = "print this help and exit";
 enum { HELP_WIDTH = 92 };
 
 /* Prints `text` from column `col`, breaking lines between words before HELP_WIDTH, every
-   continuation line starting at column `indent`; at each '\n' too where `hard_newlines`, else
-   a '\n' is a space (an option's help is written in source lines of another width, and
-   breaking there as well as at the width left ragged lines). */
-static void print_wrapped(FILE *out, const char *text, int col, int indent, int hard_newlines)
+   continuation line starting at column `indent`. A '\n' is a space: help is written in source
+   lines of another width, and breaking there as well as at the width left ragged lines. */
+static void print_wrapped(FILE *out, const char *text, int col, int indent)
 {
     const char *p = text;
     int at_start = 1;
     while (*p) {
-        if (*p == '\n' && !hard_newlines) {
-            p++;
-            continue;
-        }
         if (*p == '\n') {
-            fprintf(out, "\n%*s", indent, "");
-            col = indent;
-            at_start = 1;
             p++;
             continue;
         }
@@ -48,7 +40,7 @@ static void print_wrapped(FILE *out, const char *text, int col, int indent, int 
         col += (int)word;
         at_start = 0;
         p += word;
-        while (*p == ' ' || (*p == '\n' && !hard_newlines))
+        while (*p == ' ' || *p == '\n')
             p++;
     }
 }
@@ -64,7 +56,7 @@ static void print_option(FILE *out, const char *alias, const char *name, const c
         fprintf(out, "  %-*s", COLUMN - 2, head);
     else
         fprintf(out, "  %s\n%*s", head, COLUMN, "");
-    print_wrapped(out, help, COLUMN, COLUMN, 0);
+    print_wrapped(out, help, COLUMN, COLUMN);
     fputc('\n', out);
 }
 
@@ -110,7 +102,7 @@ void gs_cli_print_help(const gs_cli_command *cmd, FILE *out)
         size_t code = strcspn(line, " ");
         size_t gap = code + strspn(line + code, " ");
         fprintf(out, "  %.*s", (int)gap, line);
-        print_wrapped(out, line + gap, 2 + (int)gap, 2 + (int)gap, 1);
+        print_wrapped(out, line + gap, 2 + (int)gap, 2 + (int)gap);
         fputc('\n', out);
         p += len + (p[len] == '\n');
     }

@@ -16,7 +16,7 @@ typedef struct gs_cli_option {
     const char *name;  /* "--seed" */
     const char *alias; /* "-j", or NULL */
     const char *value; /* the value's placeholder in the help ("N"), NULL for a flag */
-    const char *help;  /* what it does; '\n' starts a new help line */
+    const char *help;  /* what it does, wrapped to the help's width ('\n' is a space) */
 } gs_cli_option;
 
 /* A command: what its help says and which options it parses. For each common option the

@@ -723,6 +723,7 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
     gs_status s = gs_path_format(path, sizeof path, "%s.csv", stem);
     if (!s)
         s = write_csv(curves, n_curves, path);
+    int drawing = !s; /* from here on, a failure is the drawings' */
     /* the CSV holds the values; the PNG and the PDF draw them, on logarithmic axes as one copy
        in log10 coordinates for both */
     log_copy lc = {0};
@@ -747,7 +748,7 @@ gs_status gs_plot_write(const gs_plot_def *def, const gs_plot_curve *curves, siz
     /* the three drawings stand or fall together: beside a plot that failed, one drawn before
        the failure, or one an earlier run left under the same name, would pass for it */
     static const char *const drawings[] = {"png", "pdf", "svg"};
-    for (int k = 0; s && k < 3; k++)
+    for (int k = 0; s && drawing && k < 3; k++)
         if (!gs_path_format(path, sizeof path, "%s.%s", stem, drawings[k]))
             unlink(path);
     return s;

@@ -219,8 +219,9 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
     gs_task_state *state = calloc(n ? n : 1, sizeof *state);
     double *elapsed = calloc(n ? n : 1, sizeof *elapsed);
     double *cost = calloc(n ? n : 1, sizeof *cost);
+    unsigned char *resumed = calloc(n ? n : 1, 1);
     gs_status s = GS_OK;
-    if (!order || !pids || !which || !started || !state || !elapsed || !cost)
+    if (!order || !pids || !which || !started || !state || !elapsed || !cost || !resumed)
         s = gs_error(GS_ERR_NOMEM, "%s: cannot allocate the worker table", pool->command);
     if (!s)
         gs_study_order(p, order);
@@ -256,11 +257,14 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
             while (pids[slot])
                 slot++;
             /* one resumed from its checkpoints has only the rest of its run to go: its
-               estimate is that rest, in the ETA and in the ratio of what the finished ones
-               took against their estimates (a whole estimate set against the few minutes a
-               nearly finished run takes made that ratio, and every ETA, far too small) */
-            cost[k] *= 1 - gs_study_sim_progress(p, k, pool->store);
-            rep->cost_started += p->sims[k].cost * pool->host_factor;
+               estimate in the ETA is that rest, and it stays out of the ratio of what the
+               finished ones took against their estimates (a whole estimate set against the
+               few minutes a nearly finished run takes made that ratio, and every ETA, far too
+               small; its start and end would weigh on a small rest) */
+            double done = gs_study_sim_progress(p, k, pool->store);
+            resumed[k] = done > 0;
+            cost[k] *= 1 - done;
+            rep->cost_started += cost[k];
             gs_status ss = spawn(p, k, pool, share, &pids[slot]);
             if (ss) {
                 char what[1100];
@@ -303,8 +307,10 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
                 double wall = gs_wall_seconds() - started[slot];
                 if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
                     rep->done++;
-                    wall_sum += wall;
-                    cost_sum += cost[k];
+                    if (!resumed[k]) {
+                        wall_sum += wall;
+                        cost_sum += cost[k];
+                    }
                     record_cpu(p, k, pool, &usage, wall, 0);
                 } else if (pool_stop || (WIFEXITED(status) && WEXITSTATUS(status) == 130)) {
                     rep->interrupted++;
@@ -339,6 +345,7 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
     free(state);
     free(elapsed);
     free(cost);
+    free(resumed);
     if (s)
         return s;
     if (pool_stop || rep->interrupted)

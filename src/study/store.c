@@ -27,6 +27,7 @@
 #include <unistd.h>
 
 #include "granseg/atomic_file.h"
+#include "granseg/checkpoint.h"
 #include "granseg/fs_util.h"
 #include "granseg/manifest.h"
 #include "granseg/path.h"
@@ -917,16 +918,33 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
     return s;
 }
 
-double gs_store_progress(const char *root, const gs_scene *scene)
+double gs_store_checkpoint_time(const char *root, const gs_scene *scene)
 {
     char dir[PATH_MAX], p[PATH_MAX];
-    double t = 0, d = scene->run.duration;
     if (!observer_dir_of(root, scene, dir, sizeof dir) ||
         gs_path_join(p, sizeof p, dir, "checkpoint.bin") || !exists(p))
         return 0;
-    if (gs_scene_checkpoint_time(scene, p, &t) || !(d > 0))
+    gs_checkpoint ck;
+    if (gs_checkpoint_read(p, gs_scene_checkpoint_max_bytes(scene), &ck))
         return 0;
-    return fmin(1, fmax(0, t / d));
+    /* the marks begin with the simulated time the run stopped at */
+    const gs_checkpoint_section *marks = gs_checkpoint_find(&ck, "marks");
+    double t = 0;
+    if (marks && marks->size >= sizeof t)
+        memcpy(&t, marks->data, sizeof t);
+    gs_checkpoint_free(&ck);
+    return isfinite(t) ? fmin(fmax(t, 0), fmax(scene->run.duration, 0)) : 0;
+}
+
+int gs_store_running(const char *root, const gs_scene *scene)
+{
+    char dir[PATH_MAX];
+    gs_dir_lock *lock = NULL;
+    if (!observer_dir_of(root, scene, dir, sizeof dir) || !exists(dir))
+        return 0;
+    gs_status s = gs_dir_lock_take(dir, &lock);
+    gs_dir_lock_release(lock);
+    return s == GS_ERR_UNAVAILABLE;
 }
 
 gs_status gs_store_copy_out(const char *root, const gs_scene *scene, const char *dest)

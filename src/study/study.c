@@ -239,9 +239,10 @@ void gs_study_print_measured(const gs_study *p, const char *store, FILE *out)
         /* a simulation still running or stopped at a checkpoint has not yet taken its whole
            cost: only finished ones compare with their estimate */
         if (!gs_study_sim_done(p, k, store)) {
-            /* one stopped at its checkpoints: how far it got, and the estimate of the rest */
+            /* one stopped at its checkpoints: how far it got, and the estimate of the rest (a
+               running one's checkpoints are only its latest) */
             double done = gs_study_sim_progress(p, k, store);
-            if (done > 0)
+            if (done > 0 && !gs_study_sim_running(p, k, store))
                 fprintf(out, "sim %zu: stopped at %.0f %% of its run, est. %.3g s left\n", k,
                         100 * done, p->sims[k].cost * (1 - done));
             continue;
@@ -327,16 +328,45 @@ int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
 
 double gs_study_sim_progress(const gs_study *p, size_t k, const char *store)
 {
+    /* the store runs the observers stopped at one time together, each such group to the end
+       of its longest, then the fresh ones together: the rest is the sum of the groups' */
+    enum { GROUPS = 16 };
+    double at[GROUPS], rest[GROUPS], longest = 0;
+    size_t groups = 0;
     const gs_study_sim *sim = &p->sims[k];
-    double longest = 0, rest = 0;
     for (size_t j = 0; j < sim->n_items; j++) {
         const gs_scene *sc = p->items[sim->items[j]].scene;
         double d = sc->run.duration;
         longest = fmax(longest, d);
-        if (!gs_store_finished(store, sc))
-            rest = fmax(rest, d * (1 - gs_store_progress(store, sc)));
+        if (gs_store_complete(store, &sc, 1))
+            continue;
+        double t = gs_store_checkpoint_time(store, sc);
+        size_t g = 0;
+        while (g < groups && at[g] != t)
+            g++;
+        if (g == GROUPS)
+            return 0; /* more stops than kept apart: as if all were fresh */
+        if (g == groups) {
+            at[groups] = t;
+            rest[groups++] = 0;
+        }
+        rest[g] = fmax(rest[g], d - t);
     }
-    return longest > 0 ? 1 - rest / longest : 1;
+    if (!(longest > 0))
+        return 0;
+    double left = 0;
+    for (size_t g = 0; g < groups; g++)
+        left += rest[g];
+    return fmax(0, 1 - left / longest);
+}
+
+int gs_study_sim_running(const gs_study *p, size_t k, const char *store)
+{
+    const gs_study_sim *sim = &p->sims[k];
+    for (size_t j = 0; j < sim->n_items; j++)
+        if (gs_store_running(store, p->items[sim->items[j]].scene))
+            return 1;
+    return 0;
 }
 
 size_t gs_study_sim_cpu(const gs_study *p, size_t k, const char *store, double *cpu)

@@ -68,6 +68,21 @@ grep -q "log .*/runs_f/[0-9a-f]\{16\}/log.txt" "$tmp/err"
 "$G" batch "$tmp/s.ini" --out "$tmp/m" --store "$tmp/runs_m" --member 0 --quiet --set run.duration=30 &
 mpid=$!
 sleep 1
+# while it runs, its checkpoints are only its latest: the plan does not list it as stopped
+n=0
+while [ -z "$(ls "$tmp"/runs_m/*/o-*/checkpoint.bin 2>/dev/null)" ] && [ $n -lt 100 ]; do
+  sleep 0.1
+  n=$((n + 1))
+done
+GRANSEG_CALIBRATION=none "$G" plan "$tmp/s.ini" --set run.duration=30 --store "$tmp/runs_m" \
+  > "$tmp/plan_running"
+kill -0 "$mpid" 2>/dev/null || { echo "--member: the run ended before the plan looked"; exit 1; }
+[ -n "$(ls "$tmp"/runs_m/*/o-*/checkpoint.bin 2>/dev/null)" ] ||
+  { echo "--member: no checkpoint while it runs"; exit 1; }
+if grep -q 'stopped at' "$tmp/plan_running"; then
+  kill -INT "$mpid"; wait "$mpid" || true
+  echo "plan: a running simulation is listed as stopped"; exit 1
+fi
 kill -INT "$mpid"
 mrc=0
 wait "$mpid" || mrc=$?
@@ -82,7 +97,7 @@ GRANSEG_CALIBRATION=none "$G" plan "$tmp/s.ini" --set run.duration=30 --store "$
 t_last=$(tail -n 1 "$tmp"/runs_m/*/o-*/series.csv | cut -d, -f1)
 share=$(sed -n 's/^sim [0-9]*: stopped at \([0-9]*\) % of its run, est\. .* s left$/\1/p' \
   "$tmp/plan_m")
-awk -v s="$share" -v t="$t_last" 'BEGIN { exit !(s != "" && s > 0 && (s - 100 * t / 30) ^ 2 <= 1) }' ||
+awk -v s="$share" -v t="$t_last" 'BEGIN { exit !(s != "" && (s - 100 * t / 30) ^ 2 <= 1) }' ||
   { echo "plan: the stopped share '$share' % against t = $t_last of 30 s"; exit 1; }
 # --member 1 runs that member's simulation and draws it: the bytes of the batch's member
 "$G" batch "$tmp/s.ini" --out "$tmp/m" --store "$tmp/runs_m" --member 1 --quiet

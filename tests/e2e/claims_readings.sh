@@ -69,14 +69,17 @@ fi
 grep -q 'claim_fig14_tray_driven' "$T/missing.err" ||
     fail "the error names no preset: $(cat "$T/missing.err")"
 [ ! -s "$T/missing.md" ] || fail "a failed reading printed tables: $(head -n 3 "$T/missing.md")"
-sh tools/claims_readings.sh "$T/store" --set "sweep.fit=sigmoid, sqrt" > /dev/null 2>&1 &&
-    fail "a --set value with a space passed"
 "$GRANSEG" batch presets/claims/claim_fig14_tray_driven.ini --quiet --store "$T/store" \
     --out "$T/b_f14" > "$T/log" 2>&1 || { cat "$T/log"; fail "batch fig14"; }
 sh tools/claims_readings.sh "$T/store" > "$T/tables.md" 2> "$T/err" ||
     { cat "$T/err"; fail "tools/claims_readings.sh"; }
 sh tools/claims_readings.sh "$T/store" > "$T/again.md"
 cmp -s "$T/tables.md" "$T/again.md" || fail "two readings of the same store differ"
+rc=0
+sh tools/claims_readings.sh "$T/store" --set "sweep.fit=sigmoid, sqrt" > "$T/space.md" \
+    2> "$T/space.err" || rc=$?
+[ "$rc" -eq 2 ] && grep -q 'a value with a space' "$T/space.err" && [ ! -s "$T/space.md" ] ||
+    fail "a --set value with a space: exit $rc, $(cat "$T/space.err")"
 
 [ "$(grep -c '^### ' "$T/tables.md")" = 3 ] || fail "not three titled tables"
 rows=$(awk -F'|' '$2 ~ /^ 0\.[0-9]+ $/' "$T/tables.md" | wc -l)
@@ -96,7 +99,7 @@ whole=$(echo "$conv" | sed 's|.* / ||; s/ //g')
 # standard c bath sigma_c^2 / gamma_c = (8.1819e-8)^2 / 4.3636e-6 = 1.53e-9 J in the
 # component reading and half of it in the vector one
 rows1=$(awk -F'|' '$2 == " 1 "' "$T/tables.md")
-[ "$(echo "$rows1" | wc -l)" = 2 ] || fail "not two damping rows at gamma x 1: $rows1"
+[ "$(echo "$rows1" | wc -l)" -eq 2 ] || fail "not two damping rows at gamma x 1: $rows1"
 awk -F'|' '$2 == " 10 "' "$T/tables.md" | grep -q . || fail "no damping row at gamma x 10"
 baths=$(echo "$rows1" | awk -F'|' '{ print $4 }' | tr -d ' ' | sort | tr '\n' ' ')
 [ "$baths" = "1.5e-09 7.7e-10 " ] || fail "the c baths at gamma x 1 are $baths, not 1.5e-09 7.7e-10"
