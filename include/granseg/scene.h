@@ -146,12 +146,12 @@ gs_status gs_scene_claim_directory(const gs_claim *claim);
 /// Runs one simulation for several scenes at once (observers): every scene must have the same
 /// simulation definition and seed (the caller checks: the run store compares their
 /// gs_store_definition texts); each has its own options (output directory, resume), measures,
-/// sinks and duration, and writes the bytes it writes when run alone by gs_scene_run. The simulation runs to the longest duration. Either
-/// every observer resumes from its checkpoint.bin or none does. On a signal every unfinished
-/// observer saves its checkpoint (all at the same simulated time). With `keep_final` each
-/// finished observer also keeps its state at its end in final.bin, from which a longer run of
-/// the same observer continues, and is marked complete by a `.done` file written after its
-/// last product: the manifest of its files (granseg/manifest.h).
+/// sinks and duration, and writes the bytes it writes when run alone by gs_scene_run. The
+/// simulation runs to the longest duration. Either every observer resumes from its checkpoint.bin
+/// or none does. On a signal every unfinished observer saves its checkpoint (all at the same
+/// simulated time). With `keep_final` each finished observer also keeps its state at its end in
+/// final.bin, from which a longer run of the same observer continues, and is marked complete by a
+/// `.done` file written after its last product: the manifest of its files (granseg/manifest.h).
 gs_status gs_scene_run_shared(const gs_scene *const *scenes, const gs_run_options *opts, size_t n,
                               int keep_final);
 
@@ -161,6 +161,9 @@ uint64_t gs_scene_checkpoint_max_bytes(const gs_scene *scene);
 
 /// The simulated time of the state in a checkpoint file that gs_scene_run wrote for `scene`.
 gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time);
+/// The simulated time a run stopped at, read from the checkpoint's marks alone (no simulation
+/// is rebuilt): what a progress estimate needs of a stopped run.
+gs_status gs_scene_checkpoint_stop_time(const gs_scene *scene, const char *path, double *time);
 /// Verifies a checkpoint's bytes as `run --resume` does (checksum, sections, the definition
 /// against `scene`'s, the simulation and measure state) without running anything.
 gs_status gs_scene_checkpoint_check(const gs_scene *scene, const void *data, size_t size);

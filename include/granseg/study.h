@@ -100,8 +100,9 @@ int gs_study_sim_done(const gs_study *study, size_t k, const char *store);
 /// its longest duration. The rest adds up, over the groups of unfinished observers stopped at
 /// one time (the fresh ones one group at time 0; a damaged one counts as unfinished), each
 /// group's longest duration less that time, as the store runs them (gs_store_run). 1 when
-/// every observer is complete; 0 for a duration of 0.
-double gs_study_sim_progress(const gs_study *study, size_t k, const char *store);
+/// every observer is complete; 0 for a duration of 0. `complete` (may be NULL) receives
+/// gs_study_sim_done's answer, from the same reading of the manifests.
+double gs_study_sim_progress(const gs_study *study, size_t k, const char *store, int *complete);
 
 /// Whether a process runs an observer of distinct simulation `k` now (gs_store_running).
 int gs_study_sim_running(const gs_study *study, size_t k, const char *store);

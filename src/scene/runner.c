@@ -1161,6 +1161,25 @@ gs_status gs_scene_run(const gs_scene *scene, const gs_run_options *opt)
     return gs_scene_run_shared(one, opt, 1, 0);
 }
 
+gs_status gs_scene_checkpoint_stop_time(const gs_scene *scene, const char *path, double *time)
+{
+    gs_checkpoint ck;
+    gs_status s = gs_checkpoint_read(path, gs_scene_checkpoint_max_bytes(scene), &ck);
+    const gs_checkpoint_section *marks = s ? NULL : gs_checkpoint_find(&ck, "marks");
+    if (!s && (!marks || marks->size != sizeof(run_marks)))
+        s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section is missing or of the wrong size", path);
+    run_marks m;
+    if (!s) {
+        memcpy(&m, marks->data, sizeof m);
+        if (!isfinite(m.time) || m.time < 0)
+            s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section's time is not a time", path);
+    }
+    if (!s)
+        *time = m.time;
+    gs_checkpoint_free(&ck);
+    return s;
+}
+
 gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time)
 {
     gs_checkpoint ck;

@@ -248,7 +248,11 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
         /* fill free workers with unfinished simulations, longest first */
         while (!pool_stop && running < (size_t)jobs && next < n) {
             size_t k = order[next++];
-            if ((pool->skip && pool->skip[k]) || gs_study_sim_done(p, k, pool->store)) {
+            /* the share already stored comes with the completeness, from one reading of
+               the observers' manifests */
+            int skip = pool->skip && pool->skip[k], complete = 0;
+            double done = skip ? 0 : gs_study_sim_progress(p, k, pool->store, &complete);
+            if (skip || complete) {
                 rep->skipped++;
                 state[k] = GS_TASK_FINISHED;
                 continue;
@@ -261,7 +265,6 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
                finished ones took against their estimates (a whole estimate set against the
                few minutes a nearly finished run takes made that ratio, and every ETA, far too
                small; its start and end would weigh on a small rest) */
-            double done = gs_study_sim_progress(p, k, pool->store);
             resumed[k] = done > 0;
             cost[k] *= 1 - done;
             rep->cost_started += cost[k];

@@ -921,19 +921,12 @@ gs_status gs_store_run(const char *root, const gs_scene *const *scenes, size_t n
 double gs_store_checkpoint_time(const char *root, const gs_scene *scene)
 {
     char dir[PATH_MAX], p[PATH_MAX];
-    if (!observer_dir_of(root, scene, dir, sizeof dir) ||
-        gs_path_join(p, sizeof p, dir, "checkpoint.bin") || !exists(p))
-        return 0;
-    gs_checkpoint ck;
-    if (gs_checkpoint_read(p, gs_scene_checkpoint_max_bytes(scene), &ck))
-        return 0;
-    /* the marks begin with the simulated time the run stopped at */
-    const gs_checkpoint_section *marks = gs_checkpoint_find(&ck, "marks");
     double t = 0;
-    if (marks && marks->size >= sizeof t)
-        memcpy(&t, marks->data, sizeof t);
-    gs_checkpoint_free(&ck);
-    return isfinite(t) ? fmin(fmax(t, 0), fmax(scene->run.duration, 0)) : 0;
+    if (!observer_dir_of(root, scene, dir, sizeof dir) ||
+        gs_path_join(p, sizeof p, dir, "checkpoint.bin") || !exists(p) ||
+        gs_scene_checkpoint_stop_time(scene, p, &t))
+        return 0;
+    return fmin(t, fmax(scene->run.duration, 0));
 }
 
 int gs_store_running(const char *root, const gs_scene *scene)

@@ -238,10 +238,11 @@ void gs_study_print_measured(const gs_study *p, const char *store, FILE *out)
         double cpu;
         /* a simulation still running or stopped at a checkpoint has not yet taken its whole
            cost: only finished ones compare with their estimate */
-        if (!gs_study_sim_done(p, k, store)) {
+        int complete;
+        double done = gs_study_sim_progress(p, k, store, &complete);
+        if (!complete) {
             /* one stopped at its checkpoints: how far it got, and the estimate of the rest (a
                running one's checkpoints are only its latest) */
-            double done = gs_study_sim_progress(p, k, store);
             if (done > 0 && !gs_study_sim_running(p, k, store))
                 fprintf(out, "sim %zu: stopped at %.0f %% of its run, est. %.3g s left\n", k,
                         100 * done, p->sims[k].cost * (1 - done));
@@ -326,13 +327,14 @@ int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
     return done;
 }
 
-double gs_study_sim_progress(const gs_study *p, size_t k, const char *store)
+double gs_study_sim_progress(const gs_study *p, size_t k, const char *store, int *complete)
 {
     /* the store runs the observers stopped at one time together, each such group to the end
        of its longest, then the fresh ones together: the rest is the sum of the groups' */
     enum { GROUPS = 16 };
     double at[GROUPS], rest[GROUPS], longest = 0;
     size_t groups = 0;
+    int all_complete = 1, too_many_stops = 0;
     const gs_study_sim *sim = &p->sims[k];
     for (size_t j = 0; j < sim->n_items; j++) {
         const gs_scene *sc = p->items[sim->items[j]].scene;
@@ -340,19 +342,24 @@ double gs_study_sim_progress(const gs_study *p, size_t k, const char *store)
         longest = fmax(longest, d);
         if (gs_store_complete(store, &sc, 1))
             continue;
+        all_complete = 0;
         double t = gs_store_checkpoint_time(store, sc);
         size_t g = 0;
         while (g < groups && at[g] != t)
             g++;
-        if (g == GROUPS)
-            return 0; /* more stops than kept apart: as if all were fresh */
+        if (g == GROUPS) {
+            too_many_stops = 1; /* more stops than kept apart: as if all were fresh */
+            continue;
+        }
         if (g == groups) {
             at[groups] = t;
             rest[groups++] = 0;
         }
         rest[g] = fmax(rest[g], d - t);
     }
-    if (!(longest > 0))
+    if (complete)
+        *complete = all_complete;
+    if (!(longest > 0) || too_many_stops)
         return 0;
     double left = 0;
     for (size_t g = 0; g < groups; g++)
