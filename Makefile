@@ -92,7 +92,15 @@ $(TEST_DEPS_STAMP):
 	@sh tools/check_deps.sh $(TEST_DEPS)
 	@mkdir -p $(dir $(TEST_DEPS_STAMP)) && touch $(TEST_DEPS_STAMP)
 
-$(BUILD)/obj/%.o: src/%.c
+# The flags the objects are compiled and linked with: the recipe runs every time and replaces
+# the file only when they differ, so that a build with another OPT or SAN in the same BUILD
+# compiles everything again and the binary is what its recorded flags say.
+BUILD_FLAGS = $(CC) $(CFLAGS_ALL) | $(LDFLAGS_ALL) $(LDLIBS_ALL)
+$(BUILD)/gen/flags: FORCE
+	@mkdir -p $(@D)
+	@printf '%s\n' '$(BUILD_FLAGS)' | cmp -s - $@ || printf '%s\n' '$(BUILD_FLAGS)' > $@
+
+$(BUILD)/obj/%.o: src/%.c $(BUILD)/gen/flags
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
@@ -101,7 +109,7 @@ $(BUILD)/gen/shader_sources.c: $(SHADERS) tools/embed_shaders.sh
 	@mkdir -p $(@D)
 	sh tools/embed_shaders.sh $@ $(SHADERS)
 
-$(BUILD)/obj/gen/shader_sources.o: $(BUILD)/gen/shader_sources.c
+$(BUILD)/obj/gen/shader_sources.o: $(BUILD)/gen/shader_sources.c $(BUILD)/gen/flags
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
@@ -114,7 +122,7 @@ $(BUILD)/gen/build_commit.c: FORCE
 	@mkdir -p $(@D)
 	@sh tools/build_commit.sh $@ "$(OPT) $(SAN)"
 
-$(BUILD)/obj/gen/build_commit.o: $(BUILD)/gen/build_commit.c
+$(BUILD)/obj/gen/build_commit.o: $(BUILD)/gen/build_commit.c $(BUILD)/gen/flags
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
@@ -123,15 +131,15 @@ $(BUILD)/lib/libgs_scene.a: $(BUILD)/obj/gen/build_commit.o
 .PHONY: FORCE
 FORCE:
 
-$(BUILD)/granseg: $(OBJ_cli) $(call libs_of,cli)
+$(BUILD)/granseg: $(OBJ_cli) $(call libs_of,cli) $(BUILD)/gen/flags
 	$(CC) $(LDFLAGS_ALL) -o $@ $(OBJ_cli) $(call libs_of,cli) $(LDLIBS_ALL)
 
 .SECONDEXPANSION:
-$(BUILD)/tests/%: tests/%.c $$(call libs_of,$$(call area_of,$$@))
+$(BUILD)/tests/%: tests/%.c $$(call libs_of,$$(call area_of,$$@)) $(BUILD)/gen/flags
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(call libs_of,$(call area_of,$@)) $(LDFLAGS_ALL) $(LDLIBS_ALL)
 
-$(BUILD)/bench/%: tests/bench/%.c $(call libs_of,cli)
+$(BUILD)/bench/%: tests/bench/%.c $(call libs_of,cli) $(BUILD)/gen/flags
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -o $@ $< $(call libs_of,cli) $(LDFLAGS_ALL) $(LDLIBS_ALL)
 

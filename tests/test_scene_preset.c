@@ -425,7 +425,9 @@ static void free_section_is_written_verbatim(void **state)
 }
 
 /* The resolved definition of `scene`, malloc'ed. */
-static char *definition_of(const gs_scene *scene, size_t *len)
+/* not inlined: GCC 12 at -O3 takes the returned buffer for the local pointer that
+   open_memstream fills and warns of a dangling pointer where the callers edit it */
+__attribute__((noinline)) static char *definition_of(const gs_scene *scene, size_t *len)
 {
     char *text = NULL;
     FILE *f = open_memstream(&text, len);

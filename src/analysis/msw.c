@@ -7,6 +7,7 @@
 
 #include "analysis/check.h"
 #include "analysis/raster.h"
+#include "granseg/array.h"
 
 struct gs_msw_workspace {
     gs_scalar_field field;
@@ -74,14 +75,12 @@ const gs_scalar_field *gs_msw_field(const gs_msw_workspace *ws)
     return ws && ws->valid ? &ws->field : NULL;
 }
 
-static gs_status grow(void **p, size_t *cap, size_t n, size_t size)
+static gs_status grow(void *p, size_t *cap, size_t n, size_t size)
 {
     if (n <= *cap)
         return GS_OK;
-    void *q = realloc(*p, n * size);
-    if (!q)
+    if (!gs_array_resize(p, n, size))
         return gs_error(GS_ERR_NOMEM, "msw: cannot allocate %zu elements", n);
-    *p = q;
     *cap = n;
     return GS_OK;
 }
@@ -119,7 +118,7 @@ static gs_status rasterise_disk(gs_msw_workspace *ws, double cx, double cy, doub
         return GS_OK;
     size_t ncol = (size_t)(i1 - i0 + 1), nrow = (size_t)(j1 - j0 + 1);
     gs_status s =
-        grow((void **)&ws->fx, &ws->disk_capacity, 2 * (ncol + 1) + 3 * (nrow + 1), sizeof(double));
+        grow(&ws->fx, &ws->disk_capacity, 2 * (ncol + 1) + 3 * (nrow + 1), sizeof(double));
     if (s)
         return s;
     double *xb = ws->fx, *fxb = xb + ncol + 1;
@@ -215,13 +214,13 @@ gs_status gs_msw_compute(gs_msw_workspace *ws, const gs_msw_def *def, const gs_s
         return gs_error(GS_ERR_INVALID, "msw: grid %zu x %zu is too large", f->nx, f->ny);
     if (np > cap) {
         size_t c = cap;
-        s = grow((void **)&f->values, &c, np, sizeof(double));
+        s = grow(&f->values, &c, np, sizeof(double));
         c = cap;
         if (!s)
-            s = grow((void **)&ws->tmp, &c, np, sizeof(double));
+            s = grow(&ws->tmp, &c, np, sizeof(double));
         c = cap;
         if (!s)
-            s = grow((void **)&f->mask, &c, np, sizeof(uint8_t));
+            s = grow(&f->mask, &c, np, sizeof(uint8_t));
         if (s)
             return s;
         ws->capacity = np;

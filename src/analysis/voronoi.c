@@ -11,6 +11,7 @@
 #include "analysis/check.h"
 #include "analysis/geometry.h"
 #include "analysis/voronoi_internal.h"
+#include "granseg/array.h"
 #include "granseg/clock.h"
 
 /* One diagram in this many is built the way that has been slower, to follow the machine's
@@ -96,11 +97,8 @@ void gs_voronoi_set_threads(gs_voronoi *v, int threads)
 
 gs_status gs_voronoi_grow(void *pp, size_t n, size_t size)
 {
-    void **p = pp;
-    void *q = realloc(*p, (n ? n : 1) * size);
-    if (!q)
+    if (!gs_array_resize(pp, n, size))
         return gs_error(GS_ERR_NOMEM, "voronoi: cannot allocate %zu elements", n);
-    *p = q;
     return GS_OK;
 }
 
@@ -271,7 +269,6 @@ static gs_status part_triangles(const gs_voronoi *v, gs_vor_part *pt, size_t *n_
     }
     size_t nf = 0;
     facetT *facet;
-    vertexT *vertex, **vertexp;
     FORALLfacets
     {
         if (facet->normal[2] < 0)
@@ -298,12 +295,12 @@ static gs_status part_triangles(const gs_voronoi *v, gs_vor_part *pt, size_t *n_
     for (facet = qh->facet_list; !s && facet && facet->next; facet = facet->next) {
         if (!(facet->normal[2] < 0))
             continue;
-        int k = 0, g[3] = {0, 0, 0};
-        FOREACHvertex_(facet->vertices)
-        {
-            if (k < 3)
-                g[k] = pt->ids[qh_pointid(qh, vertex->point)];
-            k++;
+        /* by index, not FOREACHvertex_: that macro reads the set's void * slots through a
+           vertexT ** (against C's aliasing rules), which an optimiser may reorder */
+        int k = qh_setsize(qh, facet->vertices), g[3] = {0, 0, 0};
+        for (int i = 0; i < k && i < 3; i++) {
+            vertexT *vertex = SETelemt_(facet->vertices, i, vertexT);
+            g[i] = pt->ids[qh_pointid(qh, vertex->point)];
         }
         if (k != 3) {
             s = gs_error(GS_ERR_NUMERIC, "voronoi: qhull gave a facet of %d vertices", k);
@@ -695,20 +692,23 @@ gs_status gs_voronoi_power(gs_voronoi *v, size_t n, const double *x, const doubl
     v->n = n;
     v->lx = lx;
     v->ly = ly;
-    v->plain = 1;
-    v->wmax = 0;
+    int plain = 1;
+    double wmax = 0, w0 = w ? w[0] : 0.0;
     double scale = 1.0 / fmax(lx, ly), ox = 0.5 * lx, oy = 0.5 * ly;
     for (size_t i = 0; i < n; i++) {
+        double wi = w ? w[i] : 0.0;
         v->sx[i] = x[i];
         v->sy[i] = y[i];
-        v->sw[i] = w ? w[i] : 0.0;
-        if (v->sw[i] != v->sw[0])
-            v->plain = 0;
-        v->wmax = fmax(v->wmax, v->sw[i]);
+        v->sw[i] = wi;
+        if (wi != w0)
+            plain = 0;
+        wmax = fmax(wmax, wi);
         v->px[i] = (x[i] - ox) * scale;
         v->py[i] = (y[i] - oy) * scale;
-        v->pw[i] = v->sw[i] * scale * scale;
+        v->pw[i] = wi * scale * scale;
     }
+    v->plain = plain;
+    v->wmax = wmax;
     for (size_t k = 0; k < GS_VOR_SENTINELS; k++) {
         double a = 2.0 * M_PI * ((double)k + 0.5) / GS_VOR_SENTINELS;
         v->px[n + k] = 4.0 * cos(a);

@@ -1,28 +1,26 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "granseg/array.h"
 #include "granseg/snapshot.h"
 
-static gs_status grow(void **array, size_t size, size_t n)
+static gs_status grow(void *array, size_t size, size_t n)
 {
-    void *p = realloc(*array, size * (n ? n : 1));
-    if (!p)
+    if (!gs_array_resize(array, n, size))
         return gs_error(GS_ERR_NOMEM, "cannot allocate a frame of %zu particles", n);
-    *array = p;
     return GS_OK;
 }
 
 gs_status gs_frame_resize(gs_frame *f, size_t n)
 {
     if (n > f->capacity) {
-        void **doubles[] = {(void **)&f->x,  (void **)&f->y,      (void **)&f->vx,
-                            (void **)&f->vy, (void **)&f->radius, (void **)&f->mass};
+        void *doubles[] = {&f->x, &f->y, &f->vx, &f->vy, &f->radius, &f->mass};
         for (size_t k = 0; k < sizeof doubles / sizeof doubles[0]; k++) {
             gs_status s = grow(doubles[k], sizeof(double), n);
             if (s)
                 return s;
         }
-        gs_status s = grow((void **)&f->species, 1, n);
+        gs_status s = grow(&f->species, 1, n);
         if (s)
             return s;
         f->capacity = n;

@@ -3,20 +3,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "granseg/array.h"
 #include "render/colormap.h"
 #include "render/renderer_private.h"
 
-static gs_status grow(void **p, size_t *cap, size_t need, size_t size)
+static gs_status grow(void *p, size_t *cap, size_t need, size_t size)
 {
     if (need <= *cap)
         return GS_OK;
     size_t n = *cap ? *cap : 1024;
     while (n < need)
         n *= 2;
-    void *q = realloc(*p, n * size);
-    if (!q)
+    if (!gs_array_resize(p, n, size))
         return gs_error(GS_ERR_NOMEM, "render scratch of %zu items", n);
-    *p = q;
     *cap = n;
     return GS_OK;
 }
@@ -40,7 +39,7 @@ static void draw_polys(gs_renderer *r, GLenum mode, size_t count)
 
 gs_status gs_layer_tray(gs_renderer *r)
 {
-    gs_status s = grow((void **)&r->verts, &r->vert_cap, 4, sizeof(gs_poly_vertex));
+    gs_status s = grow(&r->verts, &r->vert_cap, 4, sizeof(gs_poly_vertex));
     if (s)
         return s;
     const float xs[4] = {0, (float)r->lx, 0, (float)r->lx},
@@ -57,7 +56,7 @@ gs_status gs_layer_tray(gs_renderer *r)
 /* rho_i per particle from the cells, for colouring disks by local density. */
 static gs_status map_rho(gs_renderer *r, size_t n, const gs_voronoi_cells *cells)
 {
-    gs_status s = grow((void **)&r->rho_of, &r->rho_cap, n, sizeof(double));
+    gs_status s = grow(&r->rho_of, &r->rho_cap, n, sizeof(double));
     if (s)
         return s;
     for (size_t i = 0; i < n; i++)
@@ -125,7 +124,7 @@ static gs_status disk_indices(gs_renderer *r, size_t n)
 static gs_status disks_as_quads(gs_renderer *r, const gs_snapshot *snap)
 {
     size_t n = snap->n;
-    gs_status s = grow((void **)&r->inst, &r->inst_cap, 4 * n, sizeof(gs_disk_vertex));
+    gs_status s = grow(&r->inst, &r->inst_cap, 4 * n, sizeof(gs_disk_vertex));
     if (s)
         return s;
     static const int8_t corners[4][2] = {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
@@ -160,7 +159,7 @@ static gs_status disks_as_quads(gs_renderer *r, const gs_snapshot *snap)
 static gs_status disks_as_points(gs_renderer *r, const gs_snapshot *snap)
 {
     size_t n = snap->n;
-    gs_status s = grow((void **)&r->points, &r->point_cap, n, sizeof(gs_point_vertex));
+    gs_status s = grow(&r->points, &r->point_cap, n, sizeof(gs_point_vertex));
     if (s)
         return s;
     /* Coloured by species (the paper look included), a disk takes one of two values: converted
@@ -221,7 +220,7 @@ gs_status gs_layer_voronoi(gs_renderer *r, const gs_voronoi_cells *cells)
     const gs_render_def *d = &r->def;
     size_t nv = cells->offsets[cells->n_cells];
     /* A convex cell of m vertices is a fan of m-2 triangles; its edges are m lines. */
-    gs_status s = grow((void **)&r->verts, &r->vert_cap, 3 * nv + 2 * nv, sizeof(gs_poly_vertex));
+    gs_status s = grow(&r->verts, &r->vert_cap, 3 * nv + 2 * nv, sizeof(gs_poly_vertex));
     if (s)
         return s;
     if (d->voronoi_style & GS_STYLE_FILL) {
@@ -272,7 +271,7 @@ gs_status gs_layer_domains(gs_renderer *r, const gs_scalar_field *f)
     size_t n = f->nx * f->ny;
     if (n == 0 || (!f->values && !f->mask))
         return GS_OK;
-    gs_status s = grow((void **)&r->field, &r->field_cap, n, sizeof(float));
+    gs_status s = grow(&r->field, &r->field_cap, n, sizeof(float));
     if (s)
         return s;
     /* The field itself when there is one (a smooth contour), else the mask as 0/1 at 1/2. */

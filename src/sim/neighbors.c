@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "granseg/array.h"
 #include "sim/engine.h"
 
 gs_status gs_neighbors_init(gs_neighbors *nb, const gs_sim *sim)
@@ -401,13 +402,9 @@ int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
            put(out, nb->slot, sizeof(uint32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
 }
 
-static int resize(void **p, size_t bytes)
+static int resize(void *p, size_t bytes)
 {
-    void *q = realloc(*p, bytes ? bytes : 1);
-    if (!q)
-        return 0;
-    *p = q;
-    return 1;
+    return gs_array_resize(p, bytes, 1);
 }
 
 /* Bytes left in a seekable stream: a size read from a damaged file is checked against it before
@@ -431,7 +428,7 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
         (uint64_t)sizeof(uint32_t) * n * cap > remaining(in))
         return 0;
     if (cap != nb->cap) {
-        if (!resize((void **)&nb->list, sizeof(uint32_t) * n * cap))
+        if (!resize(&nb->list, sizeof(uint32_t) * n * cap))
             return 0;
         nb->cap = cap;
     }
@@ -441,7 +438,7 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
              cell_cap > 0 && cell_cap <= (1u << 24) &&
              (uint64_t)sizeof *nb->cell_members * cells * cell_cap <= remaining(in);
     if (ok && cell_cap != nb->cell_cap) {
-        ok = resize((void **)&nb->cell_members, sizeof *nb->cell_members * cells * cell_cap);
+        ok = resize(&nb->cell_members, sizeof *nb->cell_members * cells * cell_cap);
         if (ok)
             nb->cell_cap = cell_cap;
     }

@@ -309,7 +309,7 @@ gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int q
     if (k >= p->n_sims)
         return gs_error(GS_ERR_INVALID, "study: --sim %zu: there are %zu distinct simulations", k,
                         p->n_sims);
-    const gs_scene **scenes;
+    const gs_scene **scenes = NULL;
     gs_status s = sim_scenes(p, k, &scenes);
     if (!s)
         s = gs_store_run(store, scenes, p->sims[k].n_items, quiet, cores);
@@ -319,7 +319,7 @@ gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int q
 
 int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
 {
-    const gs_scene **scenes;
+    const gs_scene **scenes = NULL;
     if (sim_scenes(p, k, &scenes))
         return 0;
     int done = gs_store_complete(store, scenes, p->sims[k].n_items);

@@ -31,6 +31,7 @@ LEVELS
 # The area of every public header of include/granseg/.
 cat > "$tmp/headers" <<'HEADERS'
 aggregate study
+array base
 claims study
 atomic_file io
 available_area analysis
