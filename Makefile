@@ -95,7 +95,7 @@ $(TEST_DEPS_STAMP):
 # The flags the objects are compiled and linked with: the recipe runs every time and replaces
 # the file only when they differ, so that a build with another OPT or SAN in the same BUILD
 # compiles everything again and the binary is what its recorded flags say.
-BUILD_FLAGS = $(CC) $(CFLAGS_ALL) | $(LDFLAGS_ALL) $(LDLIBS_ALL)
+BUILD_FLAGS = $(subst ','\'',$(CC) $(CFLAGS_ALL) | $(LDFLAGS_ALL) $(LDLIBS_ALL))
 $(BUILD)/gen/flags: FORCE
 	@mkdir -p $(@D)
 	@printf '%s\n' '$(BUILD_FLAGS)' | cmp -s - $@ || printf '%s\n' '$(BUILD_FLAGS)' > $@
@@ -227,7 +227,8 @@ fuzz-build:
 
 fuzz-targets: $(FUZZ_BIN)
 
-$(FUZZ_BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(call libs_of,cli)
+$(FUZZ_BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h $(call libs_of,cli) \
+                         $(FUZZ_BUILD)/gen/flags
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_ALL) -fsanitize=fuzzer -o $@ $< $(call libs_of,cli) $(LDFLAGS_ALL) $(LDLIBS_ALL) -lz
 

@@ -13,8 +13,7 @@ typedef struct holder {
     double *values; /* a typed pointer in a struct, as every caller holds its arrays */
 } holder;
 
-/* The values survive each growth, and the struct's pointer is the new one (read back through
-   the struct after an inlined call, which a store through a void ** did not guarantee). */
+/* The values survive each growth, and the struct's typed pointer holds the new array. */
 static void growing_keeps_the_values_and_updates_the_pointer(void **state)
 {
     (void)state;

@@ -161,8 +161,10 @@ uint64_t gs_scene_checkpoint_max_bytes(const gs_scene *scene);
 
 /// The simulated time of the state in a checkpoint file that gs_scene_run wrote for `scene`.
 gs_status gs_scene_checkpoint_time(const gs_scene *scene, const char *path, double *time);
-/// The simulated time a run stopped at, read from the checkpoint's marks alone (no simulation
-/// is rebuilt): what a progress estimate needs of a stopped run.
+/// The simulated time a run stopped at, read from the checkpoint's marks alone (the file is read
+/// and its checksum checked; no simulation is rebuilt): what a progress estimate needs of a
+/// stopped run. GS_ERR_PARSE when the marks are missing, of another size than the runner
+/// writes, or hold a negative or non-finite time.
 gs_status gs_scene_checkpoint_stop_time(const gs_scene *scene, const char *path, double *time);
 /// Verifies a checkpoint's bytes as `run --resume` does (checksum, sections, the definition
 /// against `scene`'s, the simulation and measure state) without running anything.

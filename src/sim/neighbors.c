@@ -402,11 +402,6 @@ int gs_neighbors_save(const gs_neighbors *nb, size_t n, FILE *out)
            put(out, nb->slot, sizeof(uint32_t) * n) && put(out, nb->cell, sizeof(int32_t) * n);
 }
 
-static int resize(void *p, size_t bytes)
-{
-    return gs_array_resize(p, bytes, 1);
-}
-
 /* Bytes left in a seekable stream: a size read from a damaged file is checked against it before
    anything that large is allocated. */
 static uint64_t remaining(FILE *f)
@@ -428,7 +423,7 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
         (uint64_t)sizeof(uint32_t) * n * cap > remaining(in))
         return 0;
     if (cap != nb->cap) {
-        if (!resize(&nb->list, sizeof(uint32_t) * n * cap))
+        if (!gs_array_resize(&nb->list, (size_t)n * cap, sizeof *nb->list))
             return 0;
         nb->cap = cap;
     }
@@ -438,7 +433,7 @@ int gs_neighbors_load(gs_neighbors *nb, size_t n, FILE *in)
              cell_cap > 0 && cell_cap <= (1u << 24) &&
              (uint64_t)sizeof *nb->cell_members * cells * cell_cap <= remaining(in);
     if (ok && cell_cap != nb->cell_cap) {
-        ok = resize(&nb->cell_members, sizeof *nb->cell_members * cells * cell_cap);
+        ok = gs_array_resize(&nb->cell_members, cells * cell_cap, sizeof *nb->cell_members);
         if (ok)
             nb->cell_cap = cell_cap;
     }

@@ -349,7 +349,7 @@ double gs_study_sim_progress(const gs_study *p, size_t k, const char *store, int
             g++;
         if (g == GROUPS) {
             too_many_stops = 1; /* more stops than kept apart: as if all were fresh */
-            continue;
+            break;              /* and not complete: nothing more to read */
         }
         if (g == groups) {
             at[groups] = t;
