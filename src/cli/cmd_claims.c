@@ -50,7 +50,8 @@ const gs_cli_command gs_cli_claims_command = {
     .min_positional = 0,
     .max_positional = 1,
     .exit_codes = GS_CLI_EXIT_OK
-    "1    a file could not be read or written\n" GS_CLI_EXIT_USAGE GS_CLI_EXIT_STUDY_INTERRUPTED,
+    "1    a simulation failed (the tables are written, with its records not evaluated), or a "
+    "file could not be read or written\n" GS_CLI_EXIT_USAGE GS_CLI_EXIT_STUDY_INTERRUPTED,
 };
 
 /* The keys a claims table may be evaluated at: the numerical method and the reading of the

@@ -743,6 +743,8 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
         s = gs_path_join(cx.data, sizeof cx.data, out_dir, "data");
     if (!s)
         s = gs_fs_mkdir_p(cx.data);
+    gs_status failed_sims = GS_OK;
+    char failed_why[512] = "";
     if (!s && np && !req->collect) {
         char paper[PATH_MAX];
         gs_path_join(paper, sizeof paper, out_dir, "paper");
@@ -760,9 +762,11 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
         int bad = 0;
         s = gs_study_execute(&sr, &bad);
         *bad_request = bad;
-        /* a failed simulation leaves its records not evaluated; an interruption stops here */
+        /* a failed simulation leaves its records not evaluated and the table is still written,
+           but the command fails; an interruption stops here */
         if (s && s != GS_ERR_INTERRUPTED && !bad) {
-            fprintf(stderr, "granseg claims: %s\n", gs_last_error());
+            failed_sims = s;
+            snprintf(failed_why, sizeof failed_why, "%s", gs_last_error());
             s = GS_OK;
         }
     }
@@ -795,6 +799,9 @@ gs_status gs_claims_execute(const gs_claims_request *req, int *bad_request)
     if (!s && !req->quiet)
         fprintf(stderr, "granseg claims: wrote %s/claims.md and %s/claims.csv (%zu records)\n",
                 out_dir, out_dir, claims.n);
+    if (!s && failed_sims)
+        s = gs_error(failed_sims, "%s: their records are not evaluated in %s/claims.md", failed_why,
+                     out_dir);
     if (cx.have_study)
         gs_study_free(&cx.study);
     for (size_t i = 0; i < cx.n_runs; i++)

@@ -3,7 +3,8 @@
 # what is missing, writes claims.md and claims.csv with one row per record, a late value's row
 # equals the mean of the members' late values that the aggregate writes, a difference's
 # uncertainty is the seeds' standard errors combined, --collect gives the same bytes without
-# running, and a bad record stops it with the file, line and key.
+# running, a bad record stops it with the file, line and key, and a failed simulation leaves its
+# record not evaluated in a table that is written, with exit 1.
 set -eu
 GRANSEG=${GRANSEG:-build/granseg}
 ROOT=$(pwd)
@@ -336,4 +337,36 @@ grep '^"T2",' "$T/sweep/claims.csv" | grep -q '"not evaluated"' ||
     --set method.integrator=sweep --set method.update_fraction=0.05 --quiet
 grep '^"T2",' "$T/out/claims.csv" | grep -q '"not evaluated"' ||
     fail "T2 read an earlier evaluation's members: $(grep '^"T2",' "$T/out/claims.csv")"
+
+# a simulation that fails (a random placement far above its jamming): the table is written with
+# its record not evaluated and the others evaluated, and the command exits 1 saying so
+sed "s/^n_p = 400$/n_p = 600/" "$T/one.ini" >"$T/jam.ini"
+printf '[init]\nmethod = random\n' >>"$T/jam.ini"
+cat >"$T/jam_records.ini" <<EOF2
+[J1]
+quote = the run that cannot start
+place = fixture
+a.preset = jam.ini
+a.measure = available_area
+a.kind = late
+criterion = value > 0
+
+[J2]
+quote = the stored run beside it
+place = fixture
+a.preset = one.ini
+a.measure = available_area
+a.kind = rise_at
+a.t = 0.25
+criterion = value > -1
+EOF2
+set +e
+msg=$("$GRANSEG" claims "$T/jam_records.ini" --store "$T/store" --out "$T/jam" -j 1 2>&1)
+code=$?
+set -e
+[ "$code" -eq 1 ] || fail "a failed simulation exited $code: $msg"
+echo "$msg" | grep -q "granseg claims: 1 of 2 simulations failed (their logs are above): their records are not evaluated in $T/jam/claims.md" ||
+    fail "failed simulation message: $msg"
+grep -q '^"J1",.*"not evaluated"' "$T/jam/claims.csv" || fail "J1: $(grep '^"J1",' "$T/jam/claims.csv")"
+grep -q '^"J2",.*"reproduced"' "$T/jam/claims.csv" || fail "J2: $(grep '^"J2",' "$T/jam/claims.csv")"
 echo "claims_table: ok"
