@@ -233,6 +233,25 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
     for (size_t k = 0; !s && k < n; k++)
         if (!(pool->skip && pool->skip[k]))
             s = gs_store_claim(pool->store, p->items[p->sims[k].items[0]].definition);
+    /* what the store holds is known before the first progress line, from one reading of each
+       simulation's manifests: the finished ones count as done and the ETA is the rest's alone
+       (read as the workers start, a study whose most runs are stored showed them as to do) */
+    for (size_t k = 0; !s && k < n; k++) {
+        int skip = pool->skip && pool->skip[k], complete = 0;
+        double done = skip ? 0 : gs_study_sim_progress(p, k, pool->store, &complete);
+        if (skip || complete) {
+            rep->skipped++;
+            state[k] = GS_TASK_FINISHED;
+            continue;
+        }
+        /* one resumed from its checkpoints has only the rest of its run to go: its estimate
+           in the ETA is that rest, and it stays out of the ratio of what the finished ones
+           took against their estimates (a whole estimate set against the few minutes a nearly
+           finished run takes made that ratio, and every ETA, far too small; its start and end
+           would weigh on a small rest) */
+        resumed[k] = done > 0;
+        cost[k] *= 1 - done;
+    }
     /* each process's share of the cores, the threads of a member with method.threads = 0:
        written here, not in the child, where only async-signal-safe calls belong */
     long cores = pool->cores > 0 ? pool->cores : gs_sim_cores_available();
@@ -248,25 +267,11 @@ gs_status gs_pool_run(const gs_study *p, const gs_pool *pool, gs_pool_report *re
         /* fill free workers with unfinished simulations, longest first */
         while (!pool_stop && running < (size_t)jobs && next < n) {
             size_t k = order[next++];
-            /* the share already stored comes with the completeness, from one reading of
-               the observers' manifests */
-            int skip = pool->skip && pool->skip[k], complete = 0;
-            double done = skip ? 0 : gs_study_sim_progress(p, k, pool->store, &complete);
-            if (skip || complete) {
-                rep->skipped++;
-                state[k] = GS_TASK_FINISHED;
+            if (state[k] == GS_TASK_FINISHED)
                 continue;
-            }
             int slot = 0;
             while (pids[slot])
                 slot++;
-            /* one resumed from its checkpoints has only the rest of its run to go: its
-               estimate in the ETA is that rest, and it stays out of the ratio of what the
-               finished ones took against their estimates (a whole estimate set against the
-               few minutes a nearly finished run takes made that ratio, and every ETA, far too
-               small; its start and end would weigh on a small rest) */
-            resumed[k] = done > 0;
-            cost[k] *= 1 - done;
             rep->cost_started += cost[k];
             gs_status ss = spawn(p, k, pool, share, &pids[slot]);
             if (ss) {

@@ -7,7 +7,8 @@
 # over the preset as a figure reuses the batch's runs, simulating nothing; --collect draws
 # from the store and keeps a member linked from another batch; method.threads = 0 with the
 # workers' share of --cores keeps the store's keys and every byte but params.ini's threads line;
-# --slurm writes one array task per distinct simulation; --sim names its range.
+# --slurm writes one array task per distinct simulation; --sim names its range; a sweep that
+# adds to stored runs counts them as done from its first progress line.
 set -eu
 . tests/support/e2e_setup.sh
 mkdir -p "$tmp/presets"
@@ -106,4 +107,13 @@ rc=0
 "$G" batch $P --store runs --out b --sim 4 2> err || rc=$?
 [ "$rc" -eq 2 ] && grep -q -- "--sim 4: the sweep has 4 distinct simulations" err ||
   { cat err; fail "--sim 4: exit $rc"; }
-echo "ok: 8 members in 4 simulations; a second batch and a paper ran nothing"
+
+# a sweep that adds N_p = 500 to the stored four: its first progress line counts the four as
+# done (the ETA is the two new ones'), and only the two new simulations run
+sed 's/^system.n_p = 300, 400$/system.n_p = 300, 400, 500/' $P > presets/fig05_more.ini
+"$G" batch presets/fig05_more.ini --store runs --out more -j 2 2> err
+first=$(tr '\r' '\n' < err | grep -m 1 'simulations done')
+echo "$first" | grep -q '^granseg batch: 4/6 simulations done, 2 running, 0 failed' ||
+  { cat err; fail "the first progress line: $first"; }
+[ "$(ls runs/*/params.ini | wc -l)" -eq 6 ] || fail "store: not 6 simulations after N_p = 500"
+echo "ok: 8 members in 4 simulations; a second batch and a paper ran nothing; stored runs count as done"
