@@ -65,7 +65,7 @@ about() {
 }
 
 # series NAME PRESET MEASURE CURVE [SETS...]: the late values of MEASURE in the curve
-# labelled CURVE ("all" for a preset without one), as lines "x mean err runs" in $tmp/NAME.
+# labelled CURVE ("all" for a preset with one curve), as lines "x mean err runs" in $tmp/NAME.
 series() {
     name=$1 preset=$2 measure=$3 curve=$4
     shift 4
@@ -77,8 +77,10 @@ series() {
         echo "claims_readings.sh: $preset ($measure): $(tail -n 1 "$tmp/log")" >&2
         exit 1
     fi
-    index=$(awk -v c="$curve" '{ i = $1; $1 = ""; sub(/^ /, ""); if ($0 == c) print i }' \
-        "$out/curves.txt")
+    # "all" is the one curve of a preset whose swept keys other than N_p hold one value each
+    # (claim_convergence's scale.drive = 1 labels it with that value)
+    index=$(awk -v c="$curve" '{ i = $1; n++; $1 = ""; sub(/^ /, ""); if ($0 == c) print i; last = i }
+        END { if (c == "all" && n == 1 && last != "") print last }' "$out/curves.txt" | head -n 1)
     if [ -z "$index" ]; then
         echo "claims_readings.sh: $preset has no curve '$curve'" >&2
         exit 1

@@ -53,7 +53,7 @@ preset claim_end_walls "system.n_p = 350" "tray.amplitude = 0, 1.74e-3"
 preset claim_fig14_tray_driven "system.n_p = 300" "tray.amplitude = 0, 1.74e-3"
 preset claim_fig15_gamma "scale.gamma = 1, 10" "method.noise_reading = component, vector"
 sed -i 's/^runs = 2$/runs = 1/' "$r/presets/claims/claim_fig15_gamma.ini"
-preset claim_convergence "system.n_p = 200:450:50" "fit = sigmoid"
+preset claim_convergence "system.n_p = 200:450:50" "scale.drive = 1" "fit = sigmoid"
 sed -i 's/^runs = 2$/runs = 1/; 1a [run]\nduration = 1' "$r/presets/claims/claim_convergence.ini"
 
 cd "$r"
