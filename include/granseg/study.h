@@ -93,15 +93,12 @@ void gs_study_order(const gs_study *study, size_t *order);
 gs_status gs_study_run_sim(const gs_study *study, size_t k, const char *store, int quiet,
                            long cores);
 
-/// Whether distinct simulation `k` is complete in the store.
-int gs_study_sim_done(const gs_study *study, size_t k, const char *store);
-
 /// The share of distinct simulation `k`'s run already done in the store: 1 less its rest over
 /// its longest duration. The rest adds up, over the groups of unfinished observers stopped at
 /// one time (the fresh ones one group at time 0; a damaged one counts as unfinished), each
 /// group's longest duration less that time, as the store runs them (gs_store_run). 1 when
-/// every observer is complete; 0 for a duration of 0. `complete` (may be NULL) receives
-/// gs_study_sim_done's answer, from the same reading of the manifests.
+/// every observer is complete; 0 for a duration of 0. `complete` (may be NULL) receives whether
+/// every observer is complete in the store, from the same reading of the manifests.
 double gs_study_sim_progress(const gs_study *study, size_t k, const char *store, int *complete);
 
 /// Whether a process runs an observer of distinct simulation `k` now (gs_store_running).

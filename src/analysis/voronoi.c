@@ -296,7 +296,7 @@ static gs_status part_triangles(const gs_voronoi *v, gs_vor_part *pt, size_t *n_
         if (!(facet->normal[2] < 0))
             continue;
         /* by index, not FOREACHvertex_: that macro reads the set's void * slots through a
-           vertexT ** (against C's aliasing rules), which an optimiser may reorder */
+           vertexT **, an access C's aliasing rules leave undefined */
         int k = qh_setsize(qh, facet->vertices), g[3] = {0, 0, 0};
         for (int i = 0; i < k && i < 3; i++) {
             vertexT *vertex = SETelemt_(facet->vertices, i, vertexT);

@@ -68,6 +68,18 @@ typedef struct run_marks {
     double last_sample_virial;
     uint64_t movie_bytes; /* of movie.<ext>.part, whose frames all precede the checkpoint */
 } run_marks;
+
+/* The checkpoint's marks, the one reading of their section that resuming and the store's
+   progress share. */
+static gs_status read_marks(const gs_checkpoint *ck, const char *what, run_marks *out)
+{
+    const gs_checkpoint_section *marks = gs_checkpoint_find(ck, "marks");
+    if (!marks || marks->size != sizeof *out)
+        return gs_error(GS_ERR_PARSE, "%s: the 'marks' section is missing or of the wrong size",
+                        what);
+    memcpy(out, marks->data, sizeof *out);
+    return GS_OK;
+}
 typedef struct runner {
     const gs_scene *scene;
     const gs_run_options *opt;
@@ -341,11 +353,8 @@ static gs_status restore(runner *r, const gs_checkpoint *ck, const char *what, i
     }
     free(now.data);
     free(then);
-    const gs_checkpoint_section *marks = s ? NULL : gs_checkpoint_find(ck, "marks");
-    if (!s && (!marks || marks->size != sizeof r->marks))
-        s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section is missing or of the wrong size", what);
     if (!s)
-        memcpy(&r->marks, marks->data, sizeof r->marks);
+        s = read_marks(ck, what, &r->marks);
     FILE *in = NULL;
     if (!s)
         s = section_stream(ck, "sim", what, &in);
@@ -1165,15 +1174,11 @@ gs_status gs_scene_checkpoint_stop_time(const gs_scene *scene, const char *path,
 {
     gs_checkpoint ck;
     gs_status s = gs_checkpoint_read(path, gs_scene_checkpoint_max_bytes(scene), &ck);
-    const gs_checkpoint_section *marks = s ? NULL : gs_checkpoint_find(&ck, "marks");
-    if (!s && (!marks || marks->size != sizeof(run_marks)))
-        s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section is missing or of the wrong size", path);
     run_marks m;
-    if (!s) {
-        memcpy(&m, marks->data, sizeof m);
-        if (!isfinite(m.time) || m.time < 0)
-            s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section's time is not a time", path);
-    }
+    if (!s)
+        s = read_marks(&ck, path, &m);
+    if (!s && (!isfinite(m.time) || m.time < 0))
+        s = gs_error(GS_ERR_PARSE, "%s: the 'marks' section's time is not a time", path);
     if (!s)
         *time = m.time;
     gs_checkpoint_free(&ck);

@@ -317,16 +317,6 @@ gs_status gs_study_run_sim(const gs_study *p, size_t k, const char *store, int q
     return s;
 }
 
-int gs_study_sim_done(const gs_study *p, size_t k, const char *store)
-{
-    const gs_scene **scenes = NULL;
-    if (sim_scenes(p, k, &scenes))
-        return 0;
-    int done = gs_store_complete(store, scenes, p->sims[k].n_items);
-    free(scenes);
-    return done;
-}
-
 double gs_study_sim_progress(const gs_study *p, size_t k, const char *store, int *complete)
 {
     /* the store runs the observers stopped at one time together, each such group to the end
