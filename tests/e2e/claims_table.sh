@@ -342,7 +342,8 @@ grep '^"T2",' "$T/out/claims.csv" | grep -q '"not evaluated"' ||
 # its record not evaluated and the others evaluated, and the command exits 1 saying so
 sed "s/^n_p = 400$/n_p = 600/" "$T/one.ini" >"$T/jam.ini"
 printf '[init]\nmethod = random\n' >>"$T/jam.ini"
-cat >"$T/jam_records.ini" <<EOF2
+# J2 is T11 again: a record of the stored run beside the one that cannot start
+{ cat <<EOF2
 [J1]
 quote = the run that cannot start
 place = fixture
@@ -351,15 +352,8 @@ a.measure = available_area
 a.kind = late
 criterion = value > 0
 
-[J2]
-quote = the stored run beside it
-place = fixture
-a.preset = one.ini
-a.measure = available_area
-a.kind = rise_at
-a.t = 0.25
-criterion = value > -1
 EOF2
+  awk '/^\[T11\]$/ { keep = 1; print "[J2]"; next } keep' "$T/records.ini"; } >"$T/jam_records.ini"
 set +e
 msg=$("$GRANSEG" claims "$T/jam_records.ini" --store "$T/store" --out "$T/jam" -j 1 2>&1)
 code=$?
